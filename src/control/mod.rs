@@ -1,0 +1,21 @@
+//! Controllers: sampled laws u = κ(t, x) that know nothing of the plant they drive.
+
+pub mod lqr;
+pub mod open_loop;
+
+use nalgebra::DVector;
+
+/// A sampled controller; the loop calls it every `period_s` and holds its output (zero-order hold).
+pub trait Controller: Send + Sync {
+    /// Sample period, s.
+    fn period_s(&self) -> f64;
+
+    /// A short description for summaries (kind and gains).
+    fn describe(&self) -> String;
+
+    /// The control input for the state `x` measured at time `t_s`.
+    fn update(&mut self, t_s: f64, x: &DVector<f64>) -> DVector<f64>;
+
+    /// A fresh copy, so that each plant runs its own closed loop.
+    fn clone_box(&self) -> Box<dyn Controller>;
+}

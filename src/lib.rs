@@ -1,0 +1,18 @@
+//! loopsim: URDF robots simulated in rapier3d beside their analytic models, with controllers in
+//! the loop, described by scenario files and recorded for rerun.
+//!
+//! Flow: scenario → plant (physics | analytic) ↔ controller → metrics → recording.
+
+pub mod control;
+pub mod error;
+pub mod metrics;
+pub mod models;
+pub mod plant;
+pub mod record;
+pub mod robot;
+pub mod runner;
+pub mod scenario;
+pub mod sim;
+pub mod synth;
+
+pub use error::{Error, Result};

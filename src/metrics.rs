@@ -1,0 +1,38 @@
+//! Numbers computed from traces: physics-vs-model differences, peaks, final values.
+
+use crate::sim::Trace;
+
+/// The largest |a − b| of one series over the samples both traces share.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SeriesDiff {
+    pub name: String,
+    pub max_abs: f64,
+    /// Time of the largest difference, s.
+    pub at_s: f64,
+}
+
+/// Per-state max |a − b| over the common samples (the traces must share the time grid).
+pub fn max_state_differences(a: &Trace, b: &Trace) -> Vec<SeriesDiff> {
+    let n = a.t_s.len().min(b.t_s.len());
+    a.state_names
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            let (mut max_abs, mut at_s) = (0.0_f64, 0.0);
+            for k in 0..n {
+                let d = (a.states[i][k] - b.states[i][k]).abs();
+                if d > max_abs || d.is_nan() {
+                    max_abs = d;
+                    at_s = a.t_s[k];
+                }
+            }
+            SeriesDiff { name: name.clone(), max_abs, at_s }
+        })
+        .collect()
+}
+
+/// The series a − b for state `i` over the common samples.
+pub fn state_difference(a: &Trace, b: &Trace, i: usize) -> Vec<f64> {
+    let n = a.t_s.len().min(b.t_s.len());
+    (0..n).map(|k| a.states[i][k] - b.states[i][k]).collect()
+}

@@ -1,0 +1,131 @@
+//! Analytic models: equations of motion from the papers, integrated beside the physics.
+//!
+//! A model is a vector field ẋ = f(x, u) plus the map from its state to URDF joints, so that the
+//! same state can be set on the physics plant and drawn from the same URDF.
+
+pub mod cart_pendulum;
+
+use nalgebra::{DMatrix, DVector};
+
+/// What a state entry is in terms of the URDF: a joint's position or velocity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    Position,
+    Velocity,
+}
+
+/// One entry of a model's state vector.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateVar {
+    /// Short name used in scenarios and recordings (`theta`, `x_dot`).
+    pub name: String,
+    /// The URDF joint it belongs to.
+    pub joint: String,
+    pub quantity: Quantity,
+    /// SI unit, for summaries and docs.
+    pub unit: &'static str,
+}
+
+/// One entry of a model's input vector: the effort of a URDF joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InputVar {
+    pub name: String,
+    pub joint: String,
+    pub unit: &'static str,
+    /// Actuator bound |u| ≤ limit from the URDF's `<limit effort>`.
+    pub limit: f64,
+}
+
+/// The layout of a model's state and input in terms of URDF joints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layout {
+    pub states: Vec<StateVar>,
+    pub inputs: Vec<InputVar>,
+}
+
+impl Layout {
+    pub fn state_names(&self) -> Vec<String> {
+        self.states.iter().map(|s| s.name.clone()).collect()
+    }
+
+    pub fn input_names(&self) -> Vec<String> {
+        self.inputs.iter().map(|s| s.name.clone()).collect()
+    }
+
+    /// Clamps each input to its actuator limit.
+    pub fn saturate(&self, u: &DVector<f64>) -> DVector<f64> {
+        DVector::from_iterator(u.len(), u.iter().zip(&self.inputs).map(|(v, i)| v.clamp(-i.limit, i.limit)))
+    }
+}
+
+/// A continuous-time model ẋ = f(x, u).
+pub trait Model: Send + Sync {
+    fn layout(&self) -> &Layout;
+
+    /// The time derivative of the state.
+    fn derivative(&self, x: &DVector<f64>, u: &DVector<f64>) -> DVector<f64>;
+
+    fn state_dim(&self) -> usize {
+        self.layout().states.len()
+    }
+
+    fn input_dim(&self) -> usize {
+        self.layout().inputs.len()
+    }
+}
+
+/// One classical fourth-order Runge–Kutta step with the input held over `dt`.
+pub fn rk4_step(model: &dyn Model, x: &DVector<f64>, u: &DVector<f64>, dt: f64) -> DVector<f64> {
+    let k1 = model.derivative(x, u);
+    let k2 = model.derivative(&(x + &k1 * (dt / 2.0)), u);
+    let k3 = model.derivative(&(x + &k2 * (dt / 2.0)), u);
+    let k4 = model.derivative(&(x + &k3 * dt), u);
+    x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0)
+}
+
+/// One forward-Euler step, x⁺ = x + T f(x, u): the discretisation the cart-pendulum paper uses.
+pub fn euler_step(model: &dyn Model, x: &DVector<f64>, u: &DVector<f64>, dt: f64) -> DVector<f64> {
+    x + model.derivative(x, u) * dt
+}
+
+/// Jacobians A = ∂f/∂x, B = ∂f/∂u at (x, u) by central differences.
+///
+/// The step is scaled per entry (h = 1e-6·max(1, |xᵢ|)), which gives about 1e-9 relative accuracy
+/// for smooth models.
+pub fn linearize(model: &dyn Model, x: &DVector<f64>, u: &DVector<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+    let n = x.len();
+    let m = u.len();
+    let mut a = DMatrix::zeros(n, n);
+    let mut b = DMatrix::zeros(n, m);
+    for j in 0..n {
+        let h = 1e-6 * x[j].abs().max(1.0);
+        let (mut xp, mut xm) = (x.clone(), x.clone());
+        xp[j] += h;
+        xm[j] -= h;
+        a.set_column(j, &((model.derivative(&xp, u) - model.derivative(&xm, u)) / (2.0 * h)));
+    }
+    for j in 0..m {
+        let h = 1e-6 * u[j].abs().max(1.0);
+        let (mut up, mut um) = (u.clone(), u.clone());
+        up[j] += h;
+        um[j] -= h;
+        b.set_column(j, &((model.derivative(x, &up) - model.derivative(x, &um)) / (2.0 * h)));
+    }
+    (a, b)
+}
+
+/// Exact zero-order-hold discretisation of (A, B) with period `t`: the matrix exponential of
+/// [[A, B], [0, 0]]·t.
+pub fn discretize_zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, t: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+    let (n, m) = (a.nrows(), b.ncols());
+    let mut aug = DMatrix::zeros(n + m, n + m);
+    aug.view_mut((0, 0), (n, n)).copy_from(&(a * t));
+    aug.view_mut((0, n), (n, m)).copy_from(&(b * t));
+    let e = aug.exp();
+    (e.view((0, 0), (n, n)).into_owned(), e.view((0, n), (n, m)).into_owned())
+}
+
+/// Forward-Euler discretisation of (A, B): (I + T A, T B).
+pub fn discretize_euler(a: &DMatrix<f64>, b: &DMatrix<f64>, t: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+    (DMatrix::identity(a.nrows(), a.ncols()) + a * t, b * t)
+}

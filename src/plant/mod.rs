@@ -1,0 +1,47 @@
+//! Plants: what a controller drives. The rapier physics and the analytic models implement the
+//! same interface, so that a controller never knows which one it drives.
+
+pub mod analytic;
+pub mod physics;
+
+use nalgebra::{DVector, Isometry3};
+
+use crate::models::Layout;
+
+/// Which kind of plant produced a trace.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum PlantKind {
+    /// rapier3d rigid-body physics loaded from the URDF.
+    Physics,
+    /// The analytic model integrated by RK4.
+    Analytic,
+}
+
+impl PlantKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantKind::Physics => "physics",
+            PlantKind::Analytic => "analytic",
+        }
+    }
+}
+
+/// A simulated system with a fixed step.
+pub trait Plant: Send {
+    fn kind(&self) -> PlantKind;
+
+    fn layout(&self) -> &Layout;
+
+    /// The integration step, s.
+    fn dt_s(&self) -> f64;
+
+    /// The current state in the layout's order and units.
+    fn state(&self) -> DVector<f64>;
+
+    /// Advances one step with input `u` held; the plant saturates `u` to its actuator limits and
+    /// returns what it applied.
+    fn step(&mut self, u: &DVector<f64>) -> DVector<f64>;
+
+    /// World poses of the URDF links, for the 3-D scene.
+    fn link_poses(&self) -> Vec<(String, Isometry3<f64>)>;
+}

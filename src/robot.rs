@@ -1,0 +1,236 @@
+//! URDF robot descriptions: parsed once with urdf-rs, validated, and shared by the physics plant
+//! and the analytic models so that both see the same numbers.
+//!
+//! rapier3d-urdf ignores joint `<dynamics>` and effort limits; [`JointDynamics`] carries them to
+//! the plants that apply them.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+
+use crate::error::{Error, Location, Result};
+
+/// A parsed and validated URDF file.
+#[derive(Clone, Debug)]
+pub struct RobotDescription {
+    pub path: PathBuf,
+    pub source: String,
+    pub urdf: urdf_rs::Robot,
+}
+
+/// What rapier3d-urdf drops from a joint: viscous damping, Coulomb friction, effort limit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointDynamics {
+    /// Viscous damping, N·s/m (prismatic) or N·m·s/rad (revolute).
+    pub damping: f64,
+    /// Coulomb friction, N or N·m.
+    pub friction: f64,
+    /// Largest force/torque the actuator can apply, N or N·m (`<limit effort>`).
+    pub effort_limit: f64,
+}
+
+/// A joint's motion type, reduced to what the plants need.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    Fixed,
+    Prismatic,
+    /// Revolute or continuous.
+    Revolute,
+    Other,
+}
+
+impl RobotDescription {
+    /// Reads, parses and validates a URDF file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let source = std::fs::read_to_string(path).map_err(|e| Error::io("cannot read URDF", path, e))?;
+        Self::from_source(path, source)
+    }
+
+    /// Parses and validates URDF text; `path` is used for messages and mesh look-up.
+    pub fn from_source(path: &Path, source: String) -> Result<Self> {
+        let urdf = urdf_rs::read_from_string(&source).map_err(|e| {
+            Error::input(
+                Location::file(path),
+                format!("malformed URDF: {e}"),
+                "check that the file is well-formed XML with a <robot> root and valid <link>/<joint> elements",
+            )
+        })?;
+        let desc = Self { path: path.to_path_buf(), source, urdf };
+        desc.validate()?;
+        Ok(desc)
+    }
+
+    /// Location of the first line containing `needle` (for error messages).
+    pub fn locate(&self, needle: &str) -> Location {
+        match self.source.find(needle) {
+            Some(offset) => {
+                let (line, col) = crate::error::line_col(&self.source, offset);
+                Location::at(&self.path, line, col)
+            }
+            None => Location::file(&self.path),
+        }
+    }
+
+    fn link_location(&self, name: &str) -> Location {
+        let loc = self.locate(&format!("name=\"{name}\""));
+        if loc.line.is_some() { loc } else { self.locate(&format!("name='{name}'")) }
+    }
+
+    /// Location of a joint element, for messages about it.
+    pub fn joint_location(&self, name: &str) -> Location {
+        self.link_location(name)
+    }
+
+    fn validate(&self) -> Result<()> {
+        let links: HashMap<&str, &urdf_rs::Link> = self.urdf.links.iter().map(|l| (l.name.as_str(), l)).collect();
+        for link in &self.urdf.links {
+            let m = link.inertial.mass.value;
+            if !m.is_finite() || m < 0.0 {
+                return Err(Error::input(
+                    self.link_location(&link.name),
+                    format!("link `{}` has mass {m} kg", link.name),
+                    "a mass must be a finite, non-negative number in kilograms",
+                ));
+            }
+            let i = &link.inertial.inertia;
+            let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+            let eig = tensor.symmetric_eigenvalues();
+            if tensor.iter().any(|v| !v.is_finite()) || eig.min() < -1e-12 {
+                return Err(Error::input(
+                    self.link_location(&link.name),
+                    format!("link `{}` has an inertia tensor that is not positive semi-definite (eigenvalues {:?})", link.name, eig.as_slice()),
+                    "give ixx, iyy, izz >= 0 about the centre of mass, in kg·m², satisfying the triangle inequalities",
+                ));
+            }
+        }
+        for joint in &self.urdf.joints {
+            for end in [&joint.parent.link, &joint.child.link] {
+                if !links.contains_key(end.as_str()) {
+                    return Err(Error::input(
+                        self.joint_location(&joint.name),
+                        format!("joint `{}` refers to a link `{end}` that does not exist", joint.name),
+                        "add the link or correct the joint's <parent>/<child> element",
+                    ));
+                }
+            }
+            let kind = joint_kind(joint);
+            if kind != JointKind::Fixed {
+                let child = links[joint.child.link.as_str()];
+                if child.inertial.mass.value <= 0.0 {
+                    return Err(Error::input(
+                        self.link_location(&child.name),
+                        format!(
+                            "link `{}` moves on joint `{}` but has zero mass: its motion would be undefined",
+                            child.name, joint.name
+                        ),
+                        "give the link an <inertial> with a positive <mass value=...> (kg) and its inertia",
+                    ));
+                }
+                let a = joint.axis.xyz.0;
+                if matches!(kind, JointKind::Prismatic | JointKind::Revolute) && (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt() < 1e-9 {
+                    return Err(Error::input(
+                        self.joint_location(&joint.name),
+                        format!("joint `{}` has a zero axis", joint.name),
+                        "give the joint an <axis xyz=\"...\"/> with a non-zero direction",
+                    ));
+                }
+            }
+            let d = self.dynamics_of(joint);
+            if !(d.damping.is_finite() && d.damping >= 0.0 && d.friction.is_finite() && d.friction >= 0.0) {
+                return Err(Error::input(
+                    self.joint_location(&joint.name),
+                    format!("joint `{}` has damping {} and friction {}", joint.name, d.damping, d.friction),
+                    "<dynamics damping=... friction=...> must be finite and non-negative (SI units)",
+                ));
+            }
+            if !(d.effort_limit.is_finite() && d.effort_limit >= 0.0) {
+                return Err(Error::input(
+                    self.joint_location(&joint.name),
+                    format!("joint `{}` has effort limit {}", joint.name, d.effort_limit),
+                    "<limit effort=...> must be a finite, non-negative force (N) or torque (N·m)",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    pub fn joint(&self, name: &str) -> Option<&urdf_rs::Joint> {
+        self.urdf.joints.iter().find(|j| j.name == name)
+    }
+
+    pub fn link(&self, name: &str) -> Option<&urdf_rs::Link> {
+        self.urdf.links.iter().find(|l| l.name == name)
+    }
+
+    /// The damping, friction and effort limit of a joint (zero where the URDF gives none).
+    pub fn dynamics_of(&self, joint: &urdf_rs::Joint) -> JointDynamics {
+        let (damping, friction) = joint.dynamics.as_ref().map_or((0.0, 0.0), |d| (d.damping, d.friction));
+        JointDynamics { damping, friction, effort_limit: joint.limit.effort }
+    }
+
+    /// The root link: the one that is no joint's child.
+    pub fn root_link(&self) -> &str {
+        self.urdf
+            .links
+            .iter()
+            .find(|l| !self.urdf.joints.iter().any(|j| j.child.link == l.name))
+            .map(|l| l.name.as_str())
+            .unwrap_or_else(|| self.urdf.links[0].name.as_str())
+    }
+
+    /// World poses of all links for the given joint positions (m or rad; missing joints at 0).
+    pub fn forward_kinematics(&self, q: &HashMap<String, f64>) -> HashMap<String, Isometry3<f64>> {
+        let mut poses = HashMap::new();
+        poses.insert(self.root_link().to_string(), Isometry3::identity());
+        // Joints are not necessarily listed root first: sweep until every reachable link is placed.
+        let mut progress = true;
+        while progress {
+            progress = false;
+            for joint in &self.urdf.joints {
+                if poses.contains_key(&joint.child.link) {
+                    continue;
+                }
+                let Some(parent) = poses.get(&joint.parent.link).copied() else { continue };
+                let qj = q.get(&joint.name).copied().unwrap_or(0.0);
+                let pose = parent * pose_of(&joint.origin) * joint_motion(joint, qj);
+                poses.insert(joint.child.link.clone(), pose);
+                progress = true;
+            }
+        }
+        poses
+    }
+}
+
+/// The motion type of a URDF joint.
+pub fn joint_kind(joint: &urdf_rs::Joint) -> JointKind {
+    match joint.joint_type {
+        urdf_rs::JointType::Fixed => JointKind::Fixed,
+        urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+        urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointKind::Revolute,
+        _ => JointKind::Other,
+    }
+}
+
+/// The unit joint axis in the joint frame.
+pub fn joint_axis(joint: &urdf_rs::Joint) -> Vector3<f64> {
+    Vector3::from(joint.axis.xyz.0).normalize()
+}
+
+/// A URDF `<origin xyz rpy>` as an isometry (rpy: fixed-axis roll, pitch, yaw, as URDF specifies).
+pub fn pose_of(origin: &urdf_rs::Pose) -> Isometry3<f64> {
+    let [r, p, y] = origin.rpy.0;
+    Isometry3::from_parts(Translation3::from(Vector3::from(origin.xyz.0)), UnitQuaternion::from_euler_angles(r, p, y))
+}
+
+/// The child-to-joint-frame motion of a joint at position `q`.
+fn joint_motion(joint: &urdf_rs::Joint, q: f64) -> Isometry3<f64> {
+    match joint_kind(joint) {
+        JointKind::Prismatic => Isometry3::from_parts(Translation3::from(joint_axis(joint) * q), UnitQuaternion::identity()),
+        JointKind::Revolute => Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(joint_axis(joint)), q),
+        ),
+        _ => Isometry3::identity(),
+    }
+}

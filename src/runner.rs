@@ -1,0 +1,111 @@
+//! Runs a scenario: builds the plants, runs each in its own closed loop (in parallel threads;
+//! the results do not depend on the thread count), compares them and saves the recording.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::metrics::{max_state_differences, SeriesDiff};
+use crate::plant::analytic::AnalyticPlant;
+use crate::plant::physics::{PhysicsPlant, PhysicsSettings};
+use crate::plant::{Plant, PlantKind};
+use crate::record::write_recording;
+use crate::scenario::{Scenario, Setup};
+use crate::sim::{run_loop, LoopOptions, Trace};
+
+/// What a run produced.
+#[derive(Clone, Debug)]
+pub struct RunReport {
+    pub name: String,
+    pub controller: String,
+    pub dt_s: f64,
+    pub traces: Vec<Trace>,
+    /// Physics − analytic per state, when both ran.
+    pub diffs: Option<Vec<SeriesDiff>>,
+    pub recording: Option<PathBuf>,
+}
+
+impl RunReport {
+    /// The first divergence, as an error (the recording is already saved).
+    pub fn divergence(&self) -> Option<Error> {
+        self.traces.iter().find_map(|t| {
+            t.divergence.as_ref().map(|d| Error::Diverged { plant: t.plant.name().into(), time_s: d.time_s, step: d.step, reason: d.reason.clone() })
+        })
+    }
+
+    pub fn trace(&self, kind: PlantKind) -> Option<&Trace> {
+        self.traces.iter().find(|t| t.plant == kind)
+    }
+
+    /// A short human-readable summary.
+    pub fn summary(&self) -> String {
+        let mut s = format!("scenario   {}\ncontroller {}\n", self.name, self.controller);
+        for t in &self.traces {
+            let fin: Vec<String> = t.state_names.iter().zip(t.final_state()).map(|(n, v)| format!("{n} = {v:.6}")).collect();
+            let peak: Vec<String> = t.input_names.iter().zip(t.peak_input()).map(|(n, v)| format!("{n} {v:.4}")).collect();
+            let end = t.t_s.last().copied().unwrap_or(0.0);
+            s += &format!(
+                "{:<10} {} steps of {} s to t = {end:.3} s\n           final: {}\n           peak |input|: {}\n",
+                t.plant.name(),
+                t.steps,
+                self.dt_s,
+                fin.join(", "),
+                peak.join(", ")
+            );
+        }
+        if let Some(diffs) = &self.diffs {
+            s += "physics − analytic, max |Δ| per state:\n";
+            for d in diffs {
+                s += &format!("           {:<10} {:.3e} (at t = {:.3} s)\n", d.name, d.max_abs, d.at_s);
+            }
+        }
+        match &self.recording {
+            Some(p) => s += &format!("recording  {}\n", p.display()),
+            None => s += "recording  none (set [recording] path or pass --out FILE.rrd)\n",
+        }
+        s
+    }
+}
+
+/// Runs the scenario; `out` overrides the recording path.
+pub fn run(scenario: &Scenario, out: Option<&Path>) -> Result<RunReport> {
+    let setup = scenario.build()?;
+    let f = &scenario.file;
+    let settings = PhysicsSettings { dt_s: f.physics.dt_s, gravity_m_s2: f.world.gravity_m_s2, solver_iterations: f.physics.solver_iterations };
+    let opts = LoopOptions { steps: setup.steps, record_every: f.recording.every, state_bound: f.run.state_bound };
+    let traces = run_plants(&setup, &settings, &opts)?;
+    let diffs = match (traces.iter().find(|t| t.plant == PlantKind::Physics), traces.iter().find(|t| t.plant == PlantKind::Analytic)) {
+        (Some(p), Some(a)) => Some(max_state_differences(p, a)),
+        _ => None,
+    };
+    let recording = out.map(Path::to_path_buf).or_else(|| f.recording.path.clone());
+    if let Some(path) = &recording {
+        write_recording(path, &scenario.name(), &scenario.source, &setup.robot, &traces)?;
+    }
+    Ok(RunReport { name: scenario.name(), controller: setup.controller.describe(), dt_s: f.physics.dt_s, traces, diffs, recording })
+}
+
+/// Builds each plant in its own thread and runs its closed loop there.
+pub fn run_plants(setup: &Setup, settings: &PhysicsSettings, opts: &LoopOptions) -> Result<Vec<Trace>> {
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = setup
+            .plants
+            .iter()
+            .map(|&kind| {
+                let mut controller = setup.controller.clone_box();
+                scope.spawn(move || -> Result<Trace> {
+                    let mut plant = build_plant(kind, setup, settings)?;
+                    Ok(run_loop(plant.as_mut(), controller.as_mut(), opts))
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().expect("plant thread panicked")).collect()
+    })
+}
+
+/// A plant of the given kind at the setup's initial state.
+pub fn build_plant(kind: PlantKind, setup: &Setup, settings: &PhysicsSettings) -> Result<Box<dyn Plant>> {
+    Ok(match kind {
+        PlantKind::Physics => Box::new(PhysicsPlant::new(&setup.robot, setup.model.layout(), settings, &setup.x0)?),
+        PlantKind::Analytic => Box::new(AnalyticPlant::new(setup.model.clone(), setup.robot.clone(), setup.x0.clone(), settings.dt_s)),
+    })
+}

@@ -1,0 +1,441 @@
+//! Scenario files (TOML): which model, which plants, which controller, for how long, recorded where.
+//!
+//! Keys carry their unit as a suffix (`_s` seconds, `_m_s2` metres per second squared). Unknown
+//! keys and impossible values are rejected with the file, the line and a hint. Paths inside a
+//! scenario are relative to the scenario file.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use nalgebra::{DMatrix, DVector};
+use serde::Deserialize;
+
+use crate::control::lqr::{Lqr, LqrDesign};
+use crate::control::open_loop::ConstantInput;
+use crate::control::Controller;
+use crate::error::{line_col, Error, Location, Result};
+use crate::models::cart_pendulum::CartPendulum;
+use crate::models::Model;
+use crate::plant::PlantKind;
+use crate::robot::RobotDescription;
+
+/// The file as written.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// A short name for summaries and the recording's application id.
+    pub name: Option<String>,
+    pub description: Option<String>,
+    pub model: ModelSection,
+    #[serde(default)]
+    pub world: WorldSection,
+    pub run: RunSection,
+    #[serde(default)]
+    pub physics: PhysicsSection,
+    /// Initial state by state name (for the cart-pendulum `x`, `x_dot`, `theta`, `theta_dot`);
+    /// states not named start at 0.
+    #[serde(default)]
+    pub initial: BTreeMap<String, f64>,
+    pub controller: ControllerSection,
+    #[serde(default)]
+    pub recording: RecordingSection,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelKind {
+    CartPendulum,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSection {
+    pub kind: ModelKind,
+    /// The URDF, relative to the scenario file.
+    pub urdf: PathBuf,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldSection {
+    /// Gravitational acceleration along −z, m/s².
+    #[serde(default = "default_gravity")]
+    pub gravity_m_s2: f64,
+}
+
+fn default_gravity() -> f64 {
+    9.81
+}
+
+impl Default for WorldSection {
+    fn default() -> Self {
+        Self { gravity_m_s2: default_gravity() }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, PartialOrd, Ord)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantName {
+    Physics,
+    Analytic,
+}
+
+impl PlantName {
+    pub fn kind(self) -> PlantKind {
+        match self {
+            PlantName::Physics => PlantKind::Physics,
+            PlantName::Analytic => PlantKind::Analytic,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// Plants to run side by side, each in its own closed loop.
+    #[serde(default = "default_plants")]
+    pub plants: Vec<PlantName>,
+    /// A run stops as diverged when any state's magnitude exceeds this (state units).
+    #[serde(default = "default_state_bound")]
+    pub state_bound: f64,
+}
+
+fn default_plants() -> Vec<PlantName> {
+    vec![PlantName::Physics, PlantName::Analytic]
+}
+
+fn default_state_bound() -> f64 {
+    1e6
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicsSection {
+    /// Physics step (also the analytic model's RK4 step), s.
+    #[serde(default = "default_dt")]
+    pub dt_s: f64,
+    /// rapier's solver iterations per step.
+    #[serde(default = "default_iterations")]
+    pub solver_iterations: usize,
+}
+
+fn default_dt() -> f64 {
+    1e-3
+}
+
+fn default_iterations() -> usize {
+    4
+}
+
+impl Default for PhysicsSection {
+    fn default() -> Self {
+        Self { dt_s: default_dt(), solver_iterations: default_iterations() }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum LqrDesignName {
+    #[default]
+    Continuous,
+    DiscreteZoh,
+    DiscreteEuler,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ControllerSection {
+    /// LQR about an operating point of the analytic model.
+    Lqr {
+        /// Sample period, s (a multiple of the physics step).
+        period_s: f64,
+        /// Diagonal of Q, one entry per state.
+        q_diag: Vec<f64>,
+        /// Diagonal of R, one entry per input.
+        r_diag: Vec<f64>,
+        #[serde(default)]
+        design: LqrDesignName,
+        /// Operating point by state name (default: all zero, the upright equilibrium).
+        #[serde(default)]
+        operating_point: BTreeMap<String, f64>,
+    },
+    /// A constant input (zeros for a passive release).
+    Constant {
+        period_s: f64,
+        /// One value per input, in the input's unit.
+        u: Vec<f64>,
+    },
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordingSection {
+    /// Where to save the `.rrd` (relative to the working directory); `--out` overrides it.
+    pub path: Option<PathBuf>,
+    /// Record every n-th physics step.
+    #[serde(default = "default_every")]
+    pub every: usize,
+}
+
+fn default_every() -> usize {
+    1
+}
+
+impl Default for RecordingSection {
+    fn default() -> Self {
+        Self { path: None, every: default_every() }
+    }
+}
+
+/// A scenario read from disk, with its text kept for error locations and the recording.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub path: PathBuf,
+    pub source: String,
+    pub file: ScenarioFile,
+}
+
+/// Everything a run needs, built and checked from a scenario.
+pub struct Setup {
+    pub robot: Arc<RobotDescription>,
+    pub model: Arc<dyn Model>,
+    pub x0: DVector<f64>,
+    pub controller: Box<dyn Controller>,
+    pub plants: Vec<PlantKind>,
+    pub steps: usize,
+}
+
+impl Scenario {
+    /// Reads and parses a scenario, checking everything that needs no other file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let source = std::fs::read_to_string(path).map_err(|e| Error::io("cannot read scenario", path, e))?;
+        Self::parse(path, source)
+    }
+
+    /// Parses scenario text; `path` names it in messages and anchors relative paths.
+    pub fn parse(path: &Path, source: String) -> Result<Self> {
+        let file: ScenarioFile = toml::from_str(&source).map_err(|e| {
+            let message = e.message().to_string();
+            let mut offset = e.span().map(|s| s.start);
+            // Errors inside internally tagged tables (the controller) point at the table: find the key.
+            if let (Some(start), Some(key)) = (offset, unknown_field(&message)) {
+                if let Some(found) = find_key(&source[start..], &key) {
+                    offset = Some(start + found);
+                }
+            }
+            let location = match offset {
+                Some(o) => {
+                    let (line, col) = line_col(&source, o);
+                    Location::at(path, line, col)
+                }
+                None => Location::file(path),
+            };
+            let help = if unknown_field(&message).is_some() {
+                "remove or rename the key; keys carry their unit as a suffix (`_s` seconds, `_m_s2` m/s²)"
+            } else if message.contains("missing field") {
+                "add the key; see scenarios/ for complete examples"
+            } else {
+                "see the README's scenario reference for the keys, their types and units"
+            };
+            Error::input(location, message, help)
+        })?;
+        let s = Self { path: path.to_path_buf(), source, file };
+        s.check()?;
+        Ok(s)
+    }
+
+    /// The location of the value at a dotted key path, e.g. `["physics", "dt_s"]`.
+    pub fn locate(&self, keys: &[&str]) -> Location {
+        let Ok(doc) = toml_edit::ImDocument::parse(self.source.as_str()) else { return Location::file(&self.path) };
+        let mut item = doc.as_item();
+        let mut span = None;
+        for k in keys {
+            match item.get(k) {
+                Some(next) => {
+                    item = next;
+                    span = item.span().or(span);
+                }
+                None => break,
+            }
+        }
+        match span {
+            Some(s) => {
+                let (line, col) = line_col(&self.source, s.start);
+                Location::at(&self.path, line, col)
+            }
+            None => Location::file(&self.path),
+        }
+    }
+
+    fn check(&self) -> Result<()> {
+        let f = &self.file;
+        let positive = |v: f64, keys: &[&str], what: &str| -> Result<()> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::input(self.locate(keys), format!("{} = {v}: {what} must be a positive number", keys.join(".")), "give a finite value greater than zero"))
+            }
+        };
+        positive(f.run.duration_s, &["run", "duration_s"], "the duration (s)")?;
+        positive(f.physics.dt_s, &["physics", "dt_s"], "the physics step (s)")?;
+        positive(f.run.state_bound, &["run", "state_bound"], "the divergence bound")?;
+        if !(f.world.gravity_m_s2.is_finite() && f.world.gravity_m_s2 >= 0.0) {
+            return Err(Error::input(self.locate(&["world", "gravity_m_s2"]), format!("gravity_m_s2 = {} is not a finite, non-negative acceleration", f.world.gravity_m_s2), "gravity acts along −z: give its magnitude, e.g. 9.81"));
+        }
+        if f.physics.dt_s > 0.1 {
+            return Err(Error::input(self.locate(&["physics", "dt_s"]), format!("physics.dt_s = {} s is too long a step for rigid-body physics", f.physics.dt_s), "use a step of a few milliseconds or less, e.g. 0.001"));
+        }
+        if f.physics.solver_iterations == 0 {
+            return Err(Error::input(self.locate(&["physics", "solver_iterations"]), "solver_iterations = 0", "rapier needs at least one solver iteration; the default is 4"));
+        }
+        if f.recording.every == 0 {
+            return Err(Error::input(self.locate(&["recording", "every"]), "recording.every = 0", "record every n-th step with n ≥ 1"));
+        }
+        if f.run.plants.is_empty() {
+            return Err(Error::input(self.locate(&["run", "plants"]), "no plant to run", "list \"physics\", \"analytic\" or both"));
+        }
+        let mut plants = f.run.plants.clone();
+        plants.sort();
+        plants.dedup();
+        if plants.len() != f.run.plants.len() {
+            return Err(Error::input(self.locate(&["run", "plants"]), "a plant is listed twice", "list each plant once"));
+        }
+        let period = self.controller_period();
+        positive(period, &["controller", "period_s"], "the controller period (s)")?;
+        let ratio = period / f.physics.dt_s;
+        if (ratio - ratio.round()).abs() > 1e-9 * ratio.max(1.0) || ratio.round() < 1.0 {
+            return Err(Error::input(
+                self.locate(&["controller", "period_s"]),
+                format!("controller.period_s = {period} s is not a whole multiple of physics.dt_s = {} s", f.physics.dt_s),
+                "the controller samples on physics steps: choose a period that is n × dt_s",
+            ));
+        }
+        let steps = f.run.duration_s / f.physics.dt_s;
+        if steps > 1e9 {
+            return Err(Error::input(self.locate(&["run", "duration_s"]), format!("{steps:.0} physics steps is more than loopsim will run"), "shorten the run or lengthen the step"));
+        }
+        Ok(())
+    }
+
+    fn controller_period(&self) -> f64 {
+        match &self.file.controller {
+            ControllerSection::Lqr { period_s, .. } | ControllerSection::Constant { period_s, .. } => *period_s,
+        }
+    }
+
+    /// The URDF path, resolved relative to the scenario file.
+    pub fn urdf_path(&self) -> PathBuf {
+        self.path.parent().unwrap_or(Path::new(".")).join(&self.file.model.urdf)
+    }
+
+    /// The display name of the scenario.
+    pub fn name(&self) -> String {
+        self.file.name.clone().unwrap_or_else(|| self.path.file_stem().map_or("scenario".into(), |s| s.to_string_lossy().into_owned()))
+    }
+
+    /// Loads the URDF, builds the model and designs the controller.
+    pub fn build(&self) -> Result<Setup> {
+        let urdf_path = self.urdf_path();
+        let robot = RobotDescription::load(&urdf_path).map_err(|e| match e {
+            Error::Io { action, path, source, .. } => Error::Io {
+                action,
+                path,
+                help: Some(format!("the scenario names it at {}; paths are relative to the scenario file", self.locate(&["model", "urdf"]))),
+                source,
+            },
+            other => other,
+        })?;
+        let robot = Arc::new(robot);
+        let model: Arc<dyn Model> = match self.file.model.kind {
+            ModelKind::CartPendulum => Arc::new(CartPendulum::from_urdf(&robot, self.file.world.gravity_m_s2)?),
+        };
+        let x0 = self.state_from_names(model.as_ref(), &self.file.initial, &["initial"])?;
+        let f = &self.file;
+        let controller: Box<dyn Controller> = match &f.controller {
+            ControllerSection::Lqr { period_s, q_diag, r_diag, design, operating_point } => {
+                let (n, m) = (model.state_dim(), model.input_dim());
+                self.check_weights(q_diag, n, "q_diag", true)?;
+                self.check_weights(r_diag, m, "r_diag", false)?;
+                let xop = self.state_from_names(model.as_ref(), operating_point, &["controller", "operating_point"])?;
+                let design = match design {
+                    LqrDesignName::Continuous => LqrDesign::Continuous,
+                    LqrDesignName::DiscreteZoh => LqrDesign::DiscreteZoh,
+                    LqrDesignName::DiscreteEuler => LqrDesign::DiscreteEuler,
+                };
+                let q = DMatrix::from_diagonal(&DVector::from_column_slice(q_diag));
+                let r = DMatrix::from_diagonal(&DVector::from_column_slice(r_diag));
+                let lqr = Lqr::design(model.as_ref(), xop, DVector::zeros(m), &q, &r, design, *period_s).map_err(|e| match e {
+                    Error::Design { message, help } => Error::Input { location: self.locate(&["controller"]), message: format!("LQR design failed: {message}"), help },
+                    other => other,
+                })?;
+                Box::new(lqr)
+            }
+            ControllerSection::Constant { period_s, u } => {
+                let m = model.input_dim();
+                if u.len() != m {
+                    return Err(Error::input(self.locate(&["controller", "u"]), format!("controller.u has {} entries; the model has {m} input(s) ({})", u.len(), model.layout().input_names().join(", ")), "give one value per input"));
+                }
+                if u.iter().any(|v| !v.is_finite()) {
+                    return Err(Error::input(self.locate(&["controller", "u"]), "controller.u holds a non-finite value", "give finite inputs"));
+                }
+                Box::new(ConstantInput { u: DVector::from_column_slice(u), period_s: *period_s })
+            }
+        };
+        let plants = f.run.plants.iter().map(|p| p.kind()).collect();
+        let steps = (f.run.duration_s / f.physics.dt_s).round() as usize;
+        Ok(Setup { robot, model, x0, controller, plants, steps })
+    }
+
+    fn check_weights(&self, w: &[f64], len: usize, key: &str, allow_zero: bool) -> Result<()> {
+        if w.len() != len {
+            return Err(Error::input(self.locate(&["controller", key]), format!("controller.{key} has {} entries; the model needs {len}", w.len()), "give one weight per state (q_diag) or input (r_diag)"));
+        }
+        let ok = |v: &f64| v.is_finite() && if allow_zero { *v >= 0.0 } else { *v > 0.0 };
+        if !w.iter().all(ok) {
+            let need = if allow_zero { "non-negative" } else { "positive" };
+            return Err(Error::input(self.locate(&["controller", key]), format!("controller.{key} = {w:?} has an entry that is not {need}"), format!("LQR weights in {key} must be finite and {need}")));
+        }
+        Ok(())
+    }
+
+    fn state_from_names(&self, model: &dyn Model, values: &BTreeMap<String, f64>, keys: &[&str]) -> Result<DVector<f64>> {
+        let names = model.layout().state_names();
+        let mut x = DVector::zeros(names.len());
+        for (name, value) in values {
+            let mut at = keys.to_vec();
+            at.push(name);
+            let Some(i) = names.iter().position(|n| n == name) else {
+                return Err(Error::input(self.locate(&at), format!("unknown state `{name}`"), format!("the model's states are: {}", names.join(", "))));
+            };
+            if !value.is_finite() {
+                return Err(Error::input(self.locate(&at), format!("{name} = {value} is not finite"), "give a finite number in the state's SI unit"));
+            }
+            x[i] = *value;
+        }
+        Ok(x)
+    }
+}
+
+/// The key named by serde's "unknown field `k`" message.
+fn unknown_field(message: &str) -> Option<String> {
+    let rest = message.strip_prefix("unknown field `")?;
+    Some(rest[..rest.find('`')?].to_string())
+}
+
+/// Byte offset of a line that assigns `key` in `text`.
+fn find_key(text: &str, key: &str) -> Option<usize> {
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let trimmed = line.trim_start();
+        if let Some(rest) = trimmed.strip_prefix(key) {
+            if rest.trim_start().starts_with('=') {
+                return Some(offset + (line.len() - trimmed.len()));
+            }
+        }
+        offset += line.len();
+    }
+    None
+}

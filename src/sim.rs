@@ -1,0 +1,131 @@
+//! The loop: a plant stepped at its own rate, a controller sampled every `period / dt` steps with
+//! its output held in between (zero-order hold), and the trace of everything that happened.
+
+use nalgebra::{DVector, Isometry3};
+
+use crate::control::Controller;
+use crate::plant::{Plant, PlantKind};
+
+/// Why a run ended early.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Divergence {
+    pub time_s: f64,
+    pub step: usize,
+    pub reason: String,
+}
+
+/// The recorded history of one closed loop. Sample k holds the state at t_k and the input held
+/// over [t_k, t_k + dt) (the last sample repeats the input held before it).
+#[derive(Clone, Debug)]
+pub struct Trace {
+    pub plant: PlantKind,
+    pub state_names: Vec<String>,
+    pub input_names: Vec<String>,
+    pub t_s: Vec<f64>,
+    /// states[i][k]: state i at sample k.
+    pub states: Vec<Vec<f64>>,
+    /// Controller output before saturation.
+    pub commands: Vec<Vec<f64>>,
+    /// What the plant applied (after its actuator limits).
+    pub inputs: Vec<Vec<f64>>,
+    /// Link poses at each recorded sample.
+    pub poses: Vec<Vec<(String, Isometry3<f64>)>>,
+    /// Set when the run stopped before its end.
+    pub divergence: Option<Divergence>,
+    /// Physics steps taken.
+    pub steps: usize,
+}
+
+impl Trace {
+    fn new(plant: &dyn Plant) -> Self {
+        let layout = plant.layout();
+        Self {
+            plant: plant.kind(),
+            state_names: layout.state_names(),
+            input_names: layout.input_names(),
+            t_s: Vec::new(),
+            states: vec![Vec::new(); layout.states.len()],
+            commands: vec![Vec::new(); layout.inputs.len()],
+            inputs: vec![Vec::new(); layout.inputs.len()],
+            poses: Vec::new(),
+            divergence: None,
+            steps: 0,
+        }
+    }
+
+    fn push(&mut self, t: f64, x: &DVector<f64>, cmd: &DVector<f64>, applied: &DVector<f64>, poses: Vec<(String, Isometry3<f64>)>) {
+        self.t_s.push(t);
+        for (col, v) in self.states.iter_mut().zip(x.iter()) {
+            col.push(*v);
+        }
+        for (col, v) in self.commands.iter_mut().zip(cmd.iter()) {
+            col.push(*v);
+        }
+        for (col, v) in self.inputs.iter_mut().zip(applied.iter()) {
+            col.push(*v);
+        }
+        self.poses.push(poses);
+    }
+
+    /// The last recorded state.
+    pub fn final_state(&self) -> Vec<f64> {
+        self.states.iter().map(|c| c.last().copied().unwrap_or(f64::NAN)).collect()
+    }
+
+    /// Largest |applied input| over the run, per input.
+    pub fn peak_input(&self) -> Vec<f64> {
+        self.inputs.iter().map(|c| c.iter().fold(0.0_f64, |m, v| m.max(v.abs()))).collect()
+    }
+}
+
+/// Options of one closed-loop run.
+#[derive(Clone, Debug)]
+pub struct LoopOptions {
+    /// Physics steps to take.
+    pub steps: usize,
+    /// Record every n-th step (the first and last sample are always recorded).
+    pub record_every: usize,
+    /// Stop when any |state| exceeds this.
+    pub state_bound: f64,
+}
+
+/// Runs `controller` on `plant` and returns the trace; a divergence ends the run early and is
+/// reported in the trace, which keeps everything up to it.
+pub fn run_loop(plant: &mut dyn Plant, controller: &mut dyn Controller, opts: &LoopOptions) -> Trace {
+    let dt = plant.dt_s();
+    let hold = (controller.period_s() / dt).round().max(1.0) as usize;
+    let mut trace = Trace::new(plant);
+    let m = plant.layout().inputs.len();
+    let mut cmd = DVector::zeros(m);
+    let mut applied = DVector::zeros(m);
+    for k in 0..=opts.steps {
+        let t = k as f64 * dt;
+        let x = plant.state();
+        let bad_state = x.iter().position(|v| !v.is_finite() || v.abs() > opts.state_bound);
+        if let Some(i) = bad_state {
+            let why = if x[i].is_finite() { format!("|{}| = {:.3e} exceeds the bound {:.1e}", trace.state_names[i], x[i].abs(), opts.state_bound) } else { format!("{} became {}", trace.state_names[i], x[i]) };
+            trace.push(t, &x, &cmd, &applied, plant.link_poses());
+            trace.divergence = Some(Divergence { time_s: t, step: k, reason: why });
+            return trace;
+        }
+        if k == opts.steps {
+            trace.push(t, &x, &cmd, &applied, plant.link_poses());
+            break;
+        }
+        if k % hold == 0 {
+            cmd = controller.update(t, &x);
+            if let Some(i) = cmd.iter().position(|v| !v.is_finite()) {
+                trace.push(t, &x, &cmd, &applied, plant.link_poses());
+                trace.divergence = Some(Divergence { time_s: t, step: k, reason: format!("the controller produced a non-finite input {} = {}", trace.input_names[i], cmd[i]) });
+                return trace;
+            }
+        }
+        let poses = if k % opts.record_every == 0 { Some(plant.link_poses()) } else { None };
+        applied = plant.step(&cmd);
+        trace.steps += 1;
+        if let Some(poses) = poses {
+            trace.push(t, &x, &cmd, &applied, poses);
+        }
+    }
+    trace
+}

@@ -1,0 +1,3 @@
+//! Controller synthesis that depends only on nalgebra: Riccati equations for LQR.
+
+pub mod riccati;
