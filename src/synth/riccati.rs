@@ -45,6 +45,23 @@ fn check_weights(n: usize, m: usize, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Resu
     Ok(())
 }
 
+/// Rejects a solution whose closed loop is not stable or whose residual is too large.
+fn verify(kind: &str, relative_residual: f64, poles: &[(f64, f64)], stable: impl Fn(&(f64, f64)) -> bool) -> Result<()> {
+    if let Some(p) = poles.iter().find(|p| !stable(p)) {
+        return Err(Error::design(
+            format!("the {kind} Riccati equation has no stabilising solution: the closed loop keeps the pole {:.4} {:+.4}i", p.0, p.1),
+            "check that (A, B) is stabilisable: every unstable mode must be reachable from the inputs",
+        ));
+    }
+    if relative_residual > MAX_RELATIVE_RESIDUAL {
+        return Err(Error::design(
+            format!("the {kind} Riccati solution failed its residual check ({relative_residual:.2e} > {MAX_RELATIVE_RESIDUAL:.0e})"),
+            "the problem is badly conditioned: rescale the states or the weights",
+        ));
+    }
+    Ok(())
+}
+
 fn poles(m: &DMatrix<f64>) -> Vec<(f64, f64)> {
     m.clone().complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect()
 }
@@ -116,12 +133,7 @@ pub fn care(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
     let scale = q.norm() + (a.transpose() * &x).norm() + (&x * a).norm();
     let relative_residual = res.norm() / scale.max(f64::MIN_POSITIVE);
     let closed_loop_poles = poles(&(a - b * &k));
-    if relative_residual > MAX_RELATIVE_RESIDUAL || closed_loop_poles.iter().any(|p| p.0 >= 0.0) {
-        return Err(Error::design(
-            format!("the continuous Riccati solution failed its check (relative residual {relative_residual:.2e}, closed-loop poles {closed_loop_poles:?})"),
-            "the problem is badly conditioned: rescale the states or the weights",
-        ));
-    }
+    verify("continuous", relative_residual, &closed_loop_poles, |p| p.0 < 0.0)?;
     Ok(RiccatiSolution { x, k, relative_residual, closed_loop_poles })
 }
 
@@ -187,11 +199,6 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
     let scale = q.norm() + (a.transpose() * &x * a).norm() + x.norm();
     let relative_residual = res.norm() / scale.max(f64::MIN_POSITIVE);
     let closed_loop_poles = poles(&(a - b * &k));
-    if relative_residual > MAX_RELATIVE_RESIDUAL || closed_loop_poles.iter().any(|p| (p.0 * p.0 + p.1 * p.1).sqrt() >= 1.0) {
-        return Err(Error::design(
-            format!("the discrete Riccati solution failed its check (relative residual {relative_residual:.2e}, closed-loop poles {closed_loop_poles:?})"),
-            "the problem is badly conditioned: rescale the states or the weights",
-        ));
-    }
+    verify("discrete", relative_residual, &closed_loop_poles, |p| p.0.hypot(p.1) < 1.0)?;
     Ok(RiccatiSolution { x, k, relative_residual, closed_loop_poles })
 }

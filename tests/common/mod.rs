@@ -1,0 +1,31 @@
+//! Helpers shared by the integration tests: bundled scenarios, optionally edited.
+
+use std::path::{Path, PathBuf};
+
+use loopsim::runner::{run, RunReport};
+use loopsim::scenario::Scenario;
+
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A bundled scenario with text replacements applied (each must match), parsed as if it lived
+/// in `scenarios/` so its relative URDF path resolves.
+pub fn scenario(name: &str, edits: &[(&str, &str)]) -> Scenario {
+    let path = repo().join("scenarios").join(name);
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "edit `{from}` does not match {name}");
+        text = text.replacen(from, to, 1);
+    }
+    Scenario::parse(&path, text).unwrap()
+}
+
+/// Runs a scenario without writing a recording.
+pub fn run_quiet(s: &Scenario) -> RunReport {
+    run(s, None::<&Path>).unwrap()
+}
+
+pub fn max_diff(report: &RunReport, state: &str) -> f64 {
+    report.diffs.as_ref().unwrap().iter().find(|d| d.name == state).unwrap().max_abs
+}
