@@ -12,10 +12,17 @@ use nalgebra::DVector;
 const STEPS: u64 = 1000;
 
 fn plants(c: &mut Criterion) {
-    let scenario = Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/cart_pendulum_release.toml")).unwrap();
+    let scenario = Scenario::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/cart_pendulum_release.toml"),
+    )
+    .unwrap();
     let setup = scenario.build().unwrap();
     let f = &scenario.file;
-    let settings = PhysicsSettings { dt_s: f.physics.dt_s, gravity_m_s2: f.world.gravity_m_s2, solver_iterations: f.physics.solver_iterations };
+    let settings = PhysicsSettings {
+        dt_s: f.physics.dt_s,
+        gravity_m_s2: f.world.gravity_m_s2,
+        solver_iterations: f.physics.solver_iterations,
+    };
     let u = DVector::from_element(1, 1.0);
     let mut group = c.benchmark_group("cart_pendulum_1000_steps");
     group.throughput(Throughput::Elements(STEPS));

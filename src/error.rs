@@ -13,11 +13,19 @@ pub struct Location {
 
 impl Location {
     pub fn file(path: &Path) -> Self {
-        Self { path: path.to_path_buf(), line: None, column: None }
+        Self {
+            path: path.to_path_buf(),
+            line: None,
+            column: None,
+        }
     }
 
     pub fn at(path: &Path, line: usize, column: usize) -> Self {
-        Self { path: path.to_path_buf(), line: Some(line), column: Some(column) }
+        Self {
+            path: path.to_path_buf(),
+            line: Some(line),
+            column: Some(column),
+        }
     }
 }
 
@@ -39,7 +47,11 @@ impl fmt::Display for Location {
 pub enum Error {
     /// An input file (scenario, URDF) is malformed or holds an impossible value.
     #[error("{location}: {message}{}", help_suffix(.help))]
-    Input { location: Location, message: String, help: Option<String> },
+    Input {
+        location: Location,
+        message: String,
+        help: Option<String>,
+    },
 
     /// A file could not be read or written.
     #[error("{action} {}: {source}{}", .path.display(), help_suffix(.help))]
@@ -53,11 +65,19 @@ pub enum Error {
 
     /// A controller could not be designed (for example a Riccati equation without a stabilising solution).
     #[error("controller design failed: {message}{}", help_suffix(.help))]
-    Design { message: String, help: Option<String> },
+    Design {
+        message: String,
+        help: Option<String>,
+    },
 
     /// The simulation left the region where its results mean anything.
     #[error("{plant} plant diverged at t = {time_s:.6} s (step {step}): {reason}")]
-    Diverged { plant: String, time_s: f64, step: usize, reason: String },
+    Diverged {
+        plant: String,
+        time_s: f64,
+        step: usize,
+        reason: String,
+    },
 
     /// Writing or reading a rerun recording failed.
     #[error("recording {}: {message}", .path.display())]
@@ -74,20 +94,37 @@ fn help_suffix(help: &Option<String>) -> String {
 impl Error {
     /// An input error at `location` with a hint on what to try.
     pub fn input(location: Location, message: impl Into<String>, help: impl Into<String>) -> Self {
-        Error::Input { location, message: message.into(), help: Some(help.into()) }
+        Error::Input {
+            location,
+            message: message.into(),
+            help: Some(help.into()),
+        }
     }
 
     pub fn io(action: &'static str, path: &Path, source: std::io::Error) -> Self {
         let help = match source.kind() {
-            std::io::ErrorKind::NotFound => Some("check the path; relative paths in a scenario are relative to the scenario file".to_string()),
-            std::io::ErrorKind::PermissionDenied => Some("check the file's permissions".to_string()),
+            std::io::ErrorKind::NotFound => Some(
+                "check the path; relative paths in a scenario are relative to the scenario file"
+                    .to_string(),
+            ),
+            std::io::ErrorKind::PermissionDenied => {
+                Some("check the file's permissions".to_string())
+            }
             _ => None,
         };
-        Error::Io { action, path: path.to_path_buf(), source, help }
+        Error::Io {
+            action,
+            path: path.to_path_buf(),
+            source,
+            help,
+        }
     }
 
     pub fn design(message: impl Into<String>, help: impl Into<String>) -> Self {
-        Error::Design { message: message.into(), help: Some(help.into()) }
+        Error::Design {
+            message: message.into(),
+            help: Some(help.into()),
+        }
     }
 
     /// The process exit code the CLI uses for this error: 2 for bad input, 1 for a failed run.

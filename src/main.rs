@@ -60,13 +60,28 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             let setup = s.build()?;
             let layout = setup.model.layout();
             println!("{}: ok", scenario.display());
-            println!("  model      {:?} from {}", s.file.model.kind, setup.robot.path.display());
-            let states: Vec<String> = layout.states.iter().map(|v| format!("{} [{}]", v.name, v.unit)).collect();
-            let inputs: Vec<String> = layout.inputs.iter().map(|v| format!("{} [{}], |u| ≤ {}", v.name, v.unit, v.limit)).collect();
+            println!(
+                "  model      {:?} from {}",
+                s.file.model.kind,
+                setup.robot.path.display()
+            );
+            let states: Vec<String> = layout
+                .states
+                .iter()
+                .map(|v| format!("{} [{}]", v.name, v.unit))
+                .collect();
+            let inputs: Vec<String> = layout
+                .inputs
+                .iter()
+                .map(|v| format!("{} [{}], |u| ≤ {}", v.name, v.unit, v.limit))
+                .collect();
             println!("  states     {}", states.join(", "));
             println!("  inputs     {}", inputs.join(", "));
             println!("  controller {}", setup.controller.describe());
-            println!("  run        {} steps of {} s on {:?}", setup.steps, s.file.physics.dt_s, setup.plants);
+            println!(
+                "  run        {} steps of {} s on {:?}",
+                setup.steps, s.file.physics.dt_s, setup.plants
+            );
             Ok(ExitCode::SUCCESS)
         }
     }

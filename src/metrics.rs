@@ -26,7 +26,11 @@ pub fn max_state_differences(a: &Trace, b: &Trace) -> Vec<SeriesDiff> {
                     at_s = a.t_s[k];
                 }
             }
-            SeriesDiff { name: name.clone(), max_abs, at_s }
+            SeriesDiff {
+                name: name.clone(),
+                max_abs,
+                at_s,
+            }
         })
         .collect()
 }

@@ -43,7 +43,8 @@ pub enum JointKind {
 impl RobotDescription {
     /// Reads, parses and validates a URDF file.
     pub fn load(path: &Path) -> Result<Self> {
-        let source = std::fs::read_to_string(path).map_err(|e| Error::io("cannot read URDF", path, e))?;
+        let source =
+            std::fs::read_to_string(path).map_err(|e| Error::io("cannot read URDF", path, e))?;
         Self::from_source(path, source)
     }
 
@@ -56,7 +57,11 @@ impl RobotDescription {
                 "check that the file is well-formed XML with a <robot> root and valid <link>/<joint> elements",
             )
         })?;
-        let desc = Self { path: path.to_path_buf(), source, urdf };
+        let desc = Self {
+            path: path.to_path_buf(),
+            source,
+            urdf,
+        };
         desc.validate()?;
         Ok(desc)
     }
@@ -74,7 +79,11 @@ impl RobotDescription {
 
     fn link_location(&self, name: &str) -> Location {
         let loc = self.locate(&format!("name=\"{name}\""));
-        if loc.line.is_some() { loc } else { self.locate(&format!("name='{name}'")) }
+        if loc.line.is_some() {
+            loc
+        } else {
+            self.locate(&format!("name='{name}'"))
+        }
     }
 
     /// Location of a joint element, for messages about it.
@@ -83,7 +92,12 @@ impl RobotDescription {
     }
 
     fn validate(&self) -> Result<()> {
-        let links: HashMap<&str, &urdf_rs::Link> = self.urdf.links.iter().map(|l| (l.name.as_str(), l)).collect();
+        let links: HashMap<&str, &urdf_rs::Link> = self
+            .urdf
+            .links
+            .iter()
+            .map(|l| (l.name.as_str(), l))
+            .collect();
         for link in &self.urdf.links {
             let m = link.inertial.mass.value;
             if !m.is_finite() || m < 0.0 {
@@ -94,7 +108,9 @@ impl RobotDescription {
                 ));
             }
             let i = &link.inertial.inertia;
-            let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+            let tensor = Matrix3::new(
+                i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+            );
             let eig = tensor.symmetric_eigenvalues();
             if tensor.iter().any(|v| !v.is_finite()) || eig.min() < -1e-12 {
                 return Err(Error::input(
@@ -109,7 +125,10 @@ impl RobotDescription {
                 if !links.contains_key(end.as_str()) {
                     return Err(Error::input(
                         self.joint_location(&joint.name),
-                        format!("joint `{}` refers to a link `{end}` that does not exist", joint.name),
+                        format!(
+                            "joint `{}` refers to a link `{end}` that does not exist",
+                            joint.name
+                        ),
                         "add the link or correct the joint's <parent>/<child> element",
                     ));
                 }
@@ -128,7 +147,9 @@ impl RobotDescription {
                     ));
                 }
                 let a = joint.axis.xyz.0;
-                if matches!(kind, JointKind::Prismatic | JointKind::Revolute) && (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt() < 1e-9 {
+                if matches!(kind, JointKind::Prismatic | JointKind::Revolute)
+                    && (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt() < 1e-9
+                {
                     return Err(Error::input(
                         self.joint_location(&joint.name),
                         format!("joint `{}` has a zero axis", joint.name),
@@ -137,7 +158,11 @@ impl RobotDescription {
                 }
             }
             let d = self.dynamics_of(joint);
-            if !(d.damping.is_finite() && d.damping >= 0.0 && d.friction.is_finite() && d.friction >= 0.0) {
+            if !(d.damping.is_finite()
+                && d.damping >= 0.0
+                && d.friction.is_finite()
+                && d.friction >= 0.0)
+            {
                 return Err(Error::input(
                     self.joint_location(&joint.name),
                     format!("joint `{}` has damping {} and friction {}", joint.name, d.damping, d.friction),
@@ -165,8 +190,15 @@ impl RobotDescription {
 
     /// The damping, friction and effort limit of a joint (zero where the URDF gives none).
     pub fn dynamics_of(&self, joint: &urdf_rs::Joint) -> JointDynamics {
-        let (damping, friction) = joint.dynamics.as_ref().map_or((0.0, 0.0), |d| (d.damping, d.friction));
-        JointDynamics { damping, friction, effort_limit: joint.limit.effort }
+        let (damping, friction) = joint
+            .dynamics
+            .as_ref()
+            .map_or((0.0, 0.0), |d| (d.damping, d.friction));
+        JointDynamics {
+            damping,
+            friction,
+            effort_limit: joint.limit.effort,
+        }
     }
 
     /// The root link: the one that is no joint's child.
@@ -191,7 +223,9 @@ impl RobotDescription {
                 if poses.contains_key(&joint.child.link) {
                     continue;
                 }
-                let Some(parent) = poses.get(&joint.parent.link).copied() else { continue };
+                let Some(parent) = poses.get(&joint.parent.link).copied() else {
+                    continue;
+                };
                 let qj = q.get(&joint.name).copied().unwrap_or(0.0);
                 let pose = parent * pose_of(&joint.origin) * joint_motion(joint, qj);
                 poses.insert(joint.child.link.clone(), pose);
@@ -220,13 +254,19 @@ pub fn joint_axis(joint: &urdf_rs::Joint) -> Vector3<f64> {
 /// A URDF `<origin xyz rpy>` as an isometry (rpy: fixed-axis roll, pitch, yaw, as URDF specifies).
 pub fn pose_of(origin: &urdf_rs::Pose) -> Isometry3<f64> {
     let [r, p, y] = origin.rpy.0;
-    Isometry3::from_parts(Translation3::from(Vector3::from(origin.xyz.0)), UnitQuaternion::from_euler_angles(r, p, y))
+    Isometry3::from_parts(
+        Translation3::from(Vector3::from(origin.xyz.0)),
+        UnitQuaternion::from_euler_angles(r, p, y),
+    )
 }
 
 /// The child-to-joint-frame motion of a joint at position `q`.
 fn joint_motion(joint: &urdf_rs::Joint, q: f64) -> Isometry3<f64> {
     match joint_kind(joint) {
-        JointKind::Prismatic => Isometry3::from_parts(Translation3::from(joint_axis(joint) * q), UnitQuaternion::identity()),
+        JointKind::Prismatic => Isometry3::from_parts(
+            Translation3::from(joint_axis(joint) * q),
+            UnitQuaternion::identity(),
+        ),
         JointKind::Revolute => Isometry3::from_parts(
             Translation3::identity(),
             UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(joint_axis(joint)), q),

@@ -28,7 +28,12 @@ impl RunReport {
     /// The first divergence, as an error (the recording is already saved).
     pub fn divergence(&self) -> Option<Error> {
         self.traces.iter().find_map(|t| {
-            t.divergence.as_ref().map(|d| Error::Diverged { plant: t.plant.name().into(), time_s: d.time_s, step: d.step, reason: d.reason.clone() })
+            t.divergence.as_ref().map(|d| Error::Diverged {
+                plant: t.plant.name().into(),
+                time_s: d.time_s,
+                step: d.step,
+                reason: d.reason.clone(),
+            })
         })
     }
 
@@ -40,8 +45,18 @@ impl RunReport {
     pub fn summary(&self) -> String {
         let mut s = format!("scenario   {}\ncontroller {}\n", self.name, self.controller);
         for t in &self.traces {
-            let fin: Vec<String> = t.state_names.iter().zip(t.final_state()).map(|(n, v)| format!("{n} = {v:.6}")).collect();
-            let peak: Vec<String> = t.input_names.iter().zip(t.peak_input()).map(|(n, v)| format!("{n} {v:.4}")).collect();
+            let fin: Vec<String> = t
+                .state_names
+                .iter()
+                .zip(t.final_state())
+                .map(|(n, v)| format!("{n} = {v:.6}"))
+                .collect();
+            let peak: Vec<String> = t
+                .input_names
+                .iter()
+                .zip(t.peak_input())
+                .map(|(n, v)| format!("{n} {v:.4}"))
+                .collect();
             let end = t.t_s.last().copied().unwrap_or(0.0);
             s += &format!(
                 "{:<10} {} steps of {} s to t = {end:.3} s\n           final: {}\n           peak |input|: {}\n",
@@ -55,7 +70,10 @@ impl RunReport {
         if let Some(diffs) = &self.diffs {
             s += "physics − analytic, max |Δ| per state:\n";
             for d in diffs {
-                s += &format!("           {:<10} {:.3e} (at t = {:.3} s)\n", d.name, d.max_abs, d.at_s);
+                s += &format!(
+                    "           {:<10} {:.3e} (at t = {:.3} s)\n",
+                    d.name, d.max_abs, d.at_s
+                );
             }
         }
         match &self.recording {
@@ -70,22 +88,52 @@ impl RunReport {
 pub fn run(scenario: &Scenario, out: Option<&Path>) -> Result<RunReport> {
     let setup = scenario.build()?;
     let f = &scenario.file;
-    let settings = PhysicsSettings { dt_s: f.physics.dt_s, gravity_m_s2: f.world.gravity_m_s2, solver_iterations: f.physics.solver_iterations };
-    let opts = LoopOptions { steps: setup.steps, record_every: f.recording.every, state_bound: f.run.state_bound };
+    let settings = PhysicsSettings {
+        dt_s: f.physics.dt_s,
+        gravity_m_s2: f.world.gravity_m_s2,
+        solver_iterations: f.physics.solver_iterations,
+    };
+    let opts = LoopOptions {
+        steps: setup.steps,
+        record_every: f.recording.every,
+        state_bound: f.run.state_bound,
+    };
     let traces = run_plants(&setup, &settings, &opts)?;
-    let diffs = match (traces.iter().find(|t| t.plant == PlantKind::Physics), traces.iter().find(|t| t.plant == PlantKind::Analytic)) {
+    let diffs = match (
+        traces.iter().find(|t| t.plant == PlantKind::Physics),
+        traces.iter().find(|t| t.plant == PlantKind::Analytic),
+    ) {
         (Some(p), Some(a)) => Some(max_state_differences(p, a)),
         _ => None,
     };
-    let recording = out.map(Path::to_path_buf).or_else(|| f.recording.path.clone());
+    let recording = out
+        .map(Path::to_path_buf)
+        .or_else(|| f.recording.path.clone());
     if let Some(path) = &recording {
-        write_recording(path, &scenario.name(), &scenario.source, &setup.robot, &traces)?;
+        write_recording(
+            path,
+            &scenario.name(),
+            &scenario.source,
+            &setup.robot,
+            &traces,
+        )?;
     }
-    Ok(RunReport { name: scenario.name(), controller: setup.controller.describe(), dt_s: f.physics.dt_s, traces, diffs, recording })
+    Ok(RunReport {
+        name: scenario.name(),
+        controller: setup.controller.describe(),
+        dt_s: f.physics.dt_s,
+        traces,
+        diffs,
+        recording,
+    })
 }
 
 /// Builds each plant in its own thread and runs its closed loop there.
-pub fn run_plants(setup: &Setup, settings: &PhysicsSettings, opts: &LoopOptions) -> Result<Vec<Trace>> {
+pub fn run_plants(
+    setup: &Setup,
+    settings: &PhysicsSettings,
+    opts: &LoopOptions,
+) -> Result<Vec<Trace>> {
     std::thread::scope(|scope| {
         let handles: Vec<_> = setup
             .plants
@@ -98,14 +146,31 @@ pub fn run_plants(setup: &Setup, settings: &PhysicsSettings, opts: &LoopOptions)
                 })
             })
             .collect();
-        handles.into_iter().map(|h| h.join().expect("plant thread panicked")).collect()
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("plant thread panicked"))
+            .collect()
     })
 }
 
 /// A plant of the given kind at the setup's initial state.
-pub fn build_plant(kind: PlantKind, setup: &Setup, settings: &PhysicsSettings) -> Result<Box<dyn Plant>> {
+pub fn build_plant(
+    kind: PlantKind,
+    setup: &Setup,
+    settings: &PhysicsSettings,
+) -> Result<Box<dyn Plant>> {
     Ok(match kind {
-        PlantKind::Physics => Box::new(PhysicsPlant::new(&setup.robot, setup.model.layout(), settings, &setup.x0)?),
-        PlantKind::Analytic => Box::new(AnalyticPlant::new(setup.model.clone(), setup.robot.clone(), setup.x0.clone(), settings.dt_s)),
+        PlantKind::Physics => Box::new(PhysicsPlant::new(
+            &setup.robot,
+            setup.model.layout(),
+            settings,
+            &setup.x0,
+        )?),
+        PlantKind::Analytic => Box::new(AnalyticPlant::new(
+            setup.model.clone(),
+            setup.robot.clone(),
+            setup.x0.clone(),
+            settings.dt_s,
+        )),
     })
 }

@@ -70,7 +70,9 @@ fn default_gravity() -> f64 {
 
 impl Default for WorldSection {
     fn default() -> Self {
-        Self { gravity_m_s2: default_gravity() }
+        Self {
+            gravity_m_s2: default_gravity(),
+        }
     }
 }
 
@@ -132,7 +134,10 @@ fn default_iterations() -> usize {
 
 impl Default for PhysicsSection {
     fn default() -> Self {
-        Self { dt_s: default_dt(), solver_iterations: default_iterations() }
+        Self {
+            dt_s: default_dt(),
+            solver_iterations: default_iterations(),
+        }
     }
 }
 
@@ -186,7 +191,10 @@ fn default_every() -> usize {
 
 impl Default for RecordingSection {
     fn default() -> Self {
-        Self { path: None, every: default_every() }
+        Self {
+            path: None,
+            every: default_every(),
+        }
     }
 }
 
@@ -211,7 +219,8 @@ pub struct Setup {
 impl Scenario {
     /// Reads and parses a scenario, checking everything that needs no other file.
     pub fn load(path: &Path) -> Result<Self> {
-        let source = std::fs::read_to_string(path).map_err(|e| Error::io("cannot read scenario", path, e))?;
+        let source = std::fs::read_to_string(path)
+            .map_err(|e| Error::io("cannot read scenario", path, e))?;
         Self::parse(path, source)
     }
 
@@ -242,14 +251,20 @@ impl Scenario {
             };
             Error::input(location, message, help)
         })?;
-        let s = Self { path: path.to_path_buf(), source, file };
+        let s = Self {
+            path: path.to_path_buf(),
+            source,
+            file,
+        };
         s.check()?;
         Ok(s)
     }
 
     /// The location of the value at a dotted key path, e.g. `["physics", "dt_s"]`.
     pub fn locate(&self, keys: &[&str]) -> Location {
-        let Ok(doc) = toml_edit::ImDocument::parse(self.source.as_str()) else { return Location::file(&self.path) };
+        let Ok(doc) = toml_edit::ImDocument::parse(self.source.as_str()) else {
+            return Location::file(&self.path);
+        };
         let mut item = doc.as_item();
         let mut span = None;
         for k in keys {
@@ -276,35 +291,77 @@ impl Scenario {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(Error::input(self.locate(keys), format!("{} = {v}: {what} must be a positive number", keys.join(".")), "give a finite value greater than zero"))
+                Err(Error::input(
+                    self.locate(keys),
+                    format!("{} = {v}: {what} must be a positive number", keys.join(".")),
+                    "give a finite value greater than zero",
+                ))
             }
         };
         positive(f.run.duration_s, &["run", "duration_s"], "the duration (s)")?;
         positive(f.physics.dt_s, &["physics", "dt_s"], "the physics step (s)")?;
-        positive(f.run.state_bound, &["run", "state_bound"], "the divergence bound")?;
+        positive(
+            f.run.state_bound,
+            &["run", "state_bound"],
+            "the divergence bound",
+        )?;
         if !(f.world.gravity_m_s2.is_finite() && f.world.gravity_m_s2 >= 0.0) {
-            return Err(Error::input(self.locate(&["world", "gravity_m_s2"]), format!("gravity_m_s2 = {} is not a finite, non-negative acceleration", f.world.gravity_m_s2), "gravity acts along −z: give its magnitude, e.g. 9.81"));
+            return Err(Error::input(
+                self.locate(&["world", "gravity_m_s2"]),
+                format!(
+                    "gravity_m_s2 = {} is not a finite, non-negative acceleration",
+                    f.world.gravity_m_s2
+                ),
+                "gravity acts along −z: give its magnitude, e.g. 9.81",
+            ));
         }
         if f.physics.dt_s > 0.1 {
-            return Err(Error::input(self.locate(&["physics", "dt_s"]), format!("physics.dt_s = {} s is too long a step for rigid-body physics", f.physics.dt_s), "use a step of a few milliseconds or less, e.g. 0.001"));
+            return Err(Error::input(
+                self.locate(&["physics", "dt_s"]),
+                format!(
+                    "physics.dt_s = {} s is too long a step for rigid-body physics",
+                    f.physics.dt_s
+                ),
+                "use a step of a few milliseconds or less, e.g. 0.001",
+            ));
         }
         if f.physics.solver_iterations == 0 {
-            return Err(Error::input(self.locate(&["physics", "solver_iterations"]), "solver_iterations = 0", "rapier needs at least one solver iteration; the default is 4"));
+            return Err(Error::input(
+                self.locate(&["physics", "solver_iterations"]),
+                "solver_iterations = 0",
+                "rapier needs at least one solver iteration; the default is 4",
+            ));
         }
         if f.recording.every == 0 {
-            return Err(Error::input(self.locate(&["recording", "every"]), "recording.every = 0", "record every n-th step with n ≥ 1"));
+            return Err(Error::input(
+                self.locate(&["recording", "every"]),
+                "recording.every = 0",
+                "record every n-th step with n ≥ 1",
+            ));
         }
         if f.run.plants.is_empty() {
-            return Err(Error::input(self.locate(&["run", "plants"]), "no plant to run", "list \"physics\", \"analytic\" or both"));
+            return Err(Error::input(
+                self.locate(&["run", "plants"]),
+                "no plant to run",
+                "list \"physics\", \"analytic\" or both",
+            ));
         }
         let mut plants = f.run.plants.clone();
         plants.sort();
         plants.dedup();
         if plants.len() != f.run.plants.len() {
-            return Err(Error::input(self.locate(&["run", "plants"]), "a plant is listed twice", "list each plant once"));
+            return Err(Error::input(
+                self.locate(&["run", "plants"]),
+                "a plant is listed twice",
+                "list each plant once",
+            ));
         }
         let period = self.controller_period();
-        positive(period, &["controller", "period_s"], "the controller period (s)")?;
+        positive(
+            period,
+            &["controller", "period_s"],
+            "the controller period (s)",
+        )?;
         let ratio = period / f.physics.dt_s;
         if (ratio - ratio.round()).abs() > 1e-9 * ratio.max(1.0) || ratio.round() < 1.0 {
             return Err(Error::input(
@@ -315,51 +372,87 @@ impl Scenario {
         }
         let steps = f.run.duration_s / f.physics.dt_s;
         if steps > 1e9 {
-            return Err(Error::input(self.locate(&["run", "duration_s"]), format!("{steps:.0} physics steps is more than loopsim will run"), "shorten the run or lengthen the step"));
+            return Err(Error::input(
+                self.locate(&["run", "duration_s"]),
+                format!("{steps:.0} physics steps is more than loopsim will run"),
+                "shorten the run or lengthen the step",
+            ));
         }
         Ok(())
     }
 
     fn controller_period(&self) -> f64 {
         match &self.file.controller {
-            ControllerSection::Lqr { period_s, .. } | ControllerSection::Constant { period_s, .. } => *period_s,
+            ControllerSection::Lqr { period_s, .. }
+            | ControllerSection::Constant { period_s, .. } => *period_s,
         }
     }
 
     /// The URDF path, resolved relative to the scenario file.
     pub fn urdf_path(&self) -> PathBuf {
-        self.path.parent().unwrap_or(Path::new(".")).join(&self.file.model.urdf)
+        normalize(
+            &self
+                .path
+                .parent()
+                .unwrap_or(Path::new("."))
+                .join(&self.file.model.urdf),
+        )
     }
 
     /// The display name of the scenario.
     pub fn name(&self) -> String {
-        self.file.name.clone().unwrap_or_else(|| self.path.file_stem().map_or("scenario".into(), |s| s.to_string_lossy().into_owned()))
+        self.file.name.clone().unwrap_or_else(|| {
+            self.path
+                .file_stem()
+                .map_or("scenario".into(), |s| s.to_string_lossy().into_owned())
+        })
     }
 
     /// Loads the URDF, builds the model and designs the controller.
     pub fn build(&self) -> Result<Setup> {
         let urdf_path = self.urdf_path();
         let robot = RobotDescription::load(&urdf_path).map_err(|e| match e {
-            Error::Io { action, path, source, .. } => Error::Io {
+            Error::Io {
                 action,
                 path,
-                help: Some(format!("the scenario names it at {}; paths are relative to the scenario file", self.locate(&["model", "urdf"]))),
+                source,
+                ..
+            } => Error::Io {
+                action,
+                path,
+                help: Some(format!(
+                    "the scenario names it at {}; paths are relative to the scenario file",
+                    self.locate(&["model", "urdf"])
+                )),
                 source,
             },
             other => other,
         })?;
         let robot = Arc::new(robot);
         let model: Arc<dyn Model> = match self.file.model.kind {
-            ModelKind::CartPendulum => Arc::new(CartPendulum::from_urdf(&robot, self.file.world.gravity_m_s2)?),
+            ModelKind::CartPendulum => Arc::new(CartPendulum::from_urdf(
+                &robot,
+                self.file.world.gravity_m_s2,
+            )?),
         };
         let x0 = self.state_from_names(model.as_ref(), &self.file.initial, &["initial"])?;
         let f = &self.file;
         let controller: Box<dyn Controller> = match &f.controller {
-            ControllerSection::Lqr { period_s, q_diag, r_diag, design, operating_point } => {
+            ControllerSection::Lqr {
+                period_s,
+                q_diag,
+                r_diag,
+                design,
+                operating_point,
+            } => {
                 let (n, m) = (model.state_dim(), model.input_dim());
                 self.check_weights(q_diag, n, "q_diag", true)?;
                 self.check_weights(r_diag, m, "r_diag", false)?;
-                let xop = self.state_from_names(model.as_ref(), operating_point, &["controller", "operating_point"])?;
+                let xop = self.state_from_names(
+                    model.as_ref(),
+                    operating_point,
+                    &["controller", "operating_point"],
+                )?;
                 let design = match design {
                     LqrDesignName::Continuous => LqrDesign::Continuous,
                     LqrDesignName::DiscreteZoh => LqrDesign::DiscreteZoh,
@@ -367,8 +460,21 @@ impl Scenario {
                 };
                 let q = DMatrix::from_diagonal(&DVector::from_column_slice(q_diag));
                 let r = DMatrix::from_diagonal(&DVector::from_column_slice(r_diag));
-                let lqr = Lqr::design(model.as_ref(), xop, DVector::zeros(m), &q, &r, design, *period_s).map_err(|e| match e {
-                    Error::Design { message, help } => Error::Input { location: self.locate(&["controller"]), message: format!("LQR design failed: {message}"), help },
+                let lqr = Lqr::design(
+                    model.as_ref(),
+                    xop,
+                    DVector::zeros(m),
+                    &q,
+                    &r,
+                    design,
+                    *period_s,
+                )
+                .map_err(|e| match e {
+                    Error::Design { message, help } => Error::Input {
+                        location: self.locate(&["controller"]),
+                        message: format!("LQR design failed: {message}"),
+                        help,
+                    },
                     other => other,
                 })?;
                 Box::new(lqr)
@@ -376,42 +482,92 @@ impl Scenario {
             ControllerSection::Constant { period_s, u } => {
                 let m = model.input_dim();
                 if u.len() != m {
-                    return Err(Error::input(self.locate(&["controller", "u"]), format!("controller.u has {} entries; the model has {m} input(s) ({})", u.len(), model.layout().input_names().join(", ")), "give one value per input"));
+                    return Err(Error::input(
+                        self.locate(&["controller", "u"]),
+                        format!(
+                            "controller.u has {} entries; the model has {m} input(s) ({})",
+                            u.len(),
+                            model.layout().input_names().join(", ")
+                        ),
+                        "give one value per input",
+                    ));
                 }
                 if u.iter().any(|v| !v.is_finite()) {
-                    return Err(Error::input(self.locate(&["controller", "u"]), "controller.u holds a non-finite value", "give finite inputs"));
+                    return Err(Error::input(
+                        self.locate(&["controller", "u"]),
+                        "controller.u holds a non-finite value",
+                        "give finite inputs",
+                    ));
                 }
-                Box::new(ConstantInput { u: DVector::from_column_slice(u), period_s: *period_s })
+                Box::new(ConstantInput {
+                    u: DVector::from_column_slice(u),
+                    period_s: *period_s,
+                })
             }
         };
         let plants = f.run.plants.iter().map(|p| p.kind()).collect();
         let steps = (f.run.duration_s / f.physics.dt_s).round() as usize;
-        Ok(Setup { robot, model, x0, controller, plants, steps })
+        Ok(Setup {
+            robot,
+            model,
+            x0,
+            controller,
+            plants,
+            steps,
+        })
     }
 
     fn check_weights(&self, w: &[f64], len: usize, key: &str, allow_zero: bool) -> Result<()> {
         if w.len() != len {
-            return Err(Error::input(self.locate(&["controller", key]), format!("controller.{key} has {} entries; the model needs {len}", w.len()), "give one weight per state (q_diag) or input (r_diag)"));
+            return Err(Error::input(
+                self.locate(&["controller", key]),
+                format!(
+                    "controller.{key} has {} entries; the model needs {len}",
+                    w.len()
+                ),
+                "give one weight per state (q_diag) or input (r_diag)",
+            ));
         }
         let ok = |v: &f64| v.is_finite() && if allow_zero { *v >= 0.0 } else { *v > 0.0 };
         if !w.iter().all(ok) {
-            let need = if allow_zero { "non-negative" } else { "positive" };
-            return Err(Error::input(self.locate(&["controller", key]), format!("controller.{key} = {w:?} has an entry that is not {need}"), format!("LQR weights in {key} must be finite and {need}")));
+            let need = if allow_zero {
+                "non-negative"
+            } else {
+                "positive"
+            };
+            return Err(Error::input(
+                self.locate(&["controller", key]),
+                format!("controller.{key} = {w:?} has an entry that is not {need}"),
+                format!("LQR weights in {key} must be finite and {need}"),
+            ));
         }
         Ok(())
     }
 
-    fn state_from_names(&self, model: &dyn Model, values: &BTreeMap<String, f64>, keys: &[&str]) -> Result<DVector<f64>> {
+    fn state_from_names(
+        &self,
+        model: &dyn Model,
+        values: &BTreeMap<String, f64>,
+        keys: &[&str],
+    ) -> Result<DVector<f64>> {
         let names = model.layout().state_names();
         let mut x = DVector::zeros(names.len());
         for (name, value) in values {
             let mut at = keys.to_vec();
             at.push(name);
             let Some(i) = names.iter().position(|n| n == name) else {
-                return Err(Error::input(self.locate(&at), format!("unknown state `{name}`"), format!("the model's states are: {}", names.join(", "))));
+                return Err(Error::input(
+                    self.locate(&at),
+                    format!("unknown state `{name}`"),
+                    format!("the model's states are: {}", names.join(", ")),
+                ));
             };
             if !value.is_finite() {
-                return Err(Error::input(self.locate(&at), format!("{name} = {value} is not finite"), "give a finite number in the state's SI unit"));
+                return Err(Error::input(
+                    self.locate(&at),
+                    format!("{name} = {value} is not finite"),
+                    "give a finite number in the state's SI unit",
+                ));
             }
             x[i] = *value;
         }
@@ -438,4 +594,24 @@ fn find_key(text: &str, key: &str) -> Option<usize> {
         offset += line.len();
     }
     None
+}
+
+/// Removes `.` and `dir/..` pairs without touching the file system (for readable messages).
+fn normalize(path: &Path) -> PathBuf {
+    use std::path::Component;
+    let mut out: Vec<Component> = Vec::new();
+    for c in path.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir if matches!(out.last(), Some(Component::Normal(_))) => {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    if out.is_empty() {
+        PathBuf::from(".")
+    } else {
+        out.iter().collect()
+    }
 }

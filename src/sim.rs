@@ -53,7 +53,14 @@ impl Trace {
         }
     }
 
-    fn push(&mut self, t: f64, x: &DVector<f64>, cmd: &DVector<f64>, applied: &DVector<f64>, poses: Vec<(String, Isometry3<f64>)>) {
+    fn push(
+        &mut self,
+        t: f64,
+        x: &DVector<f64>,
+        cmd: &DVector<f64>,
+        applied: &DVector<f64>,
+        poses: Vec<(String, Isometry3<f64>)>,
+    ) {
         self.t_s.push(t);
         for (col, v) in self.states.iter_mut().zip(x.iter()) {
             col.push(*v);
@@ -69,12 +76,18 @@ impl Trace {
 
     /// The last recorded state.
     pub fn final_state(&self) -> Vec<f64> {
-        self.states.iter().map(|c| c.last().copied().unwrap_or(f64::NAN)).collect()
+        self.states
+            .iter()
+            .map(|c| c.last().copied().unwrap_or(f64::NAN))
+            .collect()
     }
 
     /// Largest |applied input| over the run, per input.
     pub fn peak_input(&self) -> Vec<f64> {
-        self.inputs.iter().map(|c| c.iter().fold(0.0_f64, |m, v| m.max(v.abs()))).collect()
+        self.inputs
+            .iter()
+            .map(|c| c.iter().fold(0.0_f64, |m, v| m.max(v.abs())))
+            .collect()
     }
 }
 
@@ -91,7 +104,11 @@ pub struct LoopOptions {
 
 /// Runs `controller` on `plant` and returns the trace; a divergence ends the run early and is
 /// reported in the trace, which keeps everything up to it.
-pub fn run_loop(plant: &mut dyn Plant, controller: &mut dyn Controller, opts: &LoopOptions) -> Trace {
+pub fn run_loop(
+    plant: &mut dyn Plant,
+    controller: &mut dyn Controller,
+    opts: &LoopOptions,
+) -> Trace {
     let dt = plant.dt_s();
     let hold = (controller.period_s() / dt).round().max(1.0) as usize;
     let mut trace = Trace::new(plant);
@@ -101,11 +118,26 @@ pub fn run_loop(plant: &mut dyn Plant, controller: &mut dyn Controller, opts: &L
     for k in 0..=opts.steps {
         let t = k as f64 * dt;
         let x = plant.state();
-        let bad_state = x.iter().position(|v| !v.is_finite() || v.abs() > opts.state_bound);
+        let bad_state = x
+            .iter()
+            .position(|v| !v.is_finite() || v.abs() > opts.state_bound);
         if let Some(i) = bad_state {
-            let why = if x[i].is_finite() { format!("|{}| = {:.3e} exceeds the bound {:.1e}", trace.state_names[i], x[i].abs(), opts.state_bound) } else { format!("{} became {}", trace.state_names[i], x[i]) };
+            let why = if x[i].is_finite() {
+                format!(
+                    "|{}| = {:.3e} exceeds the bound {:.1e}",
+                    trace.state_names[i],
+                    x[i].abs(),
+                    opts.state_bound
+                )
+            } else {
+                format!("{} became {}", trace.state_names[i], x[i])
+            };
             trace.push(t, &x, &cmd, &applied, plant.link_poses());
-            trace.divergence = Some(Divergence { time_s: t, step: k, reason: why });
+            trace.divergence = Some(Divergence {
+                time_s: t,
+                step: k,
+                reason: why,
+            });
             return trace;
         }
         if k == opts.steps {
@@ -116,11 +148,22 @@ pub fn run_loop(plant: &mut dyn Plant, controller: &mut dyn Controller, opts: &L
             cmd = controller.update(t, &x);
             if let Some(i) = cmd.iter().position(|v| !v.is_finite()) {
                 trace.push(t, &x, &cmd, &applied, plant.link_poses());
-                trace.divergence = Some(Divergence { time_s: t, step: k, reason: format!("the controller produced a non-finite input {} = {}", trace.input_names[i], cmd[i]) });
+                trace.divergence = Some(Divergence {
+                    time_s: t,
+                    step: k,
+                    reason: format!(
+                        "the controller produced a non-finite input {} = {}",
+                        trace.input_names[i], cmd[i]
+                    ),
+                });
                 return trace;
             }
         }
-        let poses = if k % opts.record_every == 0 { Some(plant.link_poses()) } else { None };
+        let poses = if k % opts.record_every == 0 {
+            Some(plant.link_poses())
+        } else {
+            None
+        };
         applied = plant.step(&cmd);
         trace.steps += 1;
         if let Some(poses) = poses {

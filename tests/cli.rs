@@ -9,11 +9,18 @@ use std::process::{Command, Output};
 use loopsim::record::read::read_recording;
 
 fn loopsim(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_loopsim")).args(args).current_dir(cwd).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_loopsim"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .unwrap()
 }
 
 fn text(o: &Output) -> (String, String) {
-    (String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 /// Writes a scenario beside a copy of the bundled URDF (optionally edited) in a temp dir.
@@ -27,7 +34,8 @@ fn workspace(scenario_edits: &[(&str, &str)], urdf_edits: &[(&str, &str)]) -> te
         urdf = urdf.replacen(a, b, 1);
     }
     std::fs::write(dir.path().join("urdf/cart_pendulum.urdf"), urdf).unwrap();
-    let mut s = std::fs::read_to_string(common::repo().join("scenarios/cart_pendulum_lqr.toml")).unwrap();
+    let mut s =
+        std::fs::read_to_string(common::repo().join("scenarios/cart_pendulum_lqr.toml")).unwrap();
     for (a, b) in scenario_edits {
         assert!(s.contains(a), "edit `{a}` does not match the scenario");
         s = s.replacen(a, b, 1);
@@ -40,7 +48,15 @@ fn workspace(scenario_edits: &[(&str, &str)], urdf_edits: &[(&str, &str)]) -> te
 fn bundled_scenario_runs_and_its_recording_reads_back() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("lqr.rrd");
-    let o = loopsim(&["run", "scenarios/cart_pendulum_lqr.toml", "--out", out.to_str().unwrap()], &common::repo());
+    let o = loopsim(
+        &[
+            "run",
+            "scenarios/cart_pendulum_lqr.toml",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &common::repo(),
+    );
     let (stdout, stderr) = text(&o);
     assert!(o.status.success(), "{stdout}\n{stderr}");
     assert!(stdout.contains("physics − analytic"), "{stdout}");
@@ -51,22 +67,49 @@ fn bundled_scenario_runs_and_its_recording_reads_back() {
         for state in ["x", "x_dot", "theta", "theta_dot"] {
             let series = &rec.scalars[&format!("series/{plant}/state/{state}")];
             assert_eq!(series.len(), 5001, "{plant}/{state}");
-            assert_eq!(series.last().unwrap().0, 5_000_000_000, "ends at 5 s on sim_time");
+            assert_eq!(
+                series.last().unwrap().0,
+                5_000_000_000,
+                "ends at 5 s on sim_time"
+            );
         }
-        assert_eq!(rec.scalars[&format!("series/{plant}/input/force")].len(), 5001);
+        assert_eq!(
+            rec.scalars[&format!("series/{plant}/input/force")].len(),
+            5001
+        );
         for link in ["cart", "pole"] {
-            assert_eq!(rec.entity_rows[&format!("world/{plant}/{link}")], 5001, "{plant}/{link} transforms");
+            assert_eq!(
+                rec.entity_rows[&format!("world/{plant}/{link}")],
+                5001,
+                "{plant}/{link} transforms"
+            );
         }
-        assert!(rec.entity_rows.contains_key(&format!("world/{plant}/pole/visual_1")), "pole bob shape");
+        assert!(
+            rec.entity_rows
+                .contains_key(&format!("world/{plant}/pole/visual_1")),
+            "pole bob shape"
+        );
     }
     for state in ["x", "x_dot", "theta", "theta_dot"] {
-        assert_eq!(rec.scalars[&format!("series/diff/state/{state}")].len(), 5001);
+        assert_eq!(
+            rec.scalars[&format!("series/diff/state/{state}")].len(),
+            5001
+        );
     }
     // The recorded series reproduce the printed summary: the initial tilt and the max |Δθ|.
-    assert_eq!(rec.scalars["series/physics/state/theta"][0].1, 0.3f32 as f64);
-    let max_dtheta = rec.scalars["series/diff/state/theta"].iter().fold(0.0_f64, |m, (_, v)| m.max(v.abs()));
-    assert!(stdout.contains(&format!("theta      {max_dtheta:.3e}")), "{max_dtheta:.3e} not in\n{stdout}");
-    let scenario = std::fs::read_to_string(common::repo().join("scenarios/cart_pendulum_lqr.toml")).unwrap();
+    assert_eq!(
+        rec.scalars["series/physics/state/theta"][0].1,
+        0.3f32 as f64
+    );
+    let max_dtheta = rec.scalars["series/diff/state/theta"]
+        .iter()
+        .fold(0.0_f64, |m, (_, v)| m.max(v.abs()));
+    assert!(
+        stdout.contains(&format!("theta      {max_dtheta:.3e}")),
+        "{max_dtheta:.3e} not in\n{stdout}"
+    );
+    let scenario =
+        std::fs::read_to_string(common::repo().join("scenarios/cart_pendulum_lqr.toml")).unwrap();
     assert_eq!(rec.texts["meta/scenario"], scenario);
 }
 
@@ -76,7 +119,10 @@ fn validate_accepts_the_bundled_scenarios() {
         let o = loopsim(&["validate", &format!("scenarios/{name}")], &common::repo());
         let (stdout, stderr) = text(&o);
         assert!(o.status.success(), "{name}: {stderr}");
-        assert!(stdout.contains("theta [rad]") && stdout.contains("|u| ≤ 100"), "{stdout}");
+        assert!(
+            stdout.contains("theta [rad]") && stdout.contains("|u| ≤ 100"),
+            "{stdout}"
+        );
     }
 }
 
@@ -97,31 +143,55 @@ fn rejected(scenario_edits: &[(&str, &str)], urdf_edits: &[(&str, &str)]) -> Str
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(stderr.starts_with("error: "), "{stderr}");
-    assert!(stderr.contains("help:"), "every error says what to try: {stderr}");
+    assert!(
+        stderr.contains("help:"),
+        "every error says what to try: {stderr}"
+    );
     stderr
 }
 
 #[test]
 fn malformed_toml_names_file_and_line() {
-    let e = rejected(&[("q_diag = [1.0, 1.0, 10.0, 1.0]", "q_diag = [1.0, 1.0, 10.0, 1.0")], &[]);
+    let e = rejected(
+        &[(
+            "q_diag = [1.0, 1.0, 10.0, 1.0]",
+            "q_diag = [1.0, 1.0, 10.0, 1.0",
+        )],
+        &[],
+    );
     assert!(e.contains("scenarios/s.toml:27:"), "{e}");
 }
 
 #[test]
 fn unknown_key_names_the_key_and_its_line() {
     let e = rejected(&[("dt_s = 0.001", "dt_s = 0.001\nsubsteps = 4")], &[]);
-    assert!(e.contains("s.toml:19:1") && e.contains("unknown field `substeps`"), "{e}");
+    assert!(
+        e.contains("s.toml:19:1") && e.contains("unknown field `substeps`"),
+        "{e}"
+    );
     // Also inside the controller table (serde buffers it; the key is still located).
-    let e = rejected(&[("design = \"continuous\"", "desing = \"continuous\"")], &[]);
-    assert!(e.contains("s.toml:28:1") && e.contains("unknown field `desing`"), "{e}");
+    let e = rejected(
+        &[("design = \"continuous\"", "desing = \"continuous\"")],
+        &[],
+    );
+    assert!(
+        e.contains("s.toml:28:1") && e.contains("unknown field `desing`"),
+        "{e}"
+    );
 }
 
 #[test]
 fn a_key_without_its_unit_is_rejected_with_the_units_hint() {
     let e = rejected(&[("duration_s = 5.0", "duration = 5.0")], &[]);
-    assert!(e.contains("unknown field `duration`") && e.contains("_s"), "{e}");
+    assert!(
+        e.contains("unknown field `duration`") && e.contains("_s"),
+        "{e}"
+    );
     let e = rejected(&[("duration_s = 5.0", "duration_s = \"5 s\"")], &[]);
-    assert!(e.contains("s.toml:14:") && e.contains("expected f64"), "{e}");
+    assert!(
+        e.contains("s.toml:14:") && e.contains("expected f64"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -133,7 +203,10 @@ fn impossible_values_are_rejected_where_they_are() {
     let e = rejected(&[("r_diag = [1.0]", "r_diag = [0.0]")], &[]);
     assert!(e.contains("s.toml:27:") && e.contains("r_diag"), "{e}");
     let e = rejected(&[("theta = 0.3", "phi = 0.3")], &[]);
-    assert!(e.contains("s.toml:21:") && e.contains("theta_dot"), "lists the valid states: {e}");
+    assert!(
+        e.contains("s.toml:21:") && e.contains("theta_dot"),
+        "lists the valid states: {e}"
+    );
 }
 
 #[test]
@@ -145,7 +218,10 @@ fn missing_urdf_names_the_path() {
 #[test]
 fn zero_mass_moving_link_is_rejected_with_its_line() {
     let e = rejected(&[], &[("<mass value=\"0.051\"/>", "<mass value=\"0\"/>")]);
-    assert!(e.contains("cart_pendulum.urdf:") && e.contains("zero mass") && e.contains("`pole`"), "{e}");
+    assert!(
+        e.contains("cart_pendulum.urdf:") && e.contains("zero mass") && e.contains("`pole`"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -158,13 +234,23 @@ fn malformed_urdf_is_an_error() {
 #[test]
 fn divergence_stops_the_run_and_keeps_the_recording() {
     // LQR from 0.3 rad swings the pole back faster than 0.5 rad/s within 15 ms.
-    let dir = workspace(&[("duration_s = 5.0", "duration_s = 5.0\nstate_bound = 0.5")], &[]);
+    let dir = workspace(
+        &[("duration_s = 5.0", "duration_s = 5.0\nstate_bound = 0.5")],
+        &[],
+    );
     let o = loopsim(&["run", "scenarios/s.toml", "--out", "d.rrd"], dir.path());
     let (stdout, stderr) = text(&o);
     assert_eq!(o.status.code(), Some(1), "{stdout}\n{stderr}");
-    assert!(stderr.contains("diverged at t = ") && stderr.contains("exceeds the bound"), "{stderr}");
+    assert!(
+        stderr.contains("diverged at t = ") && stderr.contains("exceeds the bound"),
+        "{stderr}"
+    );
     let rec = read_recording(&dir.path().join("d.rrd")).unwrap();
     let theta = &rec.scalars["series/physics/state/theta"];
-    assert!(theta.len() > 1 && theta.len() < 5001, "{} samples", theta.len());
+    assert!(
+        theta.len() > 1 && theta.len() < 5001,
+        "{} samples",
+        theta.len()
+    );
     assert!(rec.entity_rows.contains_key("events"));
 }

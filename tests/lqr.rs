@@ -12,7 +12,16 @@ fn design(kind: LqrDesign, period: f64) -> Lqr {
     let desc = RobotDescription::load(&common::repo().join("urdf/cart_pendulum.urdf")).unwrap();
     let model = CartPendulum::from_urdf(&desc, 9.8).unwrap();
     let q = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 1.0, 10.0, 1.0]));
-    Lqr::design(&model, DVector::zeros(4), DVector::zeros(1), &q, &DMatrix::identity(1, 1), kind, period).unwrap()
+    Lqr::design(
+        &model,
+        DVector::zeros(4),
+        DVector::zeros(1),
+        &q,
+        &DMatrix::identity(1, 1),
+        kind,
+        period,
+    )
+    .unwrap()
 }
 
 /// AᵀX + XA − XBR⁻¹BᵀX + Q = 0 and K = R⁻¹BᵀX, recomputed from the returned X: the residual is
@@ -24,9 +33,16 @@ fn continuous_gain_solves_the_riccati_equation() {
     let q = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 1.0, 10.0, 1.0]));
     let res = a.transpose() * x + x * a - x * b * b.transpose() * x + &q;
     let scale = (a.transpose() * x).norm() + q.norm();
-    assert!(res.norm() / scale < 1e-10, "relative residual {:e}", res.norm() / scale);
+    assert!(
+        res.norm() / scale < 1e-10,
+        "relative residual {:e}",
+        res.norm() / scale
+    );
     assert!((&lqr.k - b.transpose() * x).amax() < 1e-9 * lqr.k.amax());
-    assert!(x.clone().symmetric_eigenvalues().min() > 0.0, "X must be positive definite");
+    assert!(
+        x.clone().symmetric_eigenvalues().min() > 0.0,
+        "X must be positive definite"
+    );
     // The pole-balancing sign: push the cart the way the pole leans (u = −Kx, K_θ < 0).
     assert!(lqr.k[(0, 2)] < 0.0);
 }
@@ -42,8 +58,18 @@ fn continuous_gain_achieves_its_promised_cost() {
     let x0 = DVector::from_vec(vec![0.0, 0.0, 0.3, 0.0]);
     let promised = (x0.transpose() * &lqr.riccati.x * &x0)[(0, 0)];
     let stage = |x: &DVector<f64>| (x.transpose() * &q * x)[(0, 0)] + (k * x).norm_squared();
-    let slowest = lqr.riccati.closed_loop_poles.iter().map(|p| -p.0).fold(f64::INFINITY, f64::min);
-    let fastest = lqr.riccati.closed_loop_poles.iter().map(|p| p.0.hypot(p.1)).fold(0.0, f64::max);
+    let slowest = lqr
+        .riccati
+        .closed_loop_poles
+        .iter()
+        .map(|p| -p.0)
+        .fold(f64::INFINITY, f64::min);
+    let fastest = lqr
+        .riccati
+        .closed_loop_poles
+        .iter()
+        .map(|p| p.0.hypot(p.1))
+        .fold(0.0, f64::max);
     println!("closed-loop poles {:?}", lqr.riccati.closed_loop_poles);
     let h = 0.05 / fastest;
     let horizon = 20.0 / slowest;
@@ -61,7 +87,10 @@ fn continuous_gain_achieves_its_promised_cost() {
         cost += h / 6.0 * (stage(&x) + 2.0 * stage(&x2) + 2.0 * stage(&x3) + stage(&x4));
         x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
     }
-    assert!((cost - promised).abs() < 1e-6 * promised, "integrated {cost} vs x₀ᵀXx₀ = {promised}");
+    assert!(
+        (cost - promised).abs() < 1e-6 * promised,
+        "integrated {cost} vs x₀ᵀXx₀ = {promised}"
+    );
 }
 
 /// The discrete design at a short period approaches the continuous one (ZOH at 1 ms differs by
@@ -72,7 +101,11 @@ fn discrete_design_converges_to_the_continuous_one() {
     let d = design(LqrDesign::DiscreteZoh, 1e-3);
     let rel = (&d.k - &c.k).amax() / c.k.amax();
     assert!(rel < 1e-2, "K_c = {}, K_d = {}", c.k, d.k);
-    assert!(d.riccati.closed_loop_poles.iter().all(|p| p.0.hypot(p.1) < 1.0));
+    assert!(d
+        .riccati
+        .closed_loop_poles
+        .iter()
+        .all(|p| p.0.hypot(p.1) < 1.0));
     // At T = 0.1 s (the paper's period) the discrete gain is clearly different: ZOH matters there.
     let slow = design(LqrDesign::DiscreteZoh, 0.1);
     assert!((&slow.k - &c.k).amax() / c.k.amax() > 0.05);

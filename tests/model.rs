@@ -9,7 +9,10 @@ use loopsim::robot::RobotDescription;
 use nalgebra::{DMatrix, DVector};
 
 fn bundled() -> CartPendulum {
-    let desc = RobotDescription::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/cart_pendulum.urdf")).unwrap();
+    let desc = RobotDescription::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/cart_pendulum.urdf"),
+    )
+    .unwrap();
     CartPendulum::from_urdf(&desc, 9.8).unwrap()
 }
 
@@ -30,7 +33,9 @@ fn paper() -> CartPendulum {
 
 /// A fixed pseudo-random sequence in [-1, 1) (no dependency, reproducible).
 fn lcg(seed: &mut u64) -> f64 {
-    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
 }
 
@@ -68,7 +73,10 @@ fn energy_balance_holds_at_random_states() {
             })
             .sum();
         let power = model.power(&x, u);
-        assert!((de_dt - power).abs() < 1e-6 * (1.0 + power.abs()), "dE/dt {de_dt} vs power {power} at {x}");
+        assert!(
+            (de_dt - power).abs() < 1e-6 * (1.0 + power.abs()),
+            "dE/dt {de_dt} vs power {power} at {x}"
+        );
     }
 }
 
@@ -95,12 +103,28 @@ fn upright_linearisation_matches_closed_form() {
     let model = paper();
     let (a, b) = linearize(&model, &DVector::zeros(4), &DVector::zeros(1));
     let (mm, m, l, bb, g) = (1.378, 0.051, 0.325, 12.98, 9.8);
-    let a_ref = DMatrix::from_row_slice(4, 4, &[
-        0.0, 1.0, 0.0, 0.0,
-        0.0, -bb / mm, -m * g / mm, 0.0,
-        0.0, 0.0, 0.0, 1.0,
-        0.0, bb / (mm * l), (mm + m) * g / (mm * l), 0.0,
-    ]);
+    let a_ref = DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            0.0,
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            -bb / mm,
+            -m * g / mm,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            0.0,
+            bb / (mm * l),
+            (mm + m) * g / (mm * l),
+            0.0,
+        ],
+    );
     let b_ref = DMatrix::from_column_slice(4, 1, &[0.0, 1.0 / mm, 0.0, -1.0 / (mm * l)]);
     // Central differences with h = 1e-6 are accurate to ~1e-9 here.
     assert!((&a - &a_ref).amax() < 1e-7, "A = {a}, expected {a_ref}");
@@ -123,7 +147,14 @@ fn euler_model_reproduces_the_papers_a2() {
     for i in 0..4 {
         for j in 0..4 {
             // The paper prints 4 to 5 significant digits.
-            assert!((ad[(i, j)] - printed[i][j]).abs() < 6e-4, "A2({},{}) = {} vs printed {}", i + 1, j + 1, ad[(i, j)], printed[i][j]);
+            assert!(
+                (ad[(i, j)] - printed[i][j]).abs() < 6e-4,
+                "A2({},{}) = {} vs printed {}",
+                i + 1,
+                j + 1,
+                ad[(i, j)],
+                printed[i][j]
+            );
         }
     }
     // And the Euler step of the nonlinear model agrees with the linear map near upright, up to the
@@ -131,7 +162,10 @@ fn euler_model_reproduces_the_papers_a2() {
     let x = DVector::from_vec(vec![0.01, -0.02, 0.001, 0.003]);
     let step = euler_step(&model, &x, &DVector::zeros(1), 0.1);
     let err = (&step - &ad * &x).amax();
-    assert!(err < 1e-7, "nonlinear Euler step differs from the linear map by {err:e}");
+    assert!(
+        err < 1e-7,
+        "nonlinear Euler step differs from the linear map by {err:e}"
+    );
 }
 
 /// The exact ZOH discretisation tends to the Euler one as T → 0 and agrees with integrating the
@@ -155,4 +189,43 @@ fn zoh_discretisation_matches_integration() {
     }
     let zoh = &ad * &x0 + &bd * u;
     assert!((zoh - x).amax() < 1e-10);
+}
+
+/// The model refuses a URDF whose geometry or dynamics it cannot represent, naming the line.
+#[test]
+fn urdf_the_model_cannot_represent_is_rejected() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/cart_pendulum.urdf");
+    let source = std::fs::read_to_string(&path).unwrap();
+    let cases = [
+        (
+            "<axis xyz=\"0 1 0\"/>",
+            "<axis xyz=\"1 0 0\"/>",
+            "hinge axis",
+        ),
+        (
+            "<origin xyz=\"0 0 0.325\" rpy=\"0 0 0\"/>\n      <mass",
+            "<origin xyz=\"0.1 0 0.325\" rpy=\"0 0 0\"/>\n      <mass",
+            "centre of mass",
+        ),
+        (
+            "<dynamics damping=\"0\" friction=\"0\"/>",
+            "<dynamics damping=\"0\" friction=\"0.1\"/>",
+            "Coulomb friction",
+        ),
+        ("effort=\"100\"", "effort=\"0\"", "effort limit 0"),
+        (
+            "<axis xyz=\"1 0 0\"/>",
+            "<axis xyz=\"1 0 1\"/>",
+            "not horizontal",
+        ),
+    ];
+    for (from, to, expect) in cases {
+        assert!(source.contains(from), "{from}");
+        let desc = RobotDescription::from_source(&path, source.replacen(from, to, 1)).unwrap();
+        let err = CartPendulum::from_urdf(&desc, 9.8).unwrap_err().to_string();
+        assert!(
+            err.contains(expect) && err.contains("cart_pendulum.urdf:"),
+            "{to}: {err}"
+        );
+    }
 }

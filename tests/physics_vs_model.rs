@@ -11,7 +11,10 @@ use loopsim::plant::PlantKind;
 /// f32 rounding differences between machines; twice the measurement would already be a regression.
 #[test]
 fn passive_release_matches_the_model() {
-    let report = run_quiet(&scenario("cart_pendulum_release.toml", &[("path = \"cart_pendulum_release.rrd\"", "")]));
+    let report = run_quiet(&scenario(
+        "cart_pendulum_release.toml",
+        &[("path = \"cart_pendulum_release.rrd\"", "")],
+    ));
     let d = max_diff(&report, "theta");
     assert!(d < 6.0e-3, "max |Δθ| = {d:e} rad");
     // The pole really falls: the run is not trivially at rest.
@@ -24,16 +27,37 @@ fn passive_release_matches_the_model() {
 /// the error is 1.99e-2, close to MuJoCo's 2.5e-2 with one step per ms).
 #[test]
 fn disagreement_is_first_order_in_the_step() {
-    let coarse = max_diff(&run_quiet(&scenario("cart_pendulum_release.toml", &[])), "theta");
+    let coarse = max_diff(
+        &run_quiet(&scenario("cart_pendulum_release.toml", &[])),
+        "theta",
+    );
     let fine = max_diff(
-        &run_quiet(&scenario("cart_pendulum_release.toml", &[("dt_s = 0.001", "dt_s = 0.0005"), ("period_s = 0.001", "period_s = 0.0005")])),
+        &run_quiet(&scenario(
+            "cart_pendulum_release.toml",
+            &[
+                ("dt_s = 0.001", "dt_s = 0.0005"),
+                ("period_s = 0.001", "period_s = 0.0005"),
+            ],
+        )),
         "theta",
     );
     let ratio = coarse / fine;
-    assert!((1.5..2.5).contains(&ratio), "Δθ {coarse:e} at 1 ms vs {fine:e} at 0.5 ms: ratio {ratio}");
-    let one_iteration = max_diff(&run_quiet(&scenario("cart_pendulum_release.toml", &[("dt_s = 0.001", "dt_s = 0.001\nsolver_iterations = 1")])), "theta");
+    assert!(
+        (1.5..2.5).contains(&ratio),
+        "Δθ {coarse:e} at 1 ms vs {fine:e} at 0.5 ms: ratio {ratio}"
+    );
+    let one_iteration = max_diff(
+        &run_quiet(&scenario(
+            "cart_pendulum_release.toml",
+            &[("dt_s = 0.001", "dt_s = 0.001\nsolver_iterations = 1")],
+        )),
+        "theta",
+    );
     let ratio = one_iteration / coarse;
-    assert!((3.0..5.5).contains(&ratio), "1 iteration {one_iteration:e} vs 4 iterations {coarse:e}: ratio {ratio}");
+    assert!(
+        (3.0..5.5).contains(&ratio),
+        "1 iteration {one_iteration:e} vs 4 iterations {coarse:e}: ratio {ratio}"
+    );
 }
 
 /// The same continuous LQR (Q = diag(1, 1, 10, 1), R = 1) on both plants from 0.3 rad, 5 s.
@@ -54,10 +78,19 @@ fn lqr_stabilises_both_plants() {
     for trace in &report.traces {
         let theta = &trace.states[2];
         assert!(trace.divergence.is_none());
-        assert!(theta.last().unwrap().abs() < 1e-3, "{:?}: final θ = {}", trace.plant, theta.last().unwrap());
+        assert!(
+            theta.last().unwrap().abs() < 1e-3,
+            "{:?}: final θ = {}",
+            trace.plant,
+            theta.last().unwrap()
+        );
         let last_second = &theta[theta.len() - 1000..];
         let worst = last_second.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        assert!(worst < 2e-3, "{:?}: |θ| up to {worst} in the last second", trace.plant);
+        assert!(
+            worst < 2e-3,
+            "{:?}: |θ| up to {worst} in the last second",
+            trace.plant
+        );
         // The initial push is well inside the 100 N actuator bound: no saturation in this case.
         assert!(trace.peak_input()[0] < 100.0);
     }
@@ -70,11 +103,19 @@ fn lqr_stabilises_both_plants() {
 fn effort_limit_saturates_both_plants() {
     let s = scenario(
         "cart_pendulum_release.toml",
-        &[("u = [0.0]", "u = [500.0]"), ("duration_s = 5.0", "duration_s = 1.0"), ("theta = 0.2", "theta = 0.0")],
+        &[
+            ("u = [0.0]", "u = [500.0]"),
+            ("duration_s = 5.0", "duration_s = 1.0"),
+            ("theta = 0.2", "theta = 0.0"),
+        ],
     );
     let report = run_quiet(&s);
     for trace in &report.traces {
-        assert!(trace.inputs[0].iter().all(|&u| u == 100.0), "{:?} applied more than the limit", trace.plant);
+        assert!(
+            trace.inputs[0].iter().all(|&u| u == 100.0),
+            "{:?} applied more than the limit",
+            trace.plant
+        );
         assert!(trace.commands[0].iter().all(|&u| u == 500.0));
     }
     let dx = max_diff(&report, "x");

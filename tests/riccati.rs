@@ -24,8 +24,18 @@ fn dare_scalar_closed_form() {
     let (a, b, q, r) = (1.2_f64, 0.5_f64, 2.0_f64, 0.3_f64);
     let (qa, qb, qc) = (b * b, r - a * a * r - q * b * b, -q * r);
     let x_ref = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
-    let sol = dare(&DMatrix::from_element(1, 1, a), &DMatrix::from_element(1, 1, b), &DMatrix::from_element(1, 1, q), &DMatrix::from_element(1, 1, r)).unwrap();
-    assert!((sol.x[(0, 0)] - x_ref).abs() < 1e-12 * x_ref, "{} vs {x_ref}", sol.x[(0, 0)]);
+    let sol = dare(
+        &DMatrix::from_element(1, 1, a),
+        &DMatrix::from_element(1, 1, b),
+        &DMatrix::from_element(1, 1, q),
+        &DMatrix::from_element(1, 1, r),
+    )
+    .unwrap();
+    assert!(
+        (sol.x[(0, 0)] - x_ref).abs() < 1e-12 * x_ref,
+        "{} vs {x_ref}",
+        sol.x[(0, 0)]
+    );
     let k_ref = a * b * x_ref / (r + b * b * x_ref);
     assert!((sol.k[(0, 0)] - k_ref).abs() < 1e-12);
 }
@@ -46,6 +56,12 @@ fn unstabilisable_system_is_an_error_not_a_gain() {
 fn indefinite_weights_are_rejected() {
     let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
     let b = DMatrix::from_column_slice(2, 1, &[0.0, 1.0]);
-    assert!(care(&a, &b, &DMatrix::from_diagonal_element(2, 2, -1.0), &DMatrix::identity(1, 1)).is_err());
+    assert!(care(
+        &a,
+        &b,
+        &DMatrix::from_diagonal_element(2, 2, -1.0),
+        &DMatrix::identity(1, 1)
+    )
+    .is_err());
     assert!(care(&a, &b, &DMatrix::identity(2, 2), &DMatrix::zeros(1, 1)).is_err());
 }

@@ -59,7 +59,16 @@ impl Lqr {
                 dare(&ad, &bd, q, r)?
             }
         };
-        Ok(Self { k: riccati.k.clone(), x0, u0, period_s, design, riccati, a, b })
+        Ok(Self {
+            k: riccati.k.clone(),
+            x0,
+            u0,
+            period_s,
+            design,
+            riccati,
+            a,
+            b,
+        })
     }
 }
 

@@ -52,18 +52,28 @@ impl CartPendulum {
     /// on the cart (the pole), a horizontal rail, a hinge axis with hinge × ẑ = rail direction,
     /// and the pole's centre of mass straight above the hinge at zero angle.
     pub fn from_urdf(desc: &RobotDescription, gravity: f64) -> Result<Self> {
-        let bad = |needle: &str, msg: String, help: &str| Error::input(desc.locate(needle), msg, help);
-        let moving: Vec<&urdf_rs::Joint> = desc.urdf.joints.iter().filter(|j| joint_kind(j) != JointKind::Fixed).collect();
-        let cart_joint = match moving.iter().filter(|j| joint_kind(j) == JointKind::Prismatic).collect::<Vec<_>>()[..] {
-            [j] => *j,
-            _ => {
-                return Err(bad(
+        let bad =
+            |needle: &str, msg: String, help: &str| Error::input(desc.locate(needle), msg, help);
+        let moving: Vec<&urdf_rs::Joint> = desc
+            .urdf
+            .joints
+            .iter()
+            .filter(|j| joint_kind(j) != JointKind::Fixed)
+            .collect();
+        let cart_joint =
+            match moving
+                .iter()
+                .filter(|j| joint_kind(j) == JointKind::Prismatic)
+                .collect::<Vec<_>>()[..]
+            {
+                [j] => *j,
+                _ => return Err(bad(
                     "<robot",
-                    "the cart-pendulum model needs exactly one prismatic joint (the cart's rail)".into(),
+                    "the cart-pendulum model needs exactly one prismatic joint (the cart's rail)"
+                        .into(),
                     "describe the cart as the child of one <joint type=\"prismatic\">",
-                ))
-            }
-        };
+                )),
+            };
         let pole_joint = match moving.iter().filter(|j| joint_kind(j) == JointKind::Revolute).collect::<Vec<_>>()[..] {
             [j] => *j,
             _ => {
@@ -75,18 +85,31 @@ impl CartPendulum {
             }
         };
         if moving.len() != 2 {
-            return Err(bad("<robot", format!("the cart-pendulum model has two moving joints, the URDF has {}", moving.len()), "remove the extra joints or make them fixed"));
+            return Err(bad(
+                "<robot",
+                format!(
+                    "the cart-pendulum model has two moving joints, the URDF has {}",
+                    moving.len()
+                ),
+                "remove the extra joints or make them fixed",
+            ));
         }
         let jloc = |j: &urdf_rs::Joint| desc.joint_location(&j.name);
         if pole_joint.parent.link != cart_joint.child.link {
             return Err(Error::input(
                 jloc(pole_joint),
-                format!("the hinge `{}` is attached to `{}`, not to the cart `{}`", pole_joint.name, pole_joint.parent.link, cart_joint.child.link),
+                format!(
+                    "the hinge `{}` is attached to `{}`, not to the cart `{}`",
+                    pole_joint.name, pole_joint.parent.link, cart_joint.child.link
+                ),
                 "make the cart link the hinge's <parent>",
             ));
         }
         for link in &desc.urdf.links {
-            if link.inertial.mass.value > 0.0 && link.name != cart_joint.child.link && link.name != pole_joint.child.link {
+            if link.inertial.mass.value > 0.0
+                && link.name != cart_joint.child.link
+                && link.name != pole_joint.child.link
+            {
                 return Err(Error::input(
                     desc.joint_location(&link.name),
                     format!("link `{}` has mass but is neither the cart nor the pole", link.name),
@@ -98,12 +121,20 @@ impl CartPendulum {
         let pole = desc.link(&pole_joint.child.link).expect("validated link");
 
         let poses = desc.forward_kinematics(&Default::default());
-        let rail = (poses[&cart_joint.parent.link] * pose_of(&cart_joint.origin)).rotation * joint_axis(cart_joint);
+        let rail = (poses[&cart_joint.parent.link] * pose_of(&cart_joint.origin)).rotation
+            * joint_axis(cart_joint);
         let hinge_frame = poses[&pole_joint.parent.link] * pose_of(&pole_joint.origin);
         let hinge = hinge_frame.rotation * joint_axis(pole_joint);
         let up = Vector3::z();
         if rail.dot(&up).abs() > AXIS_TOL {
-            return Err(Error::input(jloc(cart_joint), format!("the rail axis {:?} is not horizontal (gravity is along −z)", rail.as_slice()), "give the prismatic joint a horizontal <axis>, for example xyz=\"1 0 0\""));
+            return Err(Error::input(
+                jloc(cart_joint),
+                format!(
+                    "the rail axis {:?} is not horizontal (gravity is along −z)",
+                    rail.as_slice()
+                ),
+                "give the prismatic joint a horizontal <axis>, for example xyz=\"1 0 0\"",
+            ));
         }
         if (hinge.cross(&up) - rail).norm() > 1e-6 {
             return Err(Error::input(
@@ -125,7 +156,9 @@ impl CartPendulum {
             ));
         }
         let i = &pole.inertial.inertia;
-        let tensor = nalgebra::Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+        let tensor = nalgebra::Matrix3::new(
+            i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+        );
         let r = (pole_pose.rotation * inertial.rotation).to_rotation_matrix();
         let j_world = r.matrix() * tensor * r.matrix().transpose();
         let pole_inertia = hinge.dot(&(j_world * hinge));
@@ -142,10 +175,20 @@ impl CartPendulum {
             }
         }
         if cart_dyn.effort_limit <= 0.0 {
-            return Err(Error::input(jloc(cart_joint), format!("the cart joint `{}` has effort limit {} N: no force could move it", cart_joint.name, cart_dyn.effort_limit), "set <limit effort=\"...\"> to the actuator's largest force in newtons"));
+            return Err(Error::input(
+                jloc(cart_joint),
+                format!(
+                    "the cart joint `{}` has effort limit {} N: no force could move it",
+                    cart_joint.name, cart_dyn.effort_limit
+                ),
+                "set <limit effort=\"...\"> to the actuator's largest force in newtons",
+            ));
         }
         if !(gravity.is_finite() && gravity >= 0.0) {
-            return Err(Error::design(format!("gravity {gravity} m/s² is not a finite, non-negative number"), "set [world] gravity_m_s2, e.g. 9.8"));
+            return Err(Error::design(
+                format!("gravity {gravity} m/s² is not a finite, non-negative number"),
+                "set [world] gravity_m_s2, e.g. 9.8",
+            ));
         }
         let params = CartPendulumParams {
             cart_mass: cart.inertial.mass.value,
@@ -162,7 +205,12 @@ impl CartPendulum {
 
     /// A model from explicit parameters, mapped to the named URDF joints.
     pub fn new(params: CartPendulumParams, cart_joint: &str, pole_joint: &str) -> Self {
-        let sv = |name: &str, joint: &str, quantity, unit| StateVar { name: name.into(), joint: joint.into(), quantity, unit };
+        let sv = |name: &str, joint: &str, quantity, unit| StateVar {
+            name: name.into(),
+            joint: joint.into(),
+            quantity,
+            unit,
+        };
         let layout = Layout {
             states: vec![
                 sv("x", cart_joint, Quantity::Position, "m"),
@@ -170,7 +218,12 @@ impl CartPendulum {
                 sv("theta", pole_joint, Quantity::Position, "rad"),
                 sv("theta_dot", pole_joint, Quantity::Velocity, "rad/s"),
             ],
-            inputs: vec![InputVar { name: "force".into(), joint: cart_joint.into(), unit: "N", limit: params.force_limit }],
+            inputs: vec![InputVar {
+                name: "force".into(),
+                joint: cart_joint.into(),
+                unit: "N",
+                limit: params.force_limit,
+            }],
         };
         Self { params, layout }
     }
@@ -207,6 +260,11 @@ impl Model for CartPendulum {
         let f1 = u[0] - p.cart_damping * x[1] + ml * s * x[3] * x[3];
         let f2 = ml * p.gravity * s - p.pole_damping * x[3];
         let det = m11 * m22 - m12 * m12;
-        DVector::from_vec(vec![x[1], (m22 * f1 - m12 * f2) / det, x[3], (m11 * f2 - m12 * f1) / det])
+        DVector::from_vec(vec![
+            x[1],
+            (m22 * f1 - m12 * f2) / det,
+            x[3],
+            (m11 * f2 - m12 * f1) / det,
+        ])
     }
 }

@@ -54,7 +54,12 @@ impl Layout {
 
     /// Clamps each input to its actuator limit.
     pub fn saturate(&self, u: &DVector<f64>) -> DVector<f64> {
-        DVector::from_iterator(u.len(), u.iter().zip(&self.inputs).map(|(v, i)| v.clamp(-i.limit, i.limit)))
+        DVector::from_iterator(
+            u.len(),
+            u.iter()
+                .zip(&self.inputs)
+                .map(|(v, i)| v.clamp(-i.limit, i.limit)),
+        )
     }
 }
 
@@ -92,7 +97,11 @@ pub fn euler_step(model: &dyn Model, x: &DVector<f64>, u: &DVector<f64>, dt: f64
 ///
 /// The step is scaled per entry (h = 1e-6·max(1, |xᵢ|)), which gives about 1e-9 relative accuracy
 /// for smooth models.
-pub fn linearize(model: &dyn Model, x: &DVector<f64>, u: &DVector<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+pub fn linearize(
+    model: &dyn Model,
+    x: &DVector<f64>,
+    u: &DVector<f64>,
+) -> (DMatrix<f64>, DMatrix<f64>) {
     let n = x.len();
     let m = u.len();
     let mut a = DMatrix::zeros(n, n);
@@ -102,14 +111,20 @@ pub fn linearize(model: &dyn Model, x: &DVector<f64>, u: &DVector<f64>) -> (DMat
         let (mut xp, mut xm) = (x.clone(), x.clone());
         xp[j] += h;
         xm[j] -= h;
-        a.set_column(j, &((model.derivative(&xp, u) - model.derivative(&xm, u)) / (2.0 * h)));
+        a.set_column(
+            j,
+            &((model.derivative(&xp, u) - model.derivative(&xm, u)) / (2.0 * h)),
+        );
     }
     for j in 0..m {
         let h = 1e-6 * u[j].abs().max(1.0);
         let (mut up, mut um) = (u.clone(), u.clone());
         up[j] += h;
         um[j] -= h;
-        b.set_column(j, &((model.derivative(x, &up) - model.derivative(x, &um)) / (2.0 * h)));
+        b.set_column(
+            j,
+            &((model.derivative(x, &up) - model.derivative(x, &um)) / (2.0 * h)),
+        );
     }
     (a, b)
 }
@@ -122,10 +137,17 @@ pub fn discretize_zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, t: f64) -> (DMatrix<f6
     aug.view_mut((0, 0), (n, n)).copy_from(&(a * t));
     aug.view_mut((0, n), (n, m)).copy_from(&(b * t));
     let e = aug.exp();
-    (e.view((0, 0), (n, n)).into_owned(), e.view((0, n), (n, m)).into_owned())
+    (
+        e.view((0, 0), (n, n)).into_owned(),
+        e.view((0, n), (n, m)).into_owned(),
+    )
 }
 
 /// Forward-Euler discretisation of (A, B): (I + T A, T B).
-pub fn discretize_euler(a: &DMatrix<f64>, b: &DMatrix<f64>, t: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+pub fn discretize_euler(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    t: f64,
+) -> (DMatrix<f64>, DMatrix<f64>) {
     (DMatrix::identity(a.nrows(), a.ncols()) + a * t, b * t)
 }

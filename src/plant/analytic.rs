@@ -17,8 +17,18 @@ pub struct AnalyticPlant {
 }
 
 impl AnalyticPlant {
-    pub fn new(model: Arc<dyn Model>, robot: Arc<RobotDescription>, x0: DVector<f64>, dt_s: f64) -> Self {
-        Self { model, robot, x: x0, dt_s }
+    pub fn new(
+        model: Arc<dyn Model>,
+        robot: Arc<RobotDescription>,
+        x0: DVector<f64>,
+        dt_s: f64,
+    ) -> Self {
+        Self {
+            model,
+            robot,
+            x: x0,
+            dt_s,
+        }
     }
 }
 

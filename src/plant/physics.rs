@@ -59,13 +59,20 @@ fn to_iso(p: &Pose) -> Isometry3<f64> {
     let r = p.rotation;
     Isometry3::from_parts(
         Translation3::new(t.x as f64, t.y as f64, t.z as f64),
-        UnitQuaternion::from_quaternion(Quaternion::new(r.w as f64, r.x as f64, r.y as f64, r.z as f64)),
+        UnitQuaternion::from_quaternion(Quaternion::new(
+            r.w as f64, r.x as f64, r.y as f64, r.z as f64,
+        )),
     )
 }
 
 impl PhysicsPlant {
     /// Loads `robot` into a new rapier world and sets the initial state `x0` (layout order).
-    pub fn new(robot: &Arc<RobotDescription>, layout: &Layout, settings: &PhysicsSettings, x0: &DVector<f64>) -> Result<Self> {
+    pub fn new(
+        robot: &Arc<RobotDescription>,
+        layout: &Layout,
+        settings: &PhysicsSettings,
+        x0: &DVector<f64>,
+    ) -> Result<Self> {
         let options = UrdfLoaderOptions {
             make_roots_fixed: true,
             enable_joint_collisions: false,
@@ -74,8 +81,16 @@ impl PhysicsPlant {
         };
         let mesh_dir = robot.path.parent().unwrap_or(std::path::Path::new("."));
         let urdf_robot = UrdfRobot::from_robot(&robot.urdf, options, mesh_dir);
-        let link_names: Vec<String> = urdf_robot.links.iter().map(|l| robot.urdf.links[l.urdf_link_index].name.clone()).collect();
-        let joint_names: Vec<String> = urdf_robot.joints.iter().map(|j| robot.urdf.joints[j.urdf_joint_index].name.clone()).collect();
+        let link_names: Vec<String> = urdf_robot
+            .links
+            .iter()
+            .map(|l| robot.urdf.links[l.urdf_link_index].name.clone())
+            .collect();
+        let joint_names: Vec<String> = urdf_robot
+            .joints
+            .iter()
+            .map(|j| robot.urdf.joints[j.urdf_joint_index].name.clone())
+            .collect();
 
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -settings.gravity_m_s2 as Real);
@@ -87,18 +102,36 @@ impl PhysicsPlant {
             &mut world.multibody_joints,
             UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
         );
-        let links: Vec<(String, RigidBodyHandle)> = link_names.into_iter().zip(handles.links.iter().map(|l| l.body)).collect();
+        let links: Vec<(String, RigidBodyHandle)> = link_names
+            .into_iter()
+            .zip(handles.links.iter().map(|l| l.body))
+            .collect();
         let by_name: HashMap<&str, &rapier3d_urdf::UrdfJointHandle<Option<MultibodyJointHandle>>> =
-            joint_names.iter().map(String::as_str).zip(handles.joints.iter()).collect();
+            joint_names
+                .iter()
+                .map(String::as_str)
+                .zip(handles.joints.iter())
+                .collect();
 
         let mut mb_handle = None;
         let mut lookup = |joint_name: &str| -> Result<MbJoint> {
             let urdf_joint = robot.joint(joint_name).ok_or_else(|| {
-                Error::input(robot.locate("<robot"), format!("the model expects a joint `{joint_name}` that the URDF lacks"), "name the joints as the model expects")
+                Error::input(
+                    robot.locate("<robot"),
+                    format!("the model expects a joint `{joint_name}` that the URDF lacks"),
+                    "name the joints as the model expects",
+                )
             })?;
-            let h = by_name.get(joint_name).and_then(|h| h.joint.map(|j| (j, h.link1, h.link2))).ok_or_else(|| {
-                Error::input(robot.joint_location(joint_name), format!("rapier could not build joint `{joint_name}` as a multibody joint"), "check that the URDF is a tree (no loops) with one root")
-            })?;
+            let h = by_name
+                .get(joint_name)
+                .and_then(|h| h.joint.map(|j| (j, h.link1, h.link2)))
+                .ok_or_else(|| {
+                    Error::input(
+                        robot.joint_location(joint_name),
+                        format!("rapier could not build joint `{joint_name}` as a multibody joint"),
+                        "check that the URDF is a tree (no loops) with one root",
+                    )
+                })?;
             mb_handle.get_or_insert(h.0);
             let (_, link_id) = world.multibody_joints.get(h.0).expect("inserted joint");
             let kind = joint_kind(urdf_joint);
@@ -106,17 +139,45 @@ impl PhysicsPlant {
                 JointKind::Prismatic => 0,
                 JointKind::Revolute => 3,
                 _ => {
-                    return Err(Error::input(robot.joint_location(joint_name), format!("joint `{joint_name}` is neither prismatic nor revolute"), "loopsim drives prismatic, revolute and continuous joints"))
+                    return Err(Error::input(
+                        robot.joint_location(joint_name),
+                        format!("joint `{joint_name}` is neither prismatic nor revolute"),
+                        "loopsim drives prismatic, revolute and continuous joints",
+                    ))
                 }
             };
             let axis_in_parent = pose_of(&urdf_joint.origin).rotation * joint_axis(urdf_joint);
-            Ok(MbJoint { link_id, coord, kind, child: h.2, parent: h.1, axis_in_parent })
+            Ok(MbJoint {
+                link_id,
+                coord,
+                kind,
+                child: h.2,
+                parent: h.1,
+                axis_in_parent,
+            })
         };
-        let state_joints = layout.states.iter().map(|s| lookup(&s.joint)).collect::<Result<Vec<_>>>()?;
-        let input_joints = layout.inputs.iter().map(|s| lookup(&s.joint)).collect::<Result<Vec<_>>>()?;
-        let mb_handle = mb_handle.ok_or_else(|| Error::input(robot.locate("<robot"), "the URDF has no moving joint", "add a prismatic or revolute joint"))?;
+        let state_joints = layout
+            .states
+            .iter()
+            .map(|s| lookup(&s.joint))
+            .collect::<Result<Vec<_>>>()?;
+        let input_joints = layout
+            .inputs
+            .iter()
+            .map(|s| lookup(&s.joint))
+            .collect::<Result<Vec<_>>>()?;
+        let mb_handle = mb_handle.ok_or_else(|| {
+            Error::input(
+                robot.locate("<robot"),
+                "the URDF has no moving joint",
+                "add a prismatic or revolute joint",
+            )
+        })?;
 
-        let (mb, _) = world.multibody_joints.get_mut(mb_handle).expect("inserted multibody");
+        let (mb, _) = world
+            .multibody_joints
+            .get_mut(mb_handle)
+            .expect("inserted multibody");
         // The root settles (fixed) on the first forward kinematics; DoF vectors are final after it.
         mb.forward_kinematics(&world.bodies, true);
         mb.damping_mut().fill(0.0);
@@ -124,34 +185,67 @@ impl PhysicsPlant {
             if joint_kind(joint) == JointKind::Fixed {
                 continue;
             }
-            let Some(Some(h)) = by_name.get(joint.name.as_str()).map(|h| h.joint) else { continue };
-            let Some((_, link_id)) = world.multibody_joints.get(h) else { continue };
-            let (mb, _) = world.multibody_joints.get_mut(mb_handle).expect("inserted multibody");
+            let Some(Some(h)) = by_name.get(joint.name.as_str()).map(|h| h.joint) else {
+                continue;
+            };
+            let Some((_, link_id)) = world.multibody_joints.get(h) else {
+                continue;
+            };
+            let (mb, _) = world
+                .multibody_joints
+                .get_mut(mb_handle)
+                .expect("inserted multibody");
             let dof = mb.link(link_id).expect("link").assembly_id();
             let d = robot.dynamics_of(joint);
             mb.damping_mut()[dof] = d.damping as Real;
             mb.frictions_mut()[dof] = d.friction as Real;
         }
 
-        let mut plant = Self { world, layout: layout.clone(), mb_handle, state_joints, input_joints, links, dt_s: settings.dt_s };
+        let mut plant = Self {
+            world,
+            layout: layout.clone(),
+            mb_handle,
+            state_joints,
+            input_joints,
+            links,
+            dt_s: settings.dt_s,
+        };
         plant.set_state(x0);
         Ok(plant)
     }
 
     /// Sets joint coordinates and velocities (the loader resets coordinates to zero).
     pub fn set_state(&mut self, x: &DVector<f64>) {
-        let (mb, _) = self.world.multibody_joints.get_mut(self.mb_handle).expect("multibody");
-        let mut disp = vec![0.0 as Real; mb.ndofs()];
-        for ((var, joint), value) in self.layout.states.iter().zip(&self.state_joints).zip(x.iter()) {
+        let (mb, _) = self
+            .world
+            .multibody_joints
+            .get_mut(self.mb_handle)
+            .expect("multibody");
+        let mut disp: Vec<Real> = vec![0.0; mb.ndofs()];
+        for ((var, joint), value) in self
+            .layout
+            .states
+            .iter()
+            .zip(&self.state_joints)
+            .zip(x.iter())
+        {
             let link = mb.link(joint.link_id).expect("link");
             let dof = link.assembly_id();
             match var.quantity {
-                Quantity::Position => disp[dof] = *value as Real - link.joint().coords()[joint.coord],
+                Quantity::Position => {
+                    disp[dof] = *value as Real - link.joint().coords()[joint.coord]
+                }
                 Quantity::Velocity => {}
             }
         }
         mb.apply_displacements(&disp);
-        for ((var, joint), value) in self.layout.states.iter().zip(&self.state_joints).zip(x.iter()) {
+        for ((var, joint), value) in self
+            .layout
+            .states
+            .iter()
+            .zip(&self.state_joints)
+            .zip(x.iter())
+        {
             if var.quantity == Quantity::Velocity {
                 let dof = mb.link(joint.link_id).expect("link").assembly_id();
                 mb.generalized_velocity_mut()[dof] = *value as Real;
@@ -181,16 +275,24 @@ impl Plant for PhysicsPlant {
     }
 
     fn state(&self) -> DVector<f64> {
-        let (mb, _) = self.world.multibody_joints.get(self.mb_handle).expect("multibody");
+        let (mb, _) = self
+            .world
+            .multibody_joints
+            .get(self.mb_handle)
+            .expect("multibody");
         DVector::from_iterator(
             self.layout.states.len(),
-            self.layout.states.iter().zip(&self.state_joints).map(|(var, joint)| {
-                let link = mb.link(joint.link_id).expect("link");
-                match var.quantity {
-                    Quantity::Position => link.joint().coords()[joint.coord] as f64,
-                    Quantity::Velocity => mb.joint_velocity(link)[0] as f64,
-                }
-            }),
+            self.layout
+                .states
+                .iter()
+                .zip(&self.state_joints)
+                .map(|(var, joint)| {
+                    let link = mb.link(joint.link_id).expect("link");
+                    match var.quantity {
+                        Quantity::Position => link.joint().coords()[joint.coord] as f64,
+                        Quantity::Velocity => mb.joint_velocity(link)[0] as f64,
+                    }
+                }),
         )
     }
 
@@ -227,7 +329,11 @@ impl Plant for PhysicsPlant {
     }
 
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {
-        let mut poses: Vec<_> = self.links.iter().map(|(name, h)| (name.clone(), to_iso(self.world.bodies[*h].position()))).collect();
+        let mut poses: Vec<_> = self
+            .links
+            .iter()
+            .map(|(name, h)| (name.clone(), to_iso(self.world.bodies[*h].position())))
+            .collect();
         poses.sort_by(|a, b| a.0.cmp(&b.0));
         poses
     }

@@ -23,7 +23,10 @@ use crate::sim::Trace;
 pub const TIMELINE: &str = "sim_time";
 
 fn rec_err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Recording { path: path.to_path_buf(), message: e.to_string() }
+    Error::Recording {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 fn color(plant: PlantKind) -> rerun::Color {
@@ -34,50 +37,118 @@ fn color(plant: PlantKind) -> rerun::Color {
 }
 
 /// Writes `traces` (one per plant) to a new `.rrd` file at `path`.
-pub fn write_recording(path: &Path, app: &str, scenario_text: &str, robot: &RobotDescription, traces: &[Trace]) -> Result<()> {
-    let rec = RecordingStreamBuilder::new(rerun::ApplicationId::new_or_unknown(format!("loopsim/{app}"))).save(path).map_err(|e| rec_err(path, e))?;
+pub fn write_recording(
+    path: &Path,
+    app: &str,
+    scenario_text: &str,
+    robot: &RobotDescription,
+    traces: &[Trace],
+) -> Result<()> {
+    let rec = RecordingStreamBuilder::new(rerun::ApplicationId::new_or_unknown(format!(
+        "loopsim/{app}"
+    )))
+    .save(path)
+    .map_err(|e| rec_err(path, e))?;
     log_all(&rec, scenario_text, robot, traces).map_err(|e| rec_err(path, e))?;
     rec.flush_blocking().map_err(|e| rec_err(path, e))?;
     Ok(())
 }
 
-fn log_all(rec: &RecordingStream, scenario_text: &str, robot: &RobotDescription, traces: &[Trace]) -> std::result::Result<(), Box<dyn std::error::Error>> {
-    rec.log_static("meta/scenario", &rerun::TextDocument::new(scenario_text).with_media_type(rerun::MediaType::plain_text()))?;
-    rec.log_static("meta/loopsim", &rerun::TextDocument::new(format!("loopsim {}", env!("CARGO_PKG_VERSION"))))?;
+fn log_all(
+    rec: &RecordingStream,
+    scenario_text: &str,
+    robot: &RobotDescription,
+    traces: &[Trace],
+) -> std::result::Result<(), Box<dyn std::error::Error>> {
+    rec.log_static(
+        "meta/scenario",
+        &rerun::TextDocument::new(scenario_text).with_media_type(rerun::MediaType::plain_text()),
+    )?;
+    rec.log_static(
+        "meta/loopsim",
+        &rerun::TextDocument::new(format!("loopsim {}", env!("CARGO_PKG_VERSION"))),
+    )?;
     rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
 
     for trace in traces {
         let plant = trace.plant.name();
         log_shapes(rec, robot, trace.plant)?;
         // Link poses, one column per link.
-        let mut links: Vec<&str> = trace.poses.first().map(|p| p.iter().map(|(n, _)| n.as_str()).collect()).unwrap_or_default();
+        let mut links: Vec<&str> = trace
+            .poses
+            .first()
+            .map(|p| p.iter().map(|(n, _)| n.as_str()).collect())
+            .unwrap_or_default();
         links.sort();
         for (li, link) in links.iter().enumerate() {
-            let translations: Vec<[f32; 3]> = trace.poses.iter().map(|p| {
-                let t = p[li].1.translation.vector;
-                [t.x as f32, t.y as f32, t.z as f32]
-            }).collect();
-            let rotations: Vec<rerun::Quaternion> = trace.poses.iter().map(|p| {
-                let q = p[li].1.rotation.into_inner();
-                rerun::Quaternion::from_xyzw([q.i as f32, q.j as f32, q.k as f32, q.w as f32])
-            }).collect();
+            let translations: Vec<[f32; 3]> = trace
+                .poses
+                .iter()
+                .map(|p| {
+                    let t = p[li].1.translation.vector;
+                    [t.x as f32, t.y as f32, t.z as f32]
+                })
+                .collect();
+            let rotations: Vec<rerun::Quaternion> = trace
+                .poses
+                .iter()
+                .map(|p| {
+                    let q = p[li].1.rotation.into_inner();
+                    rerun::Quaternion::from_xyzw([q.i as f32, q.j as f32, q.k as f32, q.w as f32])
+                })
+                .collect();
             rec.send_columns(
                 format!("world/{plant}/{link}"),
-                [TimeColumn::new_duration_secs(TIMELINE, trace.t_s.iter().copied())],
-                rerun::Transform3D::update_fields().with_many_translation(translations).with_many_quaternion(rotations).columns_of_unit_batches()?,
+                [TimeColumn::new_duration_secs(
+                    TIMELINE,
+                    trace.t_s.iter().copied(),
+                )],
+                rerun::Transform3D::update_fields()
+                    .with_many_translation(translations)
+                    .with_many_quaternion(rotations)
+                    .columns_of_unit_batches()?,
             )?;
         }
-        let times = || [TimeColumn::new_duration_secs(TIMELINE, trace.t_s.iter().copied())];
+        let times = || {
+            [TimeColumn::new_duration_secs(
+                TIMELINE,
+                trace.t_s.iter().copied(),
+            )]
+        };
         for (name, values) in trace.state_names.iter().zip(&trace.states) {
-            rec.send_columns(format!("series/{plant}/state/{name}"), times(), rerun::Scalars::new(values.iter().copied()).columns_of_unit_batches()?)?;
+            rec.send_columns(
+                format!("series/{plant}/state/{name}"),
+                times(),
+                rerun::Scalars::new(values.iter().copied()).columns_of_unit_batches()?,
+            )?;
         }
-        for ((name, applied), cmd) in trace.input_names.iter().zip(&trace.inputs).zip(&trace.commands) {
-            rec.send_columns(format!("series/{plant}/input/{name}"), times(), rerun::Scalars::new(applied.iter().copied()).columns_of_unit_batches()?)?;
-            rec.send_columns(format!("series/{plant}/command/{name}"), times(), rerun::Scalars::new(cmd.iter().copied()).columns_of_unit_batches()?)?;
+        for ((name, applied), cmd) in trace
+            .input_names
+            .iter()
+            .zip(&trace.inputs)
+            .zip(&trace.commands)
+        {
+            rec.send_columns(
+                format!("series/{plant}/input/{name}"),
+                times(),
+                rerun::Scalars::new(applied.iter().copied()).columns_of_unit_batches()?,
+            )?;
+            rec.send_columns(
+                format!("series/{plant}/command/{name}"),
+                times(),
+                rerun::Scalars::new(cmd.iter().copied()).columns_of_unit_batches()?,
+            )?;
         }
         if let Some(d) = &trace.divergence {
             rec.set_duration_secs(TIMELINE, d.time_s);
-            rec.log("events", &rerun::TextLog::new(format!("{plant} diverged at t = {:.6} s: {}", d.time_s, d.reason)).with_level(rerun::TextLogLevel::ERROR))?;
+            rec.log(
+                "events",
+                &rerun::TextLog::new(format!(
+                    "{plant} diverged at t = {:.6} s: {}",
+                    d.time_s, d.reason
+                ))
+                .with_level(rerun::TextLogLevel::ERROR),
+            )?;
         }
     }
     let physics = traces.iter().find(|t| t.plant == PlantKind::Physics);
@@ -88,7 +159,10 @@ fn log_all(rec: &RecordingStream, scenario_text: &str, robot: &RobotDescription,
             let diff = state_difference(p, a, i);
             rec.send_columns(
                 format!("series/diff/state/{name}"),
-                [TimeColumn::new_duration_secs(TIMELINE, p.t_s[..n].iter().copied())],
+                [TimeColumn::new_duration_secs(
+                    TIMELINE,
+                    p.t_s[..n].iter().copied(),
+                )],
                 rerun::Scalars::new(diff).columns_of_unit_batches()?,
             )?;
         }
@@ -97,7 +171,11 @@ fn log_all(rec: &RecordingStream, scenario_text: &str, robot: &RobotDescription,
 }
 
 /// The URDF's visual shapes, static, under each link of one plant.
-fn log_shapes(rec: &RecordingStream, robot: &RobotDescription, plant: PlantKind) -> std::result::Result<(), Box<dyn std::error::Error>> {
+fn log_shapes(
+    rec: &RecordingStream,
+    robot: &RobotDescription,
+    plant: PlantKind,
+) -> std::result::Result<(), Box<dyn std::error::Error>> {
     let name = plant.name();
     for link in &robot.urdf.links {
         for (i, visual) in link.visual.iter().enumerate() {
@@ -116,19 +194,49 @@ fn log_shapes(rec: &RecordingStream, robot: &RobotDescription, plant: PlantKind)
             match &visual.geometry {
                 urdf_rs::Geometry::Box { size } => {
                     let s = size.0;
-                    rec.log_static(path.as_str(), &rerun::Boxes3D::from_sizes([[s[0] as f32, s[1] as f32, s[2] as f32]]).with_colors([c]).with_fill_mode(rerun::FillMode::Solid))?;
+                    rec.log_static(
+                        path.as_str(),
+                        &rerun::Boxes3D::from_sizes([[s[0] as f32, s[1] as f32, s[2] as f32]])
+                            .with_colors([c])
+                            .with_fill_mode(rerun::FillMode::Solid),
+                    )?;
                 }
                 urdf_rs::Geometry::Cylinder { radius, length } => {
-                    rec.log_static(path.as_str(), &rerun::Cylinders3D::from_lengths_and_radii([*length as f32], [*radius as f32]).with_colors([c]).with_fill_mode(rerun::FillMode::Solid))?;
+                    rec.log_static(
+                        path.as_str(),
+                        &rerun::Cylinders3D::from_lengths_and_radii(
+                            [*length as f32],
+                            [*radius as f32],
+                        )
+                        .with_colors([c])
+                        .with_fill_mode(rerun::FillMode::Solid),
+                    )?;
                 }
                 urdf_rs::Geometry::Sphere { radius } => {
-                    rec.log_static(path.as_str(), &rerun::Ellipsoids3D::from_radii([*radius as f32]).with_colors([c]).with_fill_mode(rerun::FillMode::Solid))?;
+                    rec.log_static(
+                        path.as_str(),
+                        &rerun::Ellipsoids3D::from_radii([*radius as f32])
+                            .with_colors([c])
+                            .with_fill_mode(rerun::FillMode::Solid),
+                    )?;
                 }
                 urdf_rs::Geometry::Capsule { radius, length } => {
-                    rec.log_static(path.as_str(), &rerun::Capsules3D::from_lengths_and_radii([*length as f32], [*radius as f32]).with_colors([c]))?;
+                    rec.log_static(
+                        path.as_str(),
+                        &rerun::Capsules3D::from_lengths_and_radii(
+                            [*length as f32],
+                            [*radius as f32],
+                        )
+                        .with_colors([c]),
+                    )?;
                 }
                 urdf_rs::Geometry::Mesh { filename, .. } => {
-                    rec.log_static(path.as_str(), &rerun::TextDocument::new(format!("mesh {filename} (meshes are not drawn yet)")))?;
+                    rec.log_static(
+                        path.as_str(),
+                        &rerun::TextDocument::new(format!(
+                            "mesh {filename} (meshes are not drawn yet)"
+                        )),
+                    )?;
                 }
             }
         }

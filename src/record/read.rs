@@ -22,24 +22,39 @@ pub struct RecordingContents {
 
 /// Decodes every chunk of the recording at `path`.
 pub fn read_recording(path: &Path) -> Result<RecordingContents> {
-    let err = |m: String| Error::Recording { path: path.to_path_buf(), message: m };
-    let file = std::fs::File::open(path).map_err(|e| Error::io("cannot open recording", path, e))?;
+    let err = |m: String| Error::Recording {
+        path: path.to_path_buf(),
+        message: m,
+    };
+    let file =
+        std::fs::File::open(path).map_err(|e| Error::io("cannot open recording", path, e))?;
     let mut out = RecordingContents::default();
     let scalar_id = rerun::Scalars::descriptor_scalars().component;
     let text_id = rerun::TextDocument::descriptor_text().component;
     for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
         let msg = msg.map_err(|e| err(format!("cannot decode: {e}")))?;
-        let LogMsg::ArrowMsg(_, arrow) = msg else { continue };
+        let LogMsg::ArrowMsg(_, arrow) = msg else {
+            continue;
+        };
         let chunk = Chunk::from_arrow_msg(&arrow).map_err(|e| err(format!("bad chunk: {e}")))?;
-        let entity = chunk.entity_path().to_string().trim_start_matches('/').to_string();
+        let entity = chunk
+            .entity_path()
+            .to_string()
+            .trim_start_matches('/')
+            .to_string();
         *out.entity_rows.entry(entity.clone()).or_default() += chunk.num_rows();
         if let Some(texts) = chunk.iter_slices::<String>(text_id).next() {
             if let Some(t) = texts.first() {
                 out.texts.insert(entity.clone(), t.to_string());
             }
         }
-        let Some(times) = chunk.timelines().get(&TIMELINE.into()) else { continue };
-        let values: Vec<f64> = chunk.iter_slices::<f64>(scalar_id).map(|s| s.first().copied().unwrap_or(f64::NAN)).collect();
+        let Some(times) = chunk.timelines().get(&TIMELINE.into()) else {
+            continue;
+        };
+        let values: Vec<f64> = chunk
+            .iter_slices::<f64>(scalar_id)
+            .map(|s| s.first().copied().unwrap_or(f64::NAN))
+            .collect();
         if values.is_empty() {
             continue;
         }

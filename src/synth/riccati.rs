@@ -28,25 +28,43 @@ const MAX_RELATIVE_RESIDUAL: f64 = 1e-9;
 fn check_weights(n: usize, m: usize, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<()> {
     if q.shape() != (n, n) || r.shape() != (m, m) {
         return Err(Error::design(
-            format!("weights have shapes Q {:?}, R {:?}; the system needs Q {n}×{n} and R {m}×{m}", q.shape(), r.shape()),
+            format!(
+                "weights have shapes Q {:?}, R {:?}; the system needs Q {n}×{n} and R {m}×{m}",
+                q.shape(),
+                r.shape()
+            ),
             "give one Q entry per state and one R entry per input",
         ));
     }
     let sym = |x: &DMatrix<f64>| (x - x.transpose()).norm() <= 1e-12 * x.norm().max(1.0);
     if !sym(q) || !sym(r) {
-        return Err(Error::design("Q and R must be symmetric", "use diagonal weights or symmetric matrices"));
+        return Err(Error::design(
+            "Q and R must be symmetric",
+            "use diagonal weights or symmetric matrices",
+        ));
     }
     if q.clone().symmetric_eigenvalues().min() < -1e-12 {
-        return Err(Error::design("Q is not positive semi-definite", "give non-negative state weights"));
+        return Err(Error::design(
+            "Q is not positive semi-definite",
+            "give non-negative state weights",
+        ));
     }
     if r.clone().symmetric_eigenvalues().min() <= 0.0 {
-        return Err(Error::design("R is not positive definite", "give strictly positive input weights"));
+        return Err(Error::design(
+            "R is not positive definite",
+            "give strictly positive input weights",
+        ));
     }
     Ok(())
 }
 
 /// Rejects a solution whose closed loop is not stable or whose residual is too large.
-fn verify(kind: &str, relative_residual: f64, poles: &[(f64, f64)], stable: impl Fn(&(f64, f64)) -> bool) -> Result<()> {
+fn verify(
+    kind: &str,
+    relative_residual: f64,
+    poles: &[(f64, f64)],
+    stable: impl Fn(&(f64, f64)) -> bool,
+) -> Result<()> {
     if let Some(p) = poles.iter().find(|p| !stable(p)) {
         return Err(Error::design(
             format!("the {kind} Riccati equation has no stabilising solution: the closed loop keeps the pole {:.4} {:+.4}i", p.0, p.1),
@@ -63,14 +81,26 @@ fn verify(kind: &str, relative_residual: f64, poles: &[(f64, f64)], stable: impl
 }
 
 fn poles(m: &DMatrix<f64>) -> Vec<(f64, f64)> {
-    m.clone().complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect()
+    m.clone()
+        .complex_eigenvalues()
+        .iter()
+        .map(|c| (c.re, c.im))
+        .collect()
 }
 
 /// Solves the continuous-time LQR problem min ∫ xᵀQx + uᵀRu for ẋ = Ax + Bu.
-pub fn care(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<RiccatiSolution> {
+pub fn care(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<RiccatiSolution> {
     let (n, m) = (a.nrows(), b.ncols());
     check_weights(n, m, q, r)?;
-    let r_inv = r.clone().try_inverse().ok_or_else(|| Error::design("R is singular", "give strictly positive input weights"))?;
+    let r_inv = r
+        .clone()
+        .try_inverse()
+        .ok_or_else(|| Error::design("R is singular", "give strictly positive input weights"))?;
     let g = b * &r_inv * b.transpose();
     let mut h = DMatrix::zeros(2 * n, 2 * n);
     h.view_mut((0, 0), (n, n)).copy_from(a);
@@ -111,11 +141,16 @@ pub fn care(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
     let w22 = z.view((n, n), (n, n)).into_owned();
     let mut lhs = DMatrix::zeros(2 * n, n);
     lhs.view_mut((0, 0), (n, n)).copy_from(&w12);
-    lhs.view_mut((n, 0), (n, n)).copy_from(&(w22 + DMatrix::identity(n, n)));
+    lhs.view_mut((n, 0), (n, n))
+        .copy_from(&(w22 + DMatrix::identity(n, n)));
     let mut rhs = DMatrix::zeros(2 * n, n);
-    rhs.view_mut((0, 0), (n, n)).copy_from(&(-(w11 + DMatrix::identity(n, n))));
+    rhs.view_mut((0, 0), (n, n))
+        .copy_from(&(-(w11 + DMatrix::identity(n, n))));
     rhs.view_mut((n, 0), (n, n)).copy_from(&(-w21));
-    let x = lhs.svd(true, true).solve(&rhs, 1e-14).map_err(|_| no_solution())?;
+    let x = lhs
+        .svd(true, true)
+        .solve(&rhs, 1e-14)
+        .map_err(|_| no_solution())?;
     let mut x = (&x + x.transpose()) * 0.5;
 
     // Newton–Kleinman refinement: each step solves a Lyapunov equation for the current gain.
@@ -133,8 +168,15 @@ pub fn care(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
     let scale = q.norm() + (a.transpose() * &x).norm() + (&x * a).norm();
     let relative_residual = res.norm() / scale.max(f64::MIN_POSITIVE);
     let closed_loop_poles = poles(&(a - b * &k));
-    verify("continuous", relative_residual, &closed_loop_poles, |p| p.0 < 0.0)?;
-    Ok(RiccatiSolution { x, k, relative_residual, closed_loop_poles })
+    verify("continuous", relative_residual, &closed_loop_poles, |p| {
+        p.0 < 0.0
+    })?;
+    Ok(RiccatiSolution {
+        x,
+        k,
+        relative_residual,
+        closed_loop_poles,
+    })
 }
 
 /// Solves AᵀX + XA = C by the Kronecker form (n² unknowns; fine for the small models here).
@@ -157,10 +199,18 @@ pub fn lyapunov_continuous(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix
 }
 
 /// Solves the discrete-time LQR problem min Σ xᵀQx + uᵀRu for x⁺ = Ax + Bu.
-pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<RiccatiSolution> {
+pub fn dare(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<RiccatiSolution> {
     let (n, m) = (a.nrows(), b.ncols());
     check_weights(n, m, q, r)?;
-    let r_inv = r.clone().try_inverse().ok_or_else(|| Error::design("R is singular", "give strictly positive input weights"))?;
+    let r_inv = r
+        .clone()
+        .try_inverse()
+        .ok_or_else(|| Error::design("R is singular", "give strictly positive input weights"))?;
     let no_solution = || {
         Error::design(
             "the discrete Riccati equation has no stabilising solution",
@@ -194,11 +244,22 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
     }
     let x = (&hk + hk.transpose()) * 0.5;
     let s = r + b.transpose() * &x * b;
-    let k = s.clone().lu().solve(&(b.transpose() * &x * a)).ok_or_else(no_solution)?;
+    let k = s
+        .clone()
+        .lu()
+        .solve(&(b.transpose() * &x * a))
+        .ok_or_else(no_solution)?;
     let res = a.transpose() * &x * a - a.transpose() * &x * b * &k - &x + q;
     let scale = q.norm() + (a.transpose() * &x * a).norm() + x.norm();
     let relative_residual = res.norm() / scale.max(f64::MIN_POSITIVE);
     let closed_loop_poles = poles(&(a - b * &k));
-    verify("discrete", relative_residual, &closed_loop_poles, |p| p.0.hypot(p.1) < 1.0)?;
-    Ok(RiccatiSolution { x, k, relative_residual, closed_loop_poles })
+    verify("discrete", relative_residual, &closed_loop_poles, |p| {
+        p.0.hypot(p.1) < 1.0
+    })?;
+    Ok(RiccatiSolution {
+        x,
+        k,
+        relative_residual,
+        closed_loop_poles,
+    })
 }

@@ -1,4 +1,5 @@
 //! Helpers shared by the integration tests: bundled scenarios, optionally edited.
+#![allow(dead_code)] // each test binary uses a subset of these helpers
 
 use std::path::{Path, PathBuf};
 
@@ -27,5 +28,12 @@ pub fn run_quiet(s: &Scenario) -> RunReport {
 }
 
 pub fn max_diff(report: &RunReport, state: &str) -> f64 {
-    report.diffs.as_ref().unwrap().iter().find(|d| d.name == state).unwrap().max_abs
+    report
+        .diffs
+        .as_ref()
+        .unwrap()
+        .iter()
+        .find(|d| d.name == state)
+        .unwrap()
+        .max_abs
 }
