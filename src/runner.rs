@@ -84,8 +84,16 @@ impl RunReport {
     }
 }
 
-/// Runs the scenario; `out` overrides the recording path.
+/// Runs the scenario as the CLI does: `out` overrides the scenario's recording path.
 pub fn run(scenario: &Scenario, out: Option<&Path>) -> Result<RunReport> {
+    let recording = out
+        .map(Path::to_path_buf)
+        .or_else(|| scenario.file.recording.path.clone());
+    run_recording_to(scenario, recording.as_deref())
+}
+
+/// Runs the scenario and saves the recording at `recording` (none if `None`).
+pub fn run_recording_to(scenario: &Scenario, recording: Option<&Path>) -> Result<RunReport> {
     let setup = scenario.build()?;
     let f = &scenario.file;
     let settings = PhysicsSettings {
@@ -106,10 +114,7 @@ pub fn run(scenario: &Scenario, out: Option<&Path>) -> Result<RunReport> {
         (Some(p), Some(a)) => Some(max_state_differences(p, a)),
         _ => None,
     };
-    let recording = out
-        .map(Path::to_path_buf)
-        .or_else(|| f.recording.path.clone());
-    if let Some(path) = &recording {
+    if let Some(path) = recording {
         write_recording(
             path,
             &scenario.name(),
@@ -124,7 +129,7 @@ pub fn run(scenario: &Scenario, out: Option<&Path>) -> Result<RunReport> {
         dt_s: f.physics.dt_s,
         traces,
         diffs,
-        recording,
+        recording: recording.map(Path::to_path_buf),
     })
 }
 

@@ -136,3 +136,29 @@ fn runs_are_bit_identical() {
         }
     }
 }
+
+/// Sampled at the paper's T = 0.1 s (ZOH), the discrete LQR designed on the exact ZOH model and on
+/// the paper's Euler model both bring both plants upright from 0.3 rad: after 10 s measured
+/// |θ| ≈ 1e-4 rad; the plants agree to 1.7e-4 rad (bound 3e-4 keeps ~45 % margin).
+#[test]
+fn sampled_lqr_at_the_papers_period_stabilises_both_plants() {
+    for design in ["discrete_zoh", "discrete_euler"] {
+        let report = run_quiet(&scenario(
+            "cart_pendulum_lqr_sampled.toml",
+            &[(
+                "design = \"discrete_zoh\"",
+                &format!("design = \"{design}\""),
+            )],
+        ));
+        for trace in &report.traces {
+            let theta = trace.final_state()[2];
+            assert!(
+                theta.abs() < 1e-3,
+                "{design} on {:?}: final θ = {theta}",
+                trace.plant
+            );
+        }
+        let d = max_diff(&report, "theta");
+        assert!(d < 3e-4, "{design}: max |Δθ| = {d:e}");
+    }
+}

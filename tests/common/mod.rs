@@ -1,9 +1,9 @@
 //! Helpers shared by the integration tests: bundled scenarios, optionally edited.
 #![allow(dead_code)] // each test binary uses a subset of these helpers
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use loopsim::runner::{run, RunReport};
+use loopsim::runner::{run_recording_to, RunReport};
 use loopsim::scenario::Scenario;
 
 pub fn repo() -> PathBuf {
@@ -24,7 +24,7 @@ pub fn scenario(name: &str, edits: &[(&str, &str)]) -> Scenario {
 
 /// Runs a scenario without writing a recording.
 pub fn run_quiet(s: &Scenario) -> RunReport {
-    run(s, None::<&Path>).unwrap()
+    run_recording_to(s, None).unwrap()
 }
 
 pub fn max_diff(report: &RunReport, state: &str) -> f64 {
