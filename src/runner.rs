@@ -8,7 +8,7 @@ use crate::metrics::{max_state_differences, SeriesDiff};
 use crate::plant::analytic::AnalyticPlant;
 use crate::plant::physics::{PhysicsPlant, PhysicsSettings};
 use crate::plant::{Plant, PlantKind};
-use crate::record::write_recording;
+use crate::record::Recorder;
 use crate::scenario::{Scenario, Setup};
 use crate::sim::{run_loop, LoopOptions, Trace};
 
@@ -95,6 +95,9 @@ pub fn run(scenario: &Scenario, out: Option<&Path>) -> Result<RunReport> {
 /// Runs the scenario and saves the recording at `recording` (none if `None`).
 pub fn run_recording_to(scenario: &Scenario, recording: Option<&Path>) -> Result<RunReport> {
     let setup = scenario.build()?;
+    let recorder = recording
+        .map(|p| Recorder::create(p, &scenario.name()))
+        .transpose()?;
     let f = &scenario.file;
     let settings = PhysicsSettings {
         dt_s: f.physics.dt_s,
@@ -114,14 +117,8 @@ pub fn run_recording_to(scenario: &Scenario, recording: Option<&Path>) -> Result
         (Some(p), Some(a)) => Some(max_state_differences(p, a)),
         _ => None,
     };
-    if let Some(path) = recording {
-        write_recording(
-            path,
-            &scenario.name(),
-            &scenario.source,
-            &setup.robot,
-            &traces,
-        )?;
+    if let Some(recorder) = recorder {
+        recorder.write(&scenario.source, &setup.robot, &traces)?;
     }
     Ok(RunReport {
         name: scenario.name(),

@@ -254,3 +254,22 @@ fn divergence_stops_the_run_and_keeps_the_recording() {
     );
     assert!(rec.entity_rows.contains_key("events"));
 }
+
+/// An unwritable recording path fails before the simulation, with a hint.
+#[test]
+fn unwritable_recording_path_is_an_input_error() {
+    let dir = workspace(&[], &[]);
+    let o = loopsim(
+        &["run", "scenarios/s.toml", "--out", "missing/dir/x.rrd"],
+        dir.path(),
+    );
+    let (stdout, stderr) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stdout.is_empty(), "nothing ran: {stdout}");
+    assert!(
+        stderr.contains("cannot create recording")
+            && stderr.contains("missing/dir/x.rrd")
+            && stderr.contains("help:"),
+        "{stderr}"
+    );
+}

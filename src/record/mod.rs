@@ -9,7 +9,7 @@
 
 pub mod read;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use rerun::{RecordingStream, RecordingStreamBuilder, TimeColumn};
 
@@ -36,22 +36,46 @@ fn color(plant: PlantKind) -> rerun::Color {
     }
 }
 
-/// Writes `traces` (one per plant) to a new `.rrd` file at `path`.
-pub fn write_recording(
-    path: &Path,
-    app: &str,
-    scenario_text: &str,
-    robot: &RobotDescription,
-    traces: &[Trace],
-) -> Result<()> {
-    let rec = RecordingStreamBuilder::new(rerun::ApplicationId::new_or_unknown(format!(
-        "loopsim/{app}"
-    )))
-    .save(path)
-    .map_err(|e| rec_err(path, e))?;
-    log_all(&rec, scenario_text, robot, traces).map_err(|e| rec_err(path, e))?;
-    rec.flush_blocking().map_err(|e| rec_err(path, e))?;
-    Ok(())
+/// An open `.rrd` file, created before a run so that a bad path fails before any simulation.
+pub struct Recorder {
+    rec: RecordingStream,
+    path: PathBuf,
+}
+
+impl Recorder {
+    /// Creates (truncates) the recording file at `path`.
+    pub fn create(path: &Path, app: &str) -> Result<Self> {
+        let rec = RecordingStreamBuilder::new(rerun::ApplicationId::new_or_unknown(format!(
+            "loopsim/{app}"
+        )))
+        .save(path)
+        .map_err(|e| Error::Io {
+            action: "cannot create recording",
+            path: path.to_path_buf(),
+            source: std::io::Error::other(e.to_string()),
+            help: Some(
+                "check that the directory exists and is writable, or pass --out elsewhere".into(),
+            ),
+        })?;
+        Ok(Self {
+            rec,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Logs `traces` (one per plant) and flushes the file.
+    pub fn write(
+        self,
+        scenario_text: &str,
+        robot: &RobotDescription,
+        traces: &[Trace],
+    ) -> Result<()> {
+        log_all(&self.rec, scenario_text, robot, traces).map_err(|e| rec_err(&self.path, e))?;
+        self.rec
+            .flush_blocking()
+            .map_err(|e| rec_err(&self.path, e))?;
+        Ok(())
+    }
 }
 
 fn log_all(
