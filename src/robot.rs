@@ -77,18 +77,35 @@ impl RobotDescription {
         }
     }
 
-    fn link_location(&self, name: &str) -> Location {
-        let loc = self.locate(&format!("name=\"{name}\""));
-        if loc.line.is_some() {
-            loc
-        } else {
-            self.locate(&format!("name='{name}'"))
+    /// Location of the `<tag name="name" ...>` element (for error messages).
+    fn element_location(&self, tag: &str, name: &str) -> Location {
+        let open = format!("<{tag}");
+        let mut from = 0;
+        while let Some(i) = self.source[from..].find(&open) {
+            let start = from + i;
+            let end = self.source[start..]
+                .find('>')
+                .map_or(self.source.len(), |e| start + e);
+            let head = &self.source[start..end];
+            if head.contains(&format!("name=\"{name}\""))
+                || head.contains(&format!("name='{name}'"))
+            {
+                let (line, col) = crate::error::line_col(&self.source, start);
+                return Location::at(&self.path, line, col);
+            }
+            from = start + open.len();
         }
+        Location::file(&self.path)
     }
 
-    /// Location of a joint element, for messages about it.
+    /// Location of a `<link>` element.
+    pub fn link_location(&self, name: &str) -> Location {
+        self.element_location("link", name)
+    }
+
+    /// Location of a `<joint>` element.
     pub fn joint_location(&self, name: &str) -> Location {
-        self.link_location(name)
+        self.element_location("joint", name)
     }
 
     fn validate(&self) -> Result<()> {

@@ -111,7 +111,7 @@ impl CartPendulum {
                 && link.name != pole_joint.child.link
             {
                 return Err(Error::input(
-                    desc.joint_location(&link.name),
+                    desc.link_location(&link.name),
                     format!("link `{}` has mass but is neither the cart nor the pole", link.name),
                     "the analytic model only knows the cart and the pole: give other links zero mass",
                 ));
@@ -150,7 +150,7 @@ impl CartPendulum {
         let l = com_perp.norm();
         if l <= 0.0 || com_perp.cross(&up).norm() > 1e-6 * l.max(1.0) || com_perp.dot(&up) <= 0.0 {
             return Err(Error::input(
-                desc.joint_location(&pole.name),
+                desc.link_location(&pole.name),
                 format!("the pole's centre of mass {:?} (from the hinge) is not straight above the hinge at zero angle", com.as_slice()),
                 "set the pole's <inertial><origin xyz=\"0 0 l\"/> with l > 0 (m)",
             ));

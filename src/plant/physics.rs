@@ -254,11 +254,6 @@ impl PhysicsPlant {
         mb.forward_kinematics(&self.world.bodies, false);
         mb.update_rigid_bodies(&mut self.world.bodies, true);
     }
-
-    /// rapier's integration parameters, for reports.
-    pub fn integration_parameters(&self) -> &IntegrationParameters {
-        &self.world.integration_parameters
-    }
 }
 
 impl Plant for PhysicsPlant {
