@@ -1,3 +1,7 @@
-//! Controller synthesis that depends only on nalgebra: Riccati equations for LQR.
+//! Controller synthesis, depending on nothing but nalgebra and clarabel: Riccati equations and LMIs.
 
+pub mod feedback;
+pub mod lmi;
+pub mod norms;
+pub mod regions;
 pub mod riccati;

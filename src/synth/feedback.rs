@@ -1,0 +1,502 @@
+//! State-feedback synthesis by LMIs: stabilisation, pole regions, H∞, H2 and mixed H2/H∞, for one
+//! system, a set of vertex systems with one common gain, or T-S rules with PDC gains.
+//!
+//! Convention throughout loopsim: u = −K x. The LMIs use the change of variables Y = −K X
+//! (closed loop A X + B₂ Y), one Lyapunov matrix X = P⁻¹ for every objective and region
+//! (the multi-objective design of Chilali & Gahinet; MATLAB's `msfsyn`).
+
+use nalgebra::DMatrix;
+
+use super::lmi::{Expr, FullVar, LmiError, Problem, Scalar, SymVar};
+use super::norms::{h2_norm, hinf_norm};
+use super::regions::Region;
+
+/// Continuous or discrete time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Time {
+    Continuous,
+    Discrete,
+}
+
+/// ẋ (or x⁺) = A x + B₁ w + B₂ u,  z = C₁ x + D₁₁ w + D₁₂ u.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateSpace {
+    pub a: DMatrix<f64>,
+    /// Disturbance input (n × nw); may have zero columns.
+    pub b1: DMatrix<f64>,
+    /// Control input (n × m).
+    pub b2: DMatrix<f64>,
+    /// Performance output (nz × n); may have zero rows.
+    pub c1: DMatrix<f64>,
+    pub d11: DMatrix<f64>,
+    pub d12: DMatrix<f64>,
+}
+
+impl StateSpace {
+    /// A system with control input only (for stabilisation and pole placement).
+    pub fn new(a: DMatrix<f64>, b2: DMatrix<f64>) -> Self {
+        let (n, m) = (a.nrows(), b2.ncols());
+        Self {
+            a,
+            b1: DMatrix::zeros(n, 0),
+            b2,
+            c1: DMatrix::zeros(0, n),
+            d11: DMatrix::zeros(0, 0),
+            d12: DMatrix::zeros(0, m),
+        }
+    }
+
+    /// Adds the disturbance input and performance output.
+    pub fn with_performance(
+        mut self,
+        b1: DMatrix<f64>,
+        c1: DMatrix<f64>,
+        d11: DMatrix<f64>,
+        d12: DMatrix<f64>,
+    ) -> Self {
+        self.b1 = b1;
+        self.c1 = c1;
+        self.d11 = d11;
+        self.d12 = d12;
+        self
+    }
+
+    pub fn n(&self) -> usize {
+        self.a.nrows()
+    }
+
+    /// Checks that all shapes agree; `name` labels the message.
+    pub fn check(&self, name: &str) -> Result<(), LmiError> {
+        let n = self.a.nrows();
+        let bad = |why: String| {
+            Err(LmiError::Malformed {
+                name: name.into(),
+                why,
+            })
+        };
+        if self.a.ncols() != n {
+            return bad(format!("A is {}×{}, not square", n, self.a.ncols()));
+        }
+        if self.b2.nrows() != n || self.b1.nrows() != n {
+            return bad(format!(
+                "B₁ has {} rows and B₂ {}; A has {n}",
+                self.b1.nrows(),
+                self.b2.nrows()
+            ));
+        }
+        if self.c1.ncols() != n {
+            return bad(format!("C₁ has {} columns; A has {n}", self.c1.ncols()));
+        }
+        if self.d11.shape() != (self.c1.nrows(), self.b1.ncols()) {
+            return bad(format!(
+                "D₁₁ is {:?}; C₁ and B₁ need {:?}",
+                self.d11.shape(),
+                (self.c1.nrows(), self.b1.ncols())
+            ));
+        }
+        if self.d12.shape() != (self.c1.nrows(), self.b2.ncols()) {
+            return bad(format!(
+                "D₁₂ is {:?}; C₁ and B₂ need {:?}",
+                self.d12.shape(),
+                (self.c1.nrows(), self.b2.ncols())
+            ));
+        }
+        Ok(())
+    }
+
+    /// The closed loop with u = −K x: (A − B₂K, B₁, C₁ − D₁₂K, D₁₁).
+    pub fn closed_loop(
+        &self,
+        k: &DMatrix<f64>,
+    ) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+        (
+            &self.a - &self.b2 * k,
+            self.b1.clone(),
+            &self.c1 - &self.d12 * k,
+            self.d11.clone(),
+        )
+    }
+}
+
+/// How gains relate to the systems.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scheme {
+    /// One gain for every system (robust design over vertices).
+    Common,
+    /// One gain per T-S rule, blended by the memberships (parallel distributed compensation):
+    /// Θᵢᵢ ≺ 0 and Θᵢⱼ + Θⱼᵢ ⪯ 0 for i < j.
+    Pdc,
+}
+
+/// What the design must achieve.
+#[derive(Clone, Debug)]
+pub struct FeedbackSpec {
+    pub time: Time,
+    pub scheme: Scheme,
+    /// Closed-loop poles in the intersection of these regions (stability is always imposed).
+    pub regions: Vec<Region>,
+    /// Minimise γ² (weight) with ‖T_zw‖∞ < γ.
+    pub hinf_weight: Option<f64>,
+    /// Minimise ‖T_zw‖₂² (weight), bounded by trace Z.
+    pub h2_weight: Option<f64>,
+    /// Strictness margin of the LMIs.
+    pub margin: f64,
+    /// With an H∞/H2 objective J: accept J ≤ (1 + suboptimality)·J* and, within that, minimise
+    /// the control effort Σ trace(K X Kᵀ). At J* itself the gains often grow without bound.
+    pub suboptimality: f64,
+}
+
+impl FeedbackSpec {
+    pub fn stabilize(time: Time) -> Self {
+        Self {
+            time,
+            scheme: Scheme::Common,
+            regions: Vec::new(),
+            hinf_weight: None,
+            h2_weight: None,
+            margin: 1e-7,
+            suboptimality: 1e-2,
+        }
+    }
+}
+
+/// A state-feedback design with its certificate.
+#[derive(Clone, Debug)]
+pub struct FeedbackDesign {
+    /// Gains, u = −K x: one (common) or one per rule (PDC).
+    pub gains: Vec<DMatrix<f64>>,
+    /// The Lyapunov matrix P = X⁻¹ (V = xᵀ P x).
+    pub p: DMatrix<f64>,
+    /// The H∞ bound γ certified by the LMIs, when H∞ was part of the design.
+    pub gamma: Option<f64>,
+    /// The optimal γ of the first (pure objective) solve, before backing off by `suboptimality`.
+    pub gamma_optimal: Option<f64>,
+    /// The H∞ norm of the closed loop with the returned gain, computed independently of the LMIs
+    /// (worst vertex; common-gain designs only).
+    pub gamma_achieved: Option<f64>,
+    /// The H2 bound √trace Z, when H2 was part of the design.
+    pub h2_bound: Option<f64>,
+    /// The closed-loop H2 norm from the Lyapunov equation (worst vertex; common-gain designs only).
+    pub h2_achieved: Option<f64>,
+    /// Smallest eigenvalue of each signed LMI at the solution (all positive).
+    pub lmi_margins: Vec<(String, f64)>,
+    pub solver_status: String,
+}
+
+struct Vars {
+    x: SymVar,
+    y: Vec<FullVar>,
+    g: Option<Scalar>,
+    z: Option<SymVar>,
+}
+
+/// Designs state-feedback gains for `systems` (vertices, or T-S rules with `Scheme::Pdc`).
+pub fn state_feedback(
+    systems: &[StateSpace],
+    spec: &FeedbackSpec,
+) -> Result<FeedbackDesign, LmiError> {
+    let Some(first) = systems.first() else {
+        return Err(LmiError::Malformed {
+            name: "systems".into(),
+            why: "no system given".into(),
+        });
+    };
+    for (i, s) in systems.iter().enumerate() {
+        s.check(&format!("system {}", i + 1))?;
+        if (s.n(), s.b2.ncols(), s.b1.ncols(), s.c1.nrows())
+            != (
+                first.n(),
+                first.b2.ncols(),
+                first.b1.ncols(),
+                first.c1.nrows(),
+            )
+        {
+            return Err(LmiError::Malformed {
+                name: format!("system {}", i + 1),
+                why: "its dimensions differ from system 1".into(),
+            });
+        }
+    }
+    let (n, m) = (first.n(), first.b2.ncols());
+    let perf = first.c1.nrows() > 0 && first.b1.ncols() > 0;
+    if (spec.hinf_weight.is_some() || spec.h2_weight.is_some()) && !perf {
+        return Err(LmiError::Malformed {
+            name: "performance".into(),
+            why: "H∞/H2 need a disturbance input B₁ and a performance output C₁".into(),
+        });
+    }
+    if spec.h2_weight.is_some() && systems.iter().any(|s| s.d11.amax() != 0.0) {
+        return Err(LmiError::Malformed {
+            name: "H2".into(),
+            why: "the H2 norm is finite only with D₁₁ = 0".into(),
+        });
+    }
+    let mut p = Problem::new();
+    let n_gains = if spec.scheme == Scheme::Pdc {
+        systems.len()
+    } else {
+        1
+    };
+    let vars = Vars {
+        x: p.sym(n),
+        y: (0..n_gains).map(|_| p.full(m, n)).collect(),
+        g: spec.hinf_weight.map(|_| p.scalar()),
+        z: spec.h2_weight.map(|_| p.sym(first.c1.nrows())),
+    };
+    let eps = spec.margin;
+    p.positive("X ≻ 0", vars.x.into(), eps);
+
+    // Every block is written as "≺ 0"; `pair(i, j)` is the block of system i with gain j.
+    let blocks = |sys: &StateSpace, y: FullVar| -> Vec<(String, Expr)> {
+        constraint_blocks(sys, y, &vars, spec)
+    };
+    let pairs: Vec<(usize, usize)> = match spec.scheme {
+        Scheme::Common => (0..systems.len()).map(|i| (i, 0)).collect(),
+        Scheme::Pdc => (0..systems.len()).map(|i| (i, i)).collect(),
+    };
+    for &(i, j) in &pairs {
+        for (name, b) in blocks(&systems[i], vars.y[j]) {
+            p.negative(&format!("{name} (system {})", i + 1), b, eps);
+        }
+    }
+    if spec.scheme == Scheme::Pdc {
+        for i in 0..systems.len() {
+            for j in i + 1..systems.len() {
+                let bij = blocks(&systems[i], vars.y[j]);
+                let bji = blocks(&systems[j], vars.y[i]);
+                for ((name, a), (_, b)) in bij.into_iter().zip(bji) {
+                    p.negative(
+                        &format!("{name} (pair {}, {})", i + 1, j + 1),
+                        a.add(&b),
+                        0.0,
+                    );
+                }
+            }
+        }
+    }
+    let mut objective = Expr::zeros(1, 1);
+    if let (Some(w), Some(g)) = (spec.hinf_weight, vars.g) {
+        objective = objective.add(&Expr::from(g).scale(w));
+    }
+    if let (Some(w), Some(z)) = (spec.h2_weight, vars.z) {
+        objective = objective.add(&Expr::from(z).trace().scale(w));
+    }
+    let mut gamma_optimal = None;
+    if spec.hinf_weight.is_some() || spec.h2_weight.is_some() {
+        let mut first = p.clone();
+        first.minimize(objective.clone());
+        let best = first.solve()?;
+        gamma_optimal = vars.g.map(|g| best.scalar(g).max(0.0).sqrt());
+        let bound = best.objective.abs() * spec.suboptimality + best.objective;
+        p.negative(
+            "objective bound",
+            objective.sub(&Expr::constant(DMatrix::from_element(1, 1, bound))),
+            0.0,
+        );
+    } else {
+        // Stabilisation and regions are homogeneous in (X, Y): normalise X ⪰ I.
+        p.positive("X ⪰ I", Expr::from(vars.x).sub(&Expr::identity(n)), 0.0);
+    }
+    // Within the objective bound, minimise Σ trace Wⱼ with Wⱼ ⪰ Yⱼ X⁻¹ Yⱼᵀ = Kⱼ X Kⱼᵀ.
+    let mut effort = Expr::zeros(1, 1);
+    for y in &vars.y {
+        let w = p.sym(m);
+        p.positive(
+            "effort",
+            Expr::sym_block(&[
+                vec![Some(w.into()), Some((*y).into())],
+                vec![Some(vars.x.into())],
+            ]),
+            0.0,
+        );
+        effort = effort.add(&Expr::from(w).trace());
+    }
+    p.minimize(effort);
+    let sol = p.solve()?;
+    let x = sol.sym(vars.x);
+    let p_mat = x.clone().try_inverse().ok_or_else(|| LmiError::Numerical {
+        status: "X is singular at the solution".into(),
+    })?;
+    let gains: Vec<DMatrix<f64>> = vars.y.iter().map(|y| -(sol.full(*y) * &p_mat)).collect();
+    let (mut gamma_achieved, mut h2_achieved) = (None, None);
+    if spec.scheme == Scheme::Common {
+        let worst = |f: &dyn Fn(&StateSpace) -> Result<f64, LmiError>| -> Result<f64, LmiError> {
+            systems
+                .iter()
+                .map(f)
+                .try_fold(0.0_f64, |m, v| Ok(m.max(v?)))
+        };
+        if spec.hinf_weight.is_some() {
+            gamma_achieved = Some(worst(&|s| {
+                let (a, b, c, d) = s.closed_loop(&gains[0]);
+                hinf_norm(&a, &b, &c, &d, spec.time)
+            })?);
+        }
+        if spec.h2_weight.is_some() {
+            h2_achieved = Some(worst(&|s| {
+                let (a, b, c, _) = s.closed_loop(&gains[0]);
+                h2_norm(&a, &b, &c, spec.time)
+            })?);
+        }
+    }
+    Ok(FeedbackDesign {
+        gains,
+        p: p_mat,
+        gamma: vars.g.map(|g| sol.scalar(g).max(0.0).sqrt()),
+        gamma_optimal,
+        gamma_achieved,
+        h2_bound: vars.z.map(|z| sol.sym(z).trace().max(0.0).sqrt()),
+        h2_achieved,
+        lmi_margins: sol.margins,
+        solver_status: sol.status,
+    })
+}
+
+/// The "≺ 0" blocks of one system with one gain variable.
+fn constraint_blocks(
+    sys: &StateSpace,
+    y: FullVar,
+    v: &Vars,
+    spec: &FeedbackSpec,
+) -> Vec<(String, Expr)> {
+    let x: Expr = v.x.into();
+    let y: Expr = y.into();
+    let acl = x.lmul(&sys.a).add(&y.lmul(&sys.b2)); // A X + B₂ Y
+    let ccl = x.lmul(&sys.c1).add(&y.lmul(&sys.d12)); // C₁ X + D₁₂ Y
+    let (nw, nz) = (sys.b1.ncols(), sys.c1.nrows());
+    let b1 = Expr::constant(sys.b1.clone());
+    let d11 = Expr::constant(sys.d11.clone());
+    let mut out = Vec::new();
+    let stability = match spec.time {
+        Time::Continuous => Region::HalfPlane { max_real: 0.0 },
+        Time::Discrete => Region::Disk {
+            center: 0.0,
+            radius: 1.0,
+        },
+    };
+    for region in std::iter::once(&stability).chain(&spec.regions) {
+        let (l, m) = region.lm();
+        let block = Expr::kron_left(&l, &x)
+            .add(&Expr::kron_left(&m, &acl))
+            .add(&Expr::kron_left(&m.transpose(), &acl.transpose()));
+        out.push((format!("region {}", region.describe()), block));
+    }
+    if let Some(g) = v.g {
+        let g_i = Expr::scaled(g, &DMatrix::identity(nw, nw));
+        let block = match spec.time {
+            // [[He(AX + B₂Y), B₁, (C₁X + D₁₂Y)ᵀ], [·, −γ²I, D₁₁ᵀ], [·, ·, −I]] ≺ 0
+            Time::Continuous => Expr::sym_block(&[
+                vec![Some(acl.he()), Some(b1.clone()), Some(ccl.transpose())],
+                vec![Some(g_i.scale(-1.0)), Some(d11.transpose())],
+                vec![Some(Expr::identity(nz).scale(-1.0))],
+            ]),
+            // −[[X, AX + B₂Y, B₁, 0], [·, X, 0, (C₁X + D₁₂Y)ᵀ], [·, ·, γ²I, D₁₁ᵀ], [·, ·, ·, I]] ≺ 0
+            Time::Discrete => Expr::sym_block(&[
+                vec![
+                    Some(x.clone()),
+                    Some(acl.clone()),
+                    Some(b1.clone()),
+                    Some(Expr::zeros(sys.n(), nz)),
+                ],
+                vec![
+                    Some(x.clone()),
+                    Some(Expr::zeros(sys.n(), nw)),
+                    Some(ccl.transpose()),
+                ],
+                vec![Some(g_i), Some(d11.transpose())],
+                vec![Some(Expr::identity(nz))],
+            ])
+            .scale(-1.0),
+        };
+        out.push(("H∞".into(), block));
+    }
+    if let Some(z) = v.z {
+        let gram = match spec.time {
+            // [[He(AX + B₂Y), B₁], [·, −I]] ≺ 0: X bounds the controllability Gramian
+            Time::Continuous => Expr::sym_block(&[
+                vec![Some(acl.he()), Some(b1.clone())],
+                vec![Some(Expr::identity(nw).scale(-1.0))],
+            ]),
+            // −[[X, AX + B₂Y, B₁], [·, X, 0], [·, ·, I]] ≺ 0
+            Time::Discrete => Expr::sym_block(&[
+                vec![Some(x.clone()), Some(acl.clone()), Some(b1.clone())],
+                vec![Some(x.clone()), Some(Expr::zeros(sys.n(), nw))],
+                vec![Some(Expr::identity(nw))],
+            ])
+            .scale(-1.0),
+        };
+        out.push(("H2 Gramian".into(), gram));
+        // −[[Z, C₁X + D₁₂Y], [·, X]] ≺ 0: trace Z bounds ‖T‖₂²
+        let cost =
+            Expr::sym_block(&[vec![Some(z.into()), Some(ccl)], vec![Some(x.clone())]]).scale(-1.0);
+        out.push(("H2 cost".into(), cost));
+    }
+    out
+}
+
+/// A Lyapunov certificate P ≻ I for a given A: AᵀP + PA ≺ 0 (continuous) or AᵀPA − P ≺ 0
+/// (discrete). An unstable A is reported as infeasible.
+pub fn lyapunov_certificate(a: &DMatrix<f64>, time: Time) -> Result<DMatrix<f64>, LmiError> {
+    let n = a.nrows();
+    if a.ncols() != n {
+        return Err(LmiError::Malformed {
+            name: "A".into(),
+            why: format!("A is {}×{}, not square", n, a.ncols()),
+        });
+    }
+    let mut p = Problem::new();
+    let pv = p.sym(n);
+    let pe: Expr = pv.into();
+    p.positive("P ≻ I", pe.sub(&Expr::identity(n)), 0.0);
+    let block = match time {
+        Time::Continuous => pe.rmul(a).he(),
+        Time::Discrete => Expr::mul(&a.transpose(), &pe, a).sub(&pe),
+    };
+    // Normalised by P ⪰ I, the decrease must be at least 1e-6·I.
+    p.negative("Lyapunov decrease", block, 1e-6);
+    p.minimize(pe.trace());
+    Ok(p.solve()?.sym(pv))
+}
+
+/// LQR by its LMI formulation: maximise trace X subject to
+/// [[He(AX + BY), X Q^½, Yᵀ R^½], [·, −I, 0], [·, ·, −I]] ⪯ 0, X ≻ 0, K = −Y X⁻¹.
+/// At the optimum X = P⁻¹ of the Riccati equation; an independent route to the same gain.
+pub fn lqr_by_lmi(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<DMatrix<f64>, LmiError> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let sqrt = |s: &DMatrix<f64>| {
+        let e = s.clone().symmetric_eigen();
+        &e.eigenvectors
+            * DMatrix::from_diagonal(&e.eigenvalues.map(|v| v.max(0.0).sqrt()))
+            * e.eigenvectors.transpose()
+    };
+    let (qh, rh) = (sqrt(q), sqrt(r));
+    let mut p = Problem::new();
+    p.tolerance = Some(1e-10);
+    let xv = p.sym(n);
+    let yv = p.full(m, n);
+    let x: Expr = xv.into();
+    let y: Expr = yv.into();
+    p.positive("X ≻ 0", x.clone(), 1e-9);
+    let block = Expr::sym_block(&[
+        vec![
+            Some(x.lmul(a).add(&y.lmul(b)).he()),
+            Some(x.rmul(&qh)),
+            Some(y.transpose().rmul(&rh)),
+        ],
+        vec![Some(Expr::identity(n).scale(-1.0)), Some(Expr::zeros(n, m))],
+        vec![Some(Expr::identity(m).scale(-1.0))],
+    ]);
+    p.negative("Riccati inequality", block, 0.0);
+    p.minimize(x.trace().scale(-1.0));
+    let sol = p.solve()?;
+    let xm = sol.sym(xv);
+    let inv = xm.try_inverse().ok_or_else(|| LmiError::Numerical {
+        status: "X is singular at the solution".into(),
+    })?;
+    Ok(-(sol.full(yv) * inv))
+}
