@@ -333,7 +333,7 @@ pub struct Problem {
     equalities: Vec<(String, Expr)>,
     objective: Option<Expr>,
     malformed: Option<LmiError>,
-    /// clarabel's gap and feasibility tolerances (default 1e-8; tighten for accurate optima).
+    /// clarabel's gap and feasibility tolerances (default 1e-9; tighten for accurate optima).
     pub tolerance: Option<f64>,
 }
 
@@ -446,10 +446,22 @@ impl Problem {
     }
 
     /// Solves with clarabel and checks every LMI at the solution.
+    ///
+    /// Strict LMIs hold only if the solver's error is below their margin; when the check finds a
+    /// violated strict LMI, the problem is solved once more with 100× the margins and a 100×
+    /// tighter tolerance before the failure is reported.
     pub fn solve(&self) -> Result<Solution, LmiError> {
         if let Some(e) = &self.malformed {
             return Err(e.clone());
         }
+        let tol = self.tolerance.unwrap_or(1e-9);
+        match self.attempt(tol, 1.0) {
+            Err(LmiError::CheckFailed { .. }) => self.attempt(tol * 1e-2, 100.0),
+            other => other,
+        }
+    }
+
+    fn attempt(&self, tol: f64, margin_scale: f64) -> Result<Solution, LmiError> {
         let n = self.n_vars.max(1);
         // Rows: equalities (zero cone) first, then one PSD-triangle cone per LMI.
         let mut triplets: Vec<(usize, usize, f64)> = Vec::new();
@@ -486,7 +498,11 @@ impl Problem {
             for j in 0..dim {
                 for i in 0..=j {
                     let w = if i == j { 1.0 } else { s2 };
-                    let shift = if i == j { lmi.margin } else { 0.0 };
+                    let shift = if i == j {
+                        lmi.margin * margin_scale
+                    } else {
+                        0.0
+                    };
                     b.push(w * (sign * lmi.expr.constant[(i, j)] - shift));
                     for (k, m) in &lmi.expr.terms {
                         if m[(i, j)] != 0.0 {
@@ -507,17 +523,15 @@ impl Problem {
             }
         }
         let p = CscMatrix::zeros((n, n));
-        let mut settings = DefaultSettings {
+        let settings = DefaultSettings {
             verbose: false,
             max_iter: 500,
+            tol_gap_abs: tol,
+            tol_gap_rel: tol,
+            tol_feas: tol,
+            tol_ktratio: tol.min(1e-6),
             ..DefaultSettings::default()
         };
-        if let Some(tol) = self.tolerance {
-            settings.tol_gap_abs = tol;
-            settings.tol_gap_rel = tol;
-            settings.tol_feas = tol;
-            settings.tol_ktratio = tol.min(1e-6);
-        }
         let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| {
             LmiError::Numerical {
                 status: format!("setup error: {e}"),
