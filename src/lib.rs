@@ -4,6 +4,7 @@
 //! Flow: scenario → plant (physics | analytic) ↔ controller → metrics → recording.
 
 pub mod control;
+pub mod design;
 pub mod error;
 pub mod metrics;
 pub mod models;
@@ -14,5 +15,6 @@ pub mod runner;
 pub mod scenario;
 pub mod sim;
 pub mod synth;
+pub mod tomlfile;
 
 pub use error::{Error, Result};

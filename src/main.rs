@@ -24,6 +24,14 @@ enum Command {
         #[arg(long, value_name = "FILE.rrd")]
         out: Option<PathBuf>,
     },
+    /// Solve a controller/estimator design problem (LQR, H∞, H2, pole regions, PDC, Kalman).
+    Synth {
+        /// The design spec (TOML).
+        spec: PathBuf,
+        /// Where to write the gains (overrides the spec's [output] gains).
+        #[arg(long, value_name = "FILE.toml")]
+        out: Option<PathBuf>,
+    },
     /// Check a scenario (and its URDF and controller design) without running it.
     Validate {
         /// The scenario file (TOML).
@@ -52,6 +60,19 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
                 eprintln!("error: {e}");
                 eprintln!("  note: the recording keeps everything up to that point");
                 return Ok(ExitCode::from(1));
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Synth { spec, out } => {
+            let s = loopsim::design::Spec::load(&spec)?;
+            let report = s.solve()?;
+            print!("{}", report.text());
+            if let Some(path) = out.or_else(|| s.gains_path()) {
+                let text = toml::to_string(&report.gains_file()).expect("gains serialise");
+                let header = format!("# written by `loopsim synth {}`\n", spec.display());
+                std::fs::write(&path, header + &text)
+                    .map_err(|e| loopsim::Error::io("cannot write gains", &path, e))?;
+                println!("gains written to {}", path.display());
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -13,8 +13,9 @@ use serde::Deserialize;
 
 use crate::control::lqr::{Lqr, LqrDesign};
 use crate::control::open_loop::ConstantInput;
+use crate::control::state_feedback::StateFeedback;
 use crate::control::Controller;
-use crate::error::{line_col, Error, Location, Result};
+use crate::error::{Error, Location, Result};
 use crate::models::cart_pendulum::CartPendulum;
 use crate::models::Model;
 use crate::plant::PlantKind;
@@ -167,6 +168,16 @@ pub enum ControllerSection {
         #[serde(default)]
         operating_point: BTreeMap<String, f64>,
     },
+    /// u = −K (x − x₀) with K from a gains file written by `loopsim synth`, or given inline.
+    StateFeedback {
+        period_s: f64,
+        /// The gains file, relative to the scenario.
+        gains: Option<PathBuf>,
+        /// Or the gain itself, one row per input.
+        k: Option<Vec<Vec<f64>>>,
+        #[serde(default)]
+        operating_point: BTreeMap<String, f64>,
+    },
     /// A constant input (zeros for a passive release).
     Constant {
         period_s: f64,
@@ -226,31 +237,7 @@ impl Scenario {
 
     /// Parses scenario text; `path` names it in messages and anchors relative paths.
     pub fn parse(path: &Path, source: String) -> Result<Self> {
-        let file: ScenarioFile = toml::from_str(&source).map_err(|e| {
-            let message = e.message().to_string();
-            let mut offset = e.span().map(|s| s.start);
-            // Errors inside internally tagged tables (the controller) point at the table: find the key.
-            if let (Some(start), Some(key)) = (offset, unknown_field(&message)) {
-                if let Some(found) = find_key(&source[start..], &key) {
-                    offset = Some(start + found);
-                }
-            }
-            let location = match offset {
-                Some(o) => {
-                    let (line, col) = line_col(&source, o);
-                    Location::at(path, line, col)
-                }
-                None => Location::file(path),
-            };
-            let help = if unknown_field(&message).is_some() {
-                "remove or rename the key; keys carry their unit as a suffix (`_s` seconds, `_m_s2` m/s²)"
-            } else if message.contains("missing field") {
-                "add the key; see scenarios/ for complete examples"
-            } else {
-                "see the README's scenario reference for the keys, their types and units"
-            };
-            Error::input(location, message, help)
-        })?;
+        let file: ScenarioFile = crate::tomlfile::parse(path, &source)?;
         let s = Self {
             path: path.to_path_buf(),
             source,
@@ -262,27 +249,7 @@ impl Scenario {
 
     /// The location of the value at a dotted key path, e.g. `["physics", "dt_s"]`.
     pub fn locate(&self, keys: &[&str]) -> Location {
-        let Ok(doc) = toml_edit::ImDocument::parse(self.source.as_str()) else {
-            return Location::file(&self.path);
-        };
-        let mut item = doc.as_item();
-        let mut span = None;
-        for k in keys {
-            match item.get(k) {
-                Some(next) => {
-                    item = next;
-                    span = item.span().or(span);
-                }
-                None => break,
-            }
-        }
-        match span {
-            Some(s) => {
-                let (line, col) = line_col(&self.source, s.start);
-                Location::at(&self.path, line, col)
-            }
-            None => Location::file(&self.path),
-        }
+        crate::tomlfile::locate(&self.path, &self.source, keys)
     }
 
     fn check(&self) -> Result<()> {
@@ -384,6 +351,7 @@ impl Scenario {
     fn controller_period(&self) -> f64 {
         match &self.file.controller {
             ControllerSection::Lqr { period_s, .. }
+            | ControllerSection::StateFeedback { period_s, .. }
             | ControllerSection::Constant { period_s, .. } => *period_s,
         }
     }
@@ -478,6 +446,65 @@ impl Scenario {
                     other => other,
                 })?;
                 Box::new(lqr)
+            }
+            ControllerSection::StateFeedback {
+                period_s,
+                gains,
+                k,
+                operating_point,
+            } => {
+                let (n, m) = (model.state_dim(), model.input_dim());
+                let k = match (gains, k) {
+                    (Some(file), None) => {
+                        let path =
+                            normalize(&self.path.parent().unwrap_or(Path::new(".")).join(file));
+                        let (_, mats) = crate::design::read_gains(&path)?;
+                        if mats.len() != 1 {
+                            return Err(Error::input(self.locate(&["controller", "gains"]), format!("{} holds {} gains (one per T-S rule)", path.display(), mats.len()), "state_feedback applies one gain; PDC gains need a T-S controller with memberships"));
+                        }
+                        mats.into_iter().next().expect("one gain")
+                    }
+                    (None, Some(rows)) => {
+                        let c = rows.first().map_or(0, Vec::len);
+                        if rows.iter().any(|r| r.len() != c) {
+                            return Err(Error::input(
+                                self.locate(&["controller", "k"]),
+                                "controller.k has rows of different lengths",
+                                "one row per input, one column per state",
+                            ));
+                        }
+                        DMatrix::from_fn(rows.len(), c, |i, j| rows[i][j])
+                    }
+                    _ => {
+                        return Err(Error::input(
+                            self.locate(&["controller"]),
+                            "state_feedback needs exactly one of `gains` (a file) and `k` (inline)",
+                            "write the gains with `loopsim synth SPEC.toml` and name the file here",
+                        ))
+                    }
+                };
+                if k.shape() != (m, n) {
+                    return Err(Error::input(
+                        self.locate(&["controller"]),
+                        format!(
+                            "the gain is {}×{}; the model needs {m}×{n} (inputs × states)",
+                            k.nrows(),
+                            k.ncols()
+                        ),
+                        "design the gain for this model's state and input",
+                    ));
+                }
+                let x0 = self.state_from_names(
+                    model.as_ref(),
+                    operating_point,
+                    &["controller", "operating_point"],
+                )?;
+                Box::new(StateFeedback {
+                    k,
+                    x0,
+                    u0: DVector::zeros(m),
+                    period_s: *period_s,
+                })
             }
             ControllerSection::Constant { period_s, u } => {
                 let m = model.input_dim();
@@ -575,29 +602,8 @@ impl Scenario {
     }
 }
 
-/// The key named by serde's "unknown field `k`" message.
-fn unknown_field(message: &str) -> Option<String> {
-    let rest = message.strip_prefix("unknown field `")?;
-    Some(rest[..rest.find('`')?].to_string())
-}
-
-/// Byte offset of a line that assigns `key` in `text`.
-fn find_key(text: &str, key: &str) -> Option<usize> {
-    let mut offset = 0;
-    for line in text.split_inclusive('\n') {
-        let trimmed = line.trim_start();
-        if let Some(rest) = trimmed.strip_prefix(key) {
-            if rest.trim_start().starts_with('=') {
-                return Some(offset + (line.len() - trimmed.len()));
-            }
-        }
-        offset += line.len();
-    }
-    None
-}
-
 /// Removes `.` and `dir/..` pairs without touching the file system (for readable messages).
-fn normalize(path: &Path) -> PathBuf {
+pub(crate) fn normalize(path: &Path) -> PathBuf {
     use std::path::Component;
     let mut out: Vec<Component> = Vec::new();
     for c in path.components() {

@@ -7,7 +7,7 @@
 
 use nalgebra::DMatrix;
 
-use super::lmi::{Expr, FullVar, LmiError, Problem, Scalar, SymVar};
+use super::lmi::{Expr, FullVar, LmiError, LmiMargin, Problem, Scalar, SymVar};
 use super::norms::{h2_norm, hinf_norm};
 use super::regions::Region;
 
@@ -178,8 +178,8 @@ pub struct FeedbackDesign {
     pub h2_bound: Option<f64>,
     /// The closed-loop H2 norm from the Lyapunov equation (worst vertex; common-gain designs only).
     pub h2_achieved: Option<f64>,
-    /// Smallest eigenvalue of each signed LMI at the solution (all positive).
-    pub lmi_margins: Vec<(String, f64)>,
+    /// How each LMI holds at the solution.
+    pub lmi_margins: Vec<LmiMargin>,
     pub solver_status: String,
 }
 

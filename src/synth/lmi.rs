@@ -325,6 +325,24 @@ struct Lmi {
     margin: f64,
 }
 
+impl Lmi {
+    /// The same constraint after the congruence D F D with D = diag(±F(x))^(-1/2).
+    fn jacobi_scaled(&self, x: &[f64]) -> Lmi {
+        let sign = if self.sense == Sense::Positive {
+            1.0
+        } else {
+            -1.0
+        };
+        let diag = (self.expr.value(x) * sign).diagonal();
+        let top = diag.amax().max(f64::MIN_POSITIVE);
+        let d = DMatrix::from_diagonal(&diag.map(|v| 1.0 / v.max(1e-9 * top).sqrt()));
+        Lmi {
+            expr: Expr::mul(&d, &self.expr, &d),
+            ..self.clone()
+        }
+    }
+}
+
 /// A semidefinite programme under construction.
 #[derive(Clone, Debug, Default)]
 pub struct Problem {
@@ -343,8 +361,8 @@ pub struct Solution {
     x: Vec<f64>,
     /// Objective value at the solution.
     pub objective: f64,
-    /// Per LMI: (name, smallest eigenvalue of the signed expression ±F, which must be > 0 or ≥ 0).
-    pub margins: Vec<(String, f64)>,
+    /// Per LMI: the smallest eigenvalue of the signed (and possibly rescaled) expression ±F.
+    pub margins: Vec<LmiMargin>,
     /// clarabel's status (`Solved` or `AlmostSolved`).
     pub status: String,
 }
@@ -365,6 +383,16 @@ impl Solution {
     pub fn value(&self, e: &Expr) -> DMatrix<f64> {
         e.value(&self.x)
     }
+}
+
+/// How well one LMI holds at the solution.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LmiMargin {
+    pub name: String,
+    /// Smallest eigenvalue of ±F (after the solver's congruence scaling, if any).
+    pub min_eigenvalue: f64,
+    /// Strict LMIs need min_eigenvalue > 0; non-strict ones ≥ −1e-7·‖F‖.
+    pub strict: bool,
 }
 
 /// Relative tolerance on symmetry of an LMI expression.
@@ -455,13 +483,33 @@ impl Problem {
             return Err(e.clone());
         }
         let tol = self.tolerance.unwrap_or(1e-9);
-        match self.attempt(tol, 1.0) {
-            Err(LmiError::CheckFailed { .. }) => self.attempt(tol * 1e-2, 100.0),
-            other => other,
+        let x = match self.attempt(&self.lmis, tol, 1.0) {
+            Ok(solution) => return Ok(solution),
+            Err((LmiError::CheckFailed { .. }, x)) => x,
+            Err((err, _)) => return Err(err),
+        };
+        // Precondition: scale each LMI by congruence with D = diag(F(x))^(-1/2) at the point the
+        // solver reached (which leaves its sign unchanged), so that all blocks are of unit size;
+        // then, if needed, enlarge the margins and tighten the tolerance.
+        let scaled: Vec<Lmi> = match &x {
+            Some(x) => self.lmis.iter().map(|l| l.jacobi_scaled(x)).collect(),
+            None => self.lmis.clone(),
+        };
+        match self.attempt(&scaled, tol, 1.0) {
+            Ok(s) => Ok(s),
+            Err((LmiError::CheckFailed { .. }, _)) => {
+                self.attempt(&scaled, tol * 1e-2, 100.0).map_err(|e| e.0)
+            }
+            Err((e, _)) => Err(e),
         }
     }
 
-    fn attempt(&self, tol: f64, margin_scale: f64) -> Result<Solution, LmiError> {
+    fn attempt(
+        &self,
+        lmis: &[Lmi],
+        tol: f64,
+        margin_scale: f64,
+    ) -> Result<Solution, (LmiError, Option<Vec<f64>>)> {
         let n = self.n_vars.max(1);
         // Rows: equalities (zero cone) first, then one PSD-triangle cone per LMI.
         let mut triplets: Vec<(usize, usize, f64)> = Vec::new();
@@ -487,7 +535,7 @@ impl Problem {
             cones.push(SupportedConeT::ZeroConeT(n_eq));
         }
         let s2 = std::f64::consts::SQRT_2;
-        for lmi in &self.lmis {
+        for lmi in lmis {
             let sign = if lmi.sense == Sense::Positive {
                 1.0
             } else {
@@ -533,9 +581,12 @@ impl Problem {
             ..DefaultSettings::default()
         };
         let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| {
-            LmiError::Numerical {
-                status: format!("setup error: {e}"),
-            }
+            (
+                LmiError::Numerical {
+                    status: format!("setup error: {e}"),
+                },
+                None,
+            )
         })?;
         solver.solve();
         let status = solver.solution.status;
@@ -543,24 +594,33 @@ impl Problem {
         match status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {}
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                return Err(LmiError::Infeasible {
-                    status: status_name,
-                })
+                return Err((
+                    LmiError::Infeasible {
+                        status: status_name,
+                    },
+                    None,
+                ))
             }
             SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
-                return Err(LmiError::Unbounded {
-                    status: status_name,
-                })
+                return Err((
+                    LmiError::Unbounded {
+                        status: status_name,
+                    },
+                    None,
+                ))
             }
             _ => {
-                return Err(LmiError::Numerical {
-                    status: status_name,
-                })
+                return Err((
+                    LmiError::Numerical {
+                        status: status_name,
+                    },
+                    None,
+                ))
             }
         }
         let x = solver.solution.x.clone();
         let mut margins = Vec::new();
-        for lmi in &self.lmis {
+        for lmi in lmis {
             let sign = if lmi.sense == Sense::Positive {
                 1.0
             } else {
@@ -577,22 +637,32 @@ impl Problem {
                 min >= -1e-7 * scale
             };
             if !ok {
-                return Err(LmiError::CheckFailed {
-                    name: lmi.name.clone(),
-                    eigenvalue: min,
-                    status: status_name,
-                });
+                return Err((
+                    LmiError::CheckFailed {
+                        name: lmi.name.clone(),
+                        eigenvalue: min,
+                        status: status_name,
+                    },
+                    Some(x),
+                ));
             }
-            margins.push((lmi.name.clone(), min));
+            margins.push(LmiMargin {
+                name: lmi.name.clone(),
+                min_eigenvalue: min,
+                strict: lmi.margin > 0.0,
+            });
         }
         for (name, e) in &self.equalities {
             let v = e.value(&x);
             if v.amax() > 1e-6 * e.constant.amax().max(1.0) {
-                return Err(LmiError::CheckFailed {
-                    name: name.clone(),
-                    eigenvalue: v.amax(),
-                    status: status_name,
-                });
+                return Err((
+                    LmiError::CheckFailed {
+                        name: name.clone(),
+                        eigenvalue: v.amax(),
+                        status: status_name,
+                    },
+                    Some(x),
+                ));
             }
         }
         let objective = offset + q.iter().zip(&x).map(|(a, b)| a * b).sum::<f64>();

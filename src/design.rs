@@ -1,0 +1,761 @@
+//! Design specs for `loopsim synth`: a design problem in TOML (matrices, or a scenario's model
+//! linearised at operating points), solved by the synthesis layer, reported, and saved as a gains
+//! file that a scenario's `state_feedback` controller reads.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Location, Result};
+use crate::models::{discretize_euler, discretize_zoh, linearize};
+use crate::scenario::{normalize, Scenario};
+use crate::synth::estimation::{kalman_continuous, kalman_discrete, observer_gain};
+use crate::synth::feedback::{lqr_by_lmi, state_feedback, FeedbackSpec, Scheme, StateSpace, Time};
+use crate::synth::lmi::LmiError;
+use crate::synth::regions::Region;
+use crate::synth::riccati::{care, dare};
+
+/// A matrix as rows of numbers.
+pub type Rows = Vec<Vec<f64>>;
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpecFile {
+    pub system: SystemSection,
+    pub design: DesignSection,
+    #[serde(default)]
+    pub output: OutputSection,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum TimeName {
+    Continuous,
+    Discrete,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Discretization {
+    #[default]
+    Zoh,
+    Euler,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SystemSection {
+    pub time: TimeName,
+    /// Sample period (discrete designs from a scenario's model), s.
+    pub period_s: Option<f64>,
+    #[serde(default)]
+    pub discretization: Discretization,
+    /// The systems as matrices: one, or several (vertices, T-S rules).
+    #[serde(default)]
+    pub models: Vec<ModelMatrices>,
+    /// Or: the model of this scenario (relative to the spec), linearised at each operating point.
+    pub scenario: Option<PathBuf>,
+    #[serde(default)]
+    pub operating_points: Vec<BTreeMap<String, f64>>,
+    /// Disturbance input, performance output and measured output, shared by all models.
+    pub b1: Option<Rows>,
+    pub c1: Option<Rows>,
+    pub d11: Option<Rows>,
+    pub d12: Option<Rows>,
+    pub c: Option<Rows>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelMatrices {
+    pub a: Rows,
+    pub b2: Rows,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    Lqr,
+    LqrLmi,
+    Stabilize,
+    Hinf,
+    H2,
+    H2hinf,
+    Kalman,
+    Observer,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SchemeName {
+    #[default]
+    Common,
+    Pdc,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RegionSpec {
+    HalfPlane { max_real: f64 },
+    Disk { center: f64, radius: f64 },
+    Sector { half_angle_deg: f64 },
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignSection {
+    pub method: Method,
+    #[serde(default)]
+    pub scheme: SchemeName,
+    pub q_diag: Option<Vec<f64>>,
+    pub r_diag: Option<Vec<f64>>,
+    pub qw_diag: Option<Vec<f64>>,
+    pub rv_diag: Option<Vec<f64>>,
+    #[serde(default)]
+    pub regions: Vec<RegionSpec>,
+    pub hinf_weight: Option<f64>,
+    pub h2_weight: Option<f64>,
+    pub suboptimality: Option<f64>,
+}
+
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// Where to write the gains (relative to the spec file).
+    pub gains: Option<PathBuf>,
+}
+
+/// The gains file a scenario's `state_feedback` controller reads. Convention u = −K x.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GainsFile {
+    pub method: String,
+    pub convention: String,
+    /// One m×n matrix, or one per T-S rule.
+    pub gains: Vec<Rows>,
+    pub gamma: Option<f64>,
+    pub h2: Option<f64>,
+}
+
+/// A design problem read from disk.
+pub struct Spec {
+    pub path: PathBuf,
+    pub source: String,
+    pub file: SpecFile,
+}
+
+/// What `synth` computed, ready to print and save.
+#[derive(Clone, Debug)]
+pub struct DesignReport {
+    pub method: Method,
+    /// u = −K x gains (state feedback) or observer/Kalman gains L.
+    pub gains: Vec<DMatrix<f64>>,
+    /// Closed-loop (or estimator-error) poles per model.
+    pub poles: Vec<Vec<(f64, f64)>>,
+    pub gamma: Option<f64>,
+    pub gamma_optimal: Option<f64>,
+    pub gamma_achieved: Option<f64>,
+    pub h2_bound: Option<f64>,
+    pub h2_achieved: Option<f64>,
+    /// The certificate: smallest eigenvalue of each signed LMI, or the Riccati residual.
+    pub certificate: String,
+}
+
+fn rows_to_matrix(rows: &Rows) -> Option<DMatrix<f64>> {
+    let r = rows.len();
+    let c = rows.first().map_or(0, Vec::len);
+    if rows.iter().any(|row| row.len() != c) {
+        return None;
+    }
+    Some(DMatrix::from_fn(r, c, |i, j| rows[i][j]))
+}
+
+fn matrix_to_rows(m: &DMatrix<f64>) -> Rows {
+    (0..m.nrows())
+        .map(|i| m.row(i).iter().copied().collect())
+        .collect()
+}
+
+impl Spec {
+    pub fn load(path: &Path) -> Result<Self> {
+        let source = std::fs::read_to_string(path)
+            .map_err(|e| Error::io("cannot read design spec", path, e))?;
+        let file = crate::tomlfile::parse(path, &source)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            source,
+            file,
+        })
+    }
+
+    fn locate(&self, keys: &[&str]) -> Location {
+        crate::tomlfile::locate(&self.path, &self.source, keys)
+    }
+
+    fn matrix(&self, rows: &Rows, keys: &[&str]) -> Result<DMatrix<f64>> {
+        let m = rows_to_matrix(rows).ok_or_else(|| {
+            Error::input(
+                self.locate(keys),
+                format!(
+                    "`{}` has rows of different lengths",
+                    keys.last().unwrap_or(&"")
+                ),
+                "give a rectangular matrix as a list of equally long rows",
+            )
+        })?;
+        if m.iter().any(|v| !v.is_finite()) {
+            return Err(Error::input(
+                self.locate(keys),
+                format!("`{}` holds a non-finite entry", keys.last().unwrap_or(&"")),
+                "give finite numbers",
+            ));
+        }
+        Ok(m)
+    }
+
+    fn shape_error(&self, keys: &[&str], got: (usize, usize), want: String) -> Error {
+        Error::input(
+            self.locate(keys),
+            format!("`{}` is {}×{}; {want}", keys.join("."), got.0, got.1),
+            "fix the matrix's size to match the system's dimensions",
+        )
+    }
+
+    fn time(&self) -> Time {
+        match self.file.system.time {
+            TimeName::Continuous => Time::Continuous,
+            TimeName::Discrete => Time::Discrete,
+        }
+    }
+
+    /// The systems of the spec with their shapes checked (each wrong key named).
+    pub fn systems(&self) -> Result<Vec<StateSpace>> {
+        let sys = &self.file.system;
+        let mut base: Vec<(DMatrix<f64>, DMatrix<f64>)> = Vec::new();
+        match (&sys.scenario, sys.models.is_empty()) {
+            (Some(_), false) => {
+                return Err(Error::input(
+                    self.locate(&["system", "scenario"]),
+                    "both `scenario` and `models` are given",
+                    "describe the system either by matrices or by a scenario's model",
+                ))
+            }
+            (None, true) => {
+                return Err(Error::input(
+                    self.locate(&["system"]),
+                    "no system: give [[system.models]] with `a` and `b2`, or `scenario`",
+                    "see the README's `loopsim synth` section",
+                ))
+            }
+            (None, false) => {
+                for (i, m) in sys.models.iter().enumerate() {
+                    let idx = i.to_string();
+                    let a = self.matrix(&m.a, &["system", "models", &idx, "a"])?;
+                    if a.nrows() != a.ncols() || a.nrows() == 0 {
+                        return Err(self.shape_error(
+                            &["system", "models", &idx, "a"],
+                            a.shape(),
+                            "A must be square and non-empty".into(),
+                        ));
+                    }
+                    let b = self.matrix(&m.b2, &["system", "models", &idx, "b2"])?;
+                    if b.nrows() != a.nrows() || b.ncols() == 0 {
+                        return Err(self.shape_error(
+                            &["system", "models", &idx, "b2"],
+                            b.shape(),
+                            format!(
+                                "B₂ needs {} rows (A is {}×{}) and at least one column",
+                                a.nrows(),
+                                a.nrows(),
+                                a.ncols()
+                            ),
+                        ));
+                    }
+                    base.push((a, b));
+                }
+            }
+            (Some(scenario), true) => {
+                let path = normalize(&self.path.parent().unwrap_or(Path::new(".")).join(scenario));
+                let scenario = Scenario::load(&path)?;
+                let setup = scenario.build()?;
+                let model = setup.model;
+                let names = model.layout().state_names();
+                let points = if sys.operating_points.is_empty() {
+                    vec![BTreeMap::new()]
+                } else {
+                    sys.operating_points.clone()
+                };
+                for (i, point) in points.iter().enumerate() {
+                    let mut x = DVector::zeros(names.len());
+                    for (name, v) in point {
+                        let Some(k) = names.iter().position(|n| n == name) else {
+                            return Err(Error::input(
+                                self.locate(&["system", "operating_points", &i.to_string()]),
+                                format!("unknown state `{name}`"),
+                                format!("the model's states are: {}", names.join(", ")),
+                            ));
+                        };
+                        x[k] = *v;
+                    }
+                    let (a, b) = linearize(model.as_ref(), &x, &DVector::zeros(model.input_dim()));
+                    base.push(match sys.time {
+                        TimeName::Continuous => (a, b),
+                        TimeName::Discrete => {
+                            let t = sys.period_s.filter(|t| t.is_finite() && *t > 0.0).ok_or_else(|| {
+                                Error::input(self.locate(&["system"]), "a discrete design from a model needs a positive `period_s`", "add period_s = the controller's sample period in seconds")
+                            })?;
+                            match sys.discretization {
+                                Discretization::Zoh => discretize_zoh(&a, &b, t),
+                                Discretization::Euler => discretize_euler(&a, &b, t),
+                            }
+                        }
+                    });
+                }
+            }
+        }
+        let (n, m) = (base[0].0.nrows(), base[0].1.ncols());
+        for (i, (a, b)) in base.iter().enumerate() {
+            if a.nrows() != n || b.ncols() != m {
+                return Err(self.shape_error(
+                    &["system", "models", &i.to_string(), "a"],
+                    a.shape(),
+                    format!("model 1 has {n} states and {m} inputs; all models must match"),
+                ));
+            }
+        }
+        let opt = |rows: &Option<Rows>, key: &str| -> Result<Option<DMatrix<f64>>> {
+            rows.as_ref()
+                .map(|r| self.matrix(r, &["system", key]))
+                .transpose()
+        };
+        let b1 = opt(&sys.b1, "b1")?;
+        let c1 = opt(&sys.c1, "c1")?;
+        let nw = b1.as_ref().map_or(0, |b| b.ncols());
+        let nz = c1.as_ref().map_or(0, |c| c.nrows());
+        if let Some(b1) = &b1 {
+            if b1.nrows() != n {
+                return Err(self.shape_error(
+                    &["system", "b1"],
+                    b1.shape(),
+                    format!("B₁ needs {n} rows"),
+                ));
+            }
+        }
+        if let Some(c1) = &c1 {
+            if c1.ncols() != n {
+                return Err(self.shape_error(
+                    &["system", "c1"],
+                    c1.shape(),
+                    format!("C₁ needs {n} columns"),
+                ));
+            }
+        }
+        let d11 = opt(&sys.d11, "d11")?.unwrap_or_else(|| DMatrix::zeros(nz, nw));
+        if d11.shape() != (nz, nw) {
+            return Err(self.shape_error(
+                &["system", "d11"],
+                d11.shape(),
+                format!("D₁₁ must be {nz}×{nw} (rows of C₁ × columns of B₁)"),
+            ));
+        }
+        let d12 = opt(&sys.d12, "d12")?.unwrap_or_else(|| DMatrix::zeros(nz, m));
+        if d12.shape() != (nz, m) {
+            return Err(self.shape_error(
+                &["system", "d12"],
+                d12.shape(),
+                format!("D₁₂ must be {nz}×{m} (rows of C₁ × inputs)"),
+            ));
+        }
+        Ok(base
+            .into_iter()
+            .map(|(a, b)| {
+                StateSpace::new(a, b).with_performance(
+                    b1.clone().unwrap_or_else(|| DMatrix::zeros(n, 0)),
+                    c1.clone().unwrap_or_else(|| DMatrix::zeros(0, n)),
+                    d11.clone(),
+                    d12.clone(),
+                )
+            })
+            .collect())
+    }
+
+    fn weights(
+        &self,
+        w: &Option<Vec<f64>>,
+        key: &str,
+        len: usize,
+        strict: bool,
+    ) -> Result<DMatrix<f64>> {
+        let w = w.as_ref().ok_or_else(|| {
+            Error::input(
+                self.locate(&["design"]),
+                format!("the method needs `{key}`"),
+                format!("add {key} = [...] with {len} entries"),
+            )
+        })?;
+        if w.len() != len
+            || !w
+                .iter()
+                .all(|v| v.is_finite() && if strict { *v > 0.0 } else { *v >= 0.0 })
+        {
+            return Err(Error::input(
+                self.locate(&["design", key]),
+                format!(
+                    "`{key}` = {w:?} must have {len} {} entries",
+                    if strict { "positive" } else { "non-negative" }
+                ),
+                "one weight per state or input",
+            ));
+        }
+        Ok(DMatrix::from_diagonal(&DVector::from_column_slice(w)))
+    }
+
+    fn measured(&self, n: usize) -> Result<DMatrix<f64>> {
+        let rows = self.file.system.c.as_ref().ok_or_else(|| {
+            Error::input(
+                self.locate(&["system"]),
+                "the method needs the measured output `c`",
+                "add c = [[...]] to [system]",
+            )
+        })?;
+        let c = self.matrix(rows, &["system", "c"])?;
+        if c.ncols() != n {
+            return Err(self.shape_error(
+                &["system", "c"],
+                c.shape(),
+                format!("C needs {n} columns"),
+            ));
+        }
+        Ok(c)
+    }
+
+    /// Solves the design problem.
+    pub fn solve(&self) -> Result<DesignReport> {
+        let systems = self.systems()?;
+        let d = &self.file.design;
+        let time = self.time();
+        let (n, m) = (systems[0].n(), systems[0].b2.ncols());
+        let lmi_err = |e: LmiError| Error::Design {
+            message: e.to_string(),
+            help: Some(hint(&e).into()),
+        };
+        let poles_of = |a: &DMatrix<f64>| -> Vec<(f64, f64)> {
+            a.clone()
+                .complex_eigenvalues()
+                .iter()
+                .map(|c| (c.re, c.im))
+                .collect()
+        };
+        let single = |what: &str| -> Result<&StateSpace> {
+            if systems.len() == 1 {
+                Ok(&systems[0])
+            } else {
+                Err(Error::input(
+                    self.locate(&["system"]),
+                    format!(
+                        "{what} designs one system; the spec gives {}",
+                        systems.len()
+                    ),
+                    "give one model (or use a multi-model method: stabilize, hinf, h2, h2hinf)",
+                ))
+            }
+        };
+        let mut report = DesignReport {
+            method: d.method,
+            gains: vec![],
+            poles: vec![],
+            gamma: None,
+            gamma_optimal: None,
+            gamma_achieved: None,
+            h2_bound: None,
+            h2_achieved: None,
+            certificate: String::new(),
+        };
+        match d.method {
+            Method::Lqr | Method::LqrLmi => {
+                let s = single("LQR")?;
+                let q = self.weights(&d.q_diag, "q_diag", n, false)?;
+                let r = self.weights(&d.r_diag, "r_diag", m, true)?;
+                let k = match (d.method, time) {
+                    (Method::Lqr, Time::Continuous) | (Method::Lqr, Time::Discrete) => {
+                        let sol = if time == Time::Continuous {
+                            care(&s.a, &s.b2, &q, &r)?
+                        } else {
+                            dare(&s.a, &s.b2, &q, &r)?
+                        };
+                        report.certificate =
+                            format!("Riccati relative residual {:.2e}", sol.relative_residual);
+                        sol.k
+                    }
+                    (_, Time::Continuous) => {
+                        report.certificate =
+                            "LMI (Riccati inequality) checked at the solution".into();
+                        lqr_by_lmi(&s.a, &s.b2, &q, &r).map_err(lmi_err)?
+                    }
+                    (_, Time::Discrete) => {
+                        return Err(Error::input(
+                            self.locate(&["design", "method"]),
+                            "lqr_lmi is continuous-time only",
+                            "use method = \"lqr\" for discrete designs",
+                        ))
+                    }
+                };
+                report.poles.push(poles_of(&(&s.a - &s.b2 * &k)));
+                report.gains.push(k);
+            }
+            Method::Kalman => {
+                let s = single("a Kalman filter")?;
+                let c = self.measured(n)?;
+                let qw = self.weights(&d.qw_diag, "qw_diag", n, false)?;
+                let rv = self.weights(&d.rv_diag, "rv_diag", c.nrows(), true)?;
+                let k = if time == Time::Continuous {
+                    kalman_continuous(&s.a, &c, &qw, &rv)?
+                } else {
+                    kalman_discrete(&s.a, &c, &qw, &rv)?
+                };
+                report.certificate =
+                    format!("Riccati relative residual {:.2e}", k.relative_residual);
+                let err = if time == Time::Continuous {
+                    &s.a - &k.l * &c
+                } else {
+                    &s.a - &s.a * &k.l * &c
+                };
+                report.poles.push(poles_of(&err));
+                report.gains.push(k.l);
+            }
+            Method::Observer => {
+                let s = single("an observer")?;
+                let c = self.measured(n)?;
+                let l = observer_gain(&s.a, &c, time, &self.feedback_spec()?).map_err(lmi_err)?;
+                report.certificate = "LMIs checked at the solution".into();
+                report.poles.push(poles_of(&(&s.a - &l * &c)));
+                report.gains.push(l);
+            }
+            Method::Stabilize | Method::Hinf | Method::H2 | Method::H2hinf => {
+                let spec = self.feedback_spec()?;
+                let design = state_feedback(&systems, &spec).map_err(lmi_err)?;
+                let strict = design.lmi_margins.iter().filter(|m| m.strict);
+                let min = strict
+                    .clone()
+                    .map(|m| m.min_eigenvalue)
+                    .fold(f64::INFINITY, f64::min);
+                report.certificate = format!(
+                    "{} LMIs checked at the solution; the {} strict ones hold with smallest eigenvalue {min:.2e} (solver {})",
+                    design.lmi_margins.len(),
+                    strict.count(),
+                    design.solver_status
+                );
+                for (i, s) in systems.iter().enumerate() {
+                    let k = &design.gains[if design.gains.len() == 1 { 0 } else { i }];
+                    report.poles.push(poles_of(&(&s.a - &s.b2 * k)));
+                }
+                report.gamma = design.gamma;
+                report.gamma_optimal = design.gamma_optimal;
+                report.gamma_achieved = design.gamma_achieved;
+                report.h2_bound = design.h2_bound;
+                report.h2_achieved = design.h2_achieved;
+                report.gains = design.gains;
+            }
+        }
+        Ok(report)
+    }
+
+    fn feedback_spec(&self) -> Result<FeedbackSpec> {
+        let d = &self.file.design;
+        let mut spec = FeedbackSpec::stabilize(self.time());
+        spec.scheme = match d.scheme {
+            SchemeName::Common => Scheme::Common,
+            SchemeName::Pdc => Scheme::Pdc,
+        };
+        for (i, r) in d.regions.iter().enumerate() {
+            let at = self.locate(&["design", "regions", &i.to_string()]);
+            spec.regions.push(match r {
+                RegionSpec::HalfPlane { max_real } => Region::HalfPlane {
+                    max_real: *max_real,
+                },
+                RegionSpec::Disk { center, radius } if *radius > 0.0 => Region::Disk {
+                    center: *center,
+                    radius: *radius,
+                },
+                RegionSpec::Disk { .. } => {
+                    return Err(Error::input(
+                        at,
+                        "a disk region needs a positive radius",
+                        "set radius > 0",
+                    ))
+                }
+                RegionSpec::Sector { half_angle_deg }
+                    if *half_angle_deg > 0.0 && *half_angle_deg < 90.0 =>
+                {
+                    Region::Sector {
+                        half_angle_rad: half_angle_deg.to_radians(),
+                    }
+                }
+                RegionSpec::Sector { .. } => {
+                    return Err(Error::input(
+                        at,
+                        "a sector's half angle must lie in (0°, 90°)",
+                        "half_angle_deg = 60 gives a damping ratio of at least 0.5",
+                    ))
+                }
+            });
+        }
+        let (hinf, h2) = match d.method {
+            Method::Hinf => (Some(d.hinf_weight.unwrap_or(1.0)), None),
+            Method::H2 => (None, Some(d.h2_weight.unwrap_or(1.0))),
+            Method::H2hinf => (
+                Some(d.hinf_weight.unwrap_or(1.0)),
+                Some(d.h2_weight.unwrap_or(1.0)),
+            ),
+            _ => (None, None),
+        };
+        spec.hinf_weight = hinf;
+        spec.h2_weight = h2;
+        if let Some(s) = d.suboptimality {
+            if !(s.is_finite() && s >= 0.0) {
+                return Err(Error::input(
+                    self.locate(&["design", "suboptimality"]),
+                    "suboptimality must be a non-negative number",
+                    "0.01 accepts 1 % above the optimal objective",
+                ));
+            }
+            spec.suboptimality = s;
+        }
+        Ok(spec)
+    }
+
+    /// Where the gains go, resolved relative to the spec.
+    pub fn gains_path(&self) -> Option<PathBuf> {
+        self.file
+            .output
+            .gains
+            .as_ref()
+            .map(|g| normalize(&self.path.parent().unwrap_or(Path::new(".")).join(g)))
+    }
+}
+
+fn hint(e: &LmiError) -> &'static str {
+    match e {
+        LmiError::Infeasible { .. } => "no gain meets all the constraints: relax the pole regions, check stabilisability, or use PDC for T-S rules",
+        LmiError::Unbounded { .. } => "the objective is unbounded: check the performance channels B₁, C₁, D₁₂",
+        LmiError::Numerical { .. } | LmiError::CheckFailed { .. } => "the problem is badly scaled: rescale states or inputs, or loosen the regions",
+        LmiError::Malformed { .. } => "check the matrices' shapes",
+    }
+}
+
+impl DesignReport {
+    /// The human-readable report `loopsim synth` prints.
+    pub fn text(&self) -> String {
+        let mut s = String::new();
+        let fmt_m = |m: &DMatrix<f64>| -> String {
+            (0..m.nrows())
+                .map(|i| {
+                    format!(
+                        "[{}]",
+                        m.row(i)
+                            .iter()
+                            .map(|v| format!("{v:.6}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        };
+        let label = match self.method {
+            Method::Kalman | Method::Observer => "L",
+            _ => "K (u = −K x)",
+        };
+        for (i, k) in self.gains.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "{label}{} = {}",
+                if self.gains.len() > 1 {
+                    format!(" rule {}", i + 1)
+                } else {
+                    String::new()
+                },
+                fmt_m(k)
+            );
+        }
+        for (i, p) in self.poles.iter().enumerate() {
+            let ps: Vec<String> = p
+                .iter()
+                .map(|(re, im)| {
+                    if *im == 0.0 {
+                        format!("{re:.4}")
+                    } else {
+                        format!("{re:.4}{im:+.4}i")
+                    }
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                "poles{} = {}",
+                if self.poles.len() > 1 {
+                    format!(" model {}", i + 1)
+                } else {
+                    String::new()
+                },
+                ps.join(", ")
+            );
+        }
+        if let Some(g) = self.gamma {
+            let _ = writeln!(
+                s,
+                "H∞: γ = {g:.6} (optimum {:.6}; closed loop {})",
+                self.gamma_optimal.unwrap_or(f64::NAN),
+                self.gamma_achieved
+                    .map_or("n/a for PDC".into(), |v| format!("{v:.6}"))
+            );
+        }
+        if let Some(h) = self.h2_bound {
+            let _ = writeln!(
+                s,
+                "H2: bound {h:.6} (closed loop {})",
+                self.h2_achieved
+                    .map_or("n/a for PDC".into(), |v| format!("{v:.6}"))
+            );
+        }
+        let _ = writeln!(s, "certificate: {}", self.certificate);
+        s
+    }
+
+    pub fn gains_file(&self) -> GainsFile {
+        GainsFile {
+            method: format!("{:?}", self.method).to_lowercase(),
+            convention: match self.method {
+                Method::Kalman | Method::Observer => "x̂ correction L (y − C x̂)".into(),
+                _ => "u = -K x".into(),
+            },
+            gains: self.gains.iter().map(matrix_to_rows).collect(),
+            gamma: self.gamma,
+            h2: self.h2_bound,
+        }
+    }
+}
+
+/// Reads a gains file written by `loopsim synth`.
+pub fn read_gains(path: &Path) -> Result<(GainsFile, Vec<DMatrix<f64>>)> {
+    let source =
+        std::fs::read_to_string(path).map_err(|e| Error::io("cannot read gains file", path, e))?;
+    let file: GainsFile = crate::tomlfile::parse(path, &source)?;
+    let mats = file
+        .gains
+        .iter()
+        .enumerate()
+        .map(|(i, g)| {
+            rows_to_matrix(g).ok_or_else(|| {
+                Error::input(
+                    crate::tomlfile::locate(path, &source, &["gains", &i.to_string()]),
+                    "a gain matrix has rows of different lengths",
+                    "regenerate the file with `loopsim synth`",
+                )
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok((file, mats))
+}

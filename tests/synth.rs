@@ -1,0 +1,189 @@
+//! `loopsim synth`: design specs solved, reported and saved; the saved gains driving a scenario;
+//! bad specs rejected with the key that is wrong.
+
+mod common;
+
+use std::process::Command;
+
+use loopsim::control::lqr::{Lqr, LqrDesign};
+use loopsim::design::{read_gains, Spec};
+use loopsim::scenario::Scenario;
+use loopsim::synth::regions::Region;
+use nalgebra::{DMatrix, DVector};
+
+fn spec(name: &str) -> Spec {
+    Spec::load(&common::repo().join("scenarios/designs").join(name)).unwrap()
+}
+
+/// The spec's LQR on the scenario's model equals the scenario's own LQR design.
+#[test]
+fn spec_lqr_equals_the_scenario_lqr() {
+    let report = spec("cart_pendulum_lqr.toml").solve().unwrap();
+    let scenario =
+        Scenario::load(&common::repo().join("scenarios/cart_pendulum_lqr.toml")).unwrap();
+    let setup = scenario.build().unwrap();
+    let q = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 1.0, 10.0, 1.0]));
+    let lqr = Lqr::design(
+        setup.model.as_ref(),
+        DVector::zeros(4),
+        DVector::zeros(1),
+        &q,
+        &DMatrix::identity(1, 1),
+        LqrDesign::Continuous,
+        1e-3,
+    )
+    .unwrap();
+    assert!((&report.gains[0] - &lqr.k).amax() < 1e-12);
+}
+
+/// The committed gains file is what the spec produces today (to 1e-4 relative: interior-point
+/// answers vary in their last digits between BLAS builds), its poles lie in every region for all
+/// three linearisations, and the scenario that applies it balances both plants.
+#[test]
+fn region_gains_are_current_and_balance_both_plants() {
+    let s = spec("cart_pendulum_region.toml");
+    let report = s.solve().unwrap();
+    let (_, committed) = read_gains(&s.gains_path().unwrap()).unwrap();
+    let rel = (&committed[0] - &report.gains[0]).amax() / report.gains[0].amax();
+    assert!(
+        rel < 1e-4,
+        "stale gains file: {} vs {}",
+        committed[0],
+        report.gains[0]
+    );
+    let regions = [
+        Region::HalfPlane { max_real: -2.0 },
+        Region::Sector {
+            half_angle_rad: 45f64.to_radians(),
+        },
+        Region::Disk {
+            center: 0.0,
+            radius: 15.0,
+        },
+    ];
+    assert_eq!(report.poles.len(), 3);
+    for poles in &report.poles {
+        for &(re, im) in poles {
+            assert!(
+                regions.iter().all(|r| r.contains(re, im)),
+                "pole {re}{im:+}i outside a region"
+            );
+        }
+    }
+    let run = common::run_quiet(
+        &Scenario::load(&common::repo().join("scenarios/cart_pendulum_state_feedback.toml"))
+            .unwrap(),
+    );
+    for t in &run.traces {
+        // The slowest pole is at Re s ≈ −2.1: after 5 s the state is at e⁻¹⁰ of its start (measured |θ| 2.5e-5).
+        let fin = t.final_state();
+        assert!(
+            fin[2].abs() < 1e-3 && fin[0].abs() < 1e-2,
+            "{:?}: final {fin:?}",
+            t.plant
+        );
+    }
+}
+
+/// The three-rule discrete PDC H∞ design is certified and each rule's own loop is Schur stable;
+/// the bound is within 1 % of the optimum (the default back-off).
+#[test]
+fn pdc_hinf_design_is_certified() {
+    let report = spec("cart_pendulum_pdc_hinf.toml").solve().unwrap();
+    assert_eq!(report.gains.len(), 3);
+    for poles in &report.poles {
+        assert!(poles.iter().all(|(re, im)| re.hypot(*im) < 1.0));
+    }
+    let (g, opt) = (report.gamma.unwrap(), report.gamma_optimal.unwrap());
+    assert!(
+        g >= opt * (1.0 - 1e-6) && g <= opt * 1.01,
+        "γ {g}, optimum {opt}"
+    );
+    assert!(report.certificate.contains("strict ones hold"));
+}
+
+/// The CLI prints gains, poles, γ and the certificate, and writes a gains file a scenario reads.
+#[test]
+fn cli_writes_a_gains_file_a_scenario_can_use() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("k.toml");
+    let o = Command::new(env!("CARGO_BIN_EXE_loopsim"))
+        .args([
+            "synth",
+            "scenarios/designs/cart_pendulum_region.toml",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .current_dir(common::repo())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        stdout.contains("K (u = −K x)")
+            && stdout.contains("poles model 3")
+            && stdout.contains("certificate"),
+        "{stdout}"
+    );
+    let (file, k) = read_gains(&out).unwrap();
+    assert_eq!(file.convention, "u = -K x");
+    assert_eq!(k[0].shape(), (1, 4));
+}
+
+fn rejected(text: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.toml");
+    std::fs::write(&path, text).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_loopsim"))
+        .args(["synth", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("help:") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+    stderr
+}
+
+#[test]
+fn bad_specs_name_the_wrong_key() {
+    let head = "[system]\ntime = \"continuous\"\n[[system.models]]\n";
+    let design = "[design]\nmethod = \"lqr\"\nq_diag = [1.0, 1.0]\nr_diag = [1.0]\n";
+    let e = rejected(&format!(
+        "{head}a = [[0.0, 1.0, 2.0], [0.0, 0.0, 1.0]]\nb2 = [[0.0], [1.0]]\n{design}"
+    ));
+    assert!(
+        e.contains("bad.toml:4:") && e.contains("system.models.0.a") && e.contains("square"),
+        "{e}"
+    );
+    let e = rejected(&format!(
+        "{head}a = [[0.0, 1.0], [0.0, 0.0]]\nb2 = [[0.0], [1.0], [2.0]]\n{design}"
+    ));
+    assert!(e.contains("bad.toml:5:") && e.contains("b2"), "{e}");
+    let e = rejected(&format!(
+        "{head}a = [[0.0, 1.0], [0.0]]\nb2 = [[0.0], [1.0]]\n{design}"
+    ));
+    assert!(
+        e.contains("bad.toml:4:") && e.contains("rows of different lengths"),
+        "{e}"
+    );
+    let e = rejected(&format!("{head}a = [[0.0, 1.0], [0.0, 0.0]]\nb2 = [[0.0], [1.0]]\n[design]\nmethod = \"lqr\"\nq_diag = [1.0]\nr_diag = [1.0]\n"));
+    assert!(e.contains("q_diag") && e.contains("bad.toml:8:"), "{e}");
+    let e = rejected(&format!(
+        "{head}a = [[0.0, 1.0], [0.0, 0.0]]\nb2 = [[0.0], [1.0]]\n[system.extra]\n"
+    ));
+    assert!(e.contains("unknown field `extra`"), "{e}");
+}
+
+/// An infeasible design (an unstable mode the input cannot reach) is an error, never a gain.
+#[test]
+fn infeasible_design_is_reported() {
+    let e = rejected("[system]\ntime = \"continuous\"\n[[system.models]]\na = [[1.0, 0.0], [0.0, -1.0]]\nb2 = [[0.0], [1.0]]\n[design]\nmethod = \"stabilize\"\n");
+    assert!(e.contains("infeasible"), "{e}");
+}
