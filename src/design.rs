@@ -157,6 +157,7 @@ pub struct DesignReport {
     pub poles: Vec<Vec<(f64, f64)>>,
     pub gamma: Option<f64>,
     pub gamma_optimal: Option<f64>,
+    pub suboptimality: Option<f64>,
     pub gamma_achieved: Option<f64>,
     pub h2_bound: Option<f64>,
     pub h2_achieved: Option<f64>,
@@ -469,6 +470,7 @@ impl Spec {
             poles: vec![],
             gamma: None,
             gamma_optimal: None,
+            suboptimality: None,
             gamma_achieved: None,
             h2_bound: None,
             h2_achieved: None,
@@ -554,6 +556,7 @@ impl Spec {
                 }
                 report.gamma = design.gamma;
                 report.gamma_optimal = design.gamma_optimal;
+                report.suboptimality = design.suboptimality;
                 report.gamma_achieved = design.gamma_achieved;
                 report.h2_bound = design.h2_bound;
                 report.h2_achieved = design.h2_achieved;
@@ -704,13 +707,16 @@ impl DesignReport {
             );
         }
         if let Some(g) = self.gamma {
-            let _ = writeln!(
-                s,
-                "H∞: γ = {g:.6} (optimum {:.6}; closed loop {})",
-                self.gamma_optimal.unwrap_or(f64::NAN),
-                self.gamma_achieved
-                    .map_or("n/a for PDC".into(), |v| format!("{v:.6}"))
-            );
+            let optimum = self
+                .gamma_optimal
+                .map_or(String::new(), |o| format!("optimum {o:.6}, "));
+            let achieved = self
+                .gamma_achieved
+                .map_or("n/a for PDC".into(), |v| format!("{v:.6}"));
+            let _ = writeln!(s, "H∞: γ = {g:.6} ({optimum}closed loop {achieved})");
+        }
+        if let Some(d) = self.suboptimality {
+            let _ = writeln!(s, "objective within {:.1} % of its optimum", 100.0 * d);
         }
         if let Some(h) = self.h2_bound {
             let _ = writeln!(

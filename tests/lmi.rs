@@ -348,8 +348,19 @@ fn pole_region_designs_place_the_poles() {
             }
         }
     }
-    // The mixed design reports finite bounds: measured γ = 2.17, ‖T‖₂ ≤ 3.27 over the three vertices.
-    assert!(d.gamma.unwrap().is_finite() && d.h2_bound.unwrap().is_finite());
+    // Both bounds hold for every vertex's closed loop, computed without LMIs.
+    assert!(
+        d.gamma_achieved.unwrap() <= d.gamma.unwrap() * (1.0 + 1e-6),
+        "{:?} > {:?}",
+        d.gamma_achieved,
+        d.gamma
+    );
+    assert!(
+        d.h2_achieved.unwrap() <= d.h2_bound.unwrap() * (1.0 + 1e-6),
+        "{:?} > {:?}",
+        d.h2_achieved,
+        d.h2_bound
+    );
     // A region that contradicts stability (the disk |s − 5| < 1) is infeasible, not a gain.
     let impossible = FeedbackSpec {
         regions: vec![Region::Disk {

@@ -169,8 +169,12 @@ pub struct FeedbackDesign {
     pub p: DMatrix<f64>,
     /// The H∞ bound γ certified by the LMIs, when H∞ was part of the design.
     pub gamma: Option<f64>,
-    /// The optimal γ of the first (pure objective) solve, before backing off by `suboptimality`.
+    /// The optimal γ of the first (pure H∞) solve, before backing off by `suboptimality`
+    /// (None when H2 is part of the objective).
     pub gamma_optimal: Option<f64>,
+    /// The back-off from the optimal objective that was used (the spec's, or larger when the
+    /// solver could not certify a point that close to the optimum).
+    pub suboptimality: Option<f64>,
     /// The H∞ norm of the closed loop with the returned gain, computed independently of the LMIs
     /// (worst vertex; common-gain designs only).
     pub gamma_achieved: Option<f64>,
@@ -281,38 +285,57 @@ pub fn state_feedback(
     if let (Some(w), Some(z)) = (spec.h2_weight, vars.z) {
         objective = objective.add(&Expr::from(z).trace().scale(w));
     }
-    let mut gamma_optimal = None;
-    if spec.hinf_weight.is_some() || spec.h2_weight.is_some() {
-        let mut first = p.clone();
-        first.minimize(objective.clone());
-        let best = first.solve()?;
-        gamma_optimal = vars.g.map(|g| best.scalar(g).max(0.0).sqrt());
-        let bound = best.objective.abs() * spec.suboptimality + best.objective;
-        p.negative(
-            "objective bound",
-            objective.sub(&Expr::constant(DMatrix::from_element(1, 1, bound))),
-            0.0,
-        );
-    } else {
-        // Stabilisation and regions are homogeneous in (X, Y): normalise X ⪰ I.
-        p.positive("X ⪰ I", Expr::from(vars.x).sub(&Expr::identity(n)), 0.0);
-    }
+    // The pure objective problem, solved first for its optimal value (without the effort terms:
+    // free variables outside the objective stall the interior-point method).
+    let first = p.clone();
     // Within the objective bound, minimise Σ trace Wⱼ with Wⱼ ⪰ Yⱼ X⁻¹ Yⱼᵀ = Kⱼ X Kⱼᵀ.
     let mut effort = Expr::zeros(1, 1);
     for y in &vars.y {
         let w = p.sym(m);
-        p.positive(
+        p.positive_auxiliary(
             "effort",
             Expr::sym_block(&[
                 vec![Some(w.into()), Some((*y).into())],
                 vec![Some(vars.x.into())],
             ]),
-            0.0,
         );
         effort = effort.add(&Expr::from(w).trace());
     }
-    p.minimize(effort);
-    let sol = p.solve()?;
+    let mut gamma_optimal = None;
+    let mut suboptimality = None;
+    let sol = if spec.hinf_weight.is_some() || spec.h2_weight.is_some() {
+        let mut first = first;
+        first.minimize(objective.clone());
+        let best = first.optimal_value()?;
+        if spec.h2_weight.is_none() {
+            gamma_optimal = spec.hinf_weight.map(|w| (best / w).max(0.0).sqrt());
+        }
+        // Close to an optimum that is only approached the feasible set is thin: back off further
+        // (×10, at most to 100 %) when the solver cannot certify a point within the bound.
+        let mut delta = spec.suboptimality;
+        loop {
+            let mut second = p.clone();
+            let bound = best.abs() * delta + best;
+            second.positive_auxiliary(
+                "objective bound",
+                Expr::constant(DMatrix::from_element(1, 1, bound)).sub(&objective),
+            );
+            second.minimize(effort.clone());
+            match second.solve() {
+                Ok(sol) => {
+                    suboptimality = Some(delta);
+                    break sol;
+                }
+                Err(e) if delta >= 1.0 => return Err(e),
+                Err(_) => delta = (delta * 10.0).clamp(1e-3, 1.0),
+            }
+        }
+    } else {
+        // Stabilisation and regions are homogeneous in (X, Y): normalise X ⪰ I.
+        p.positive("X ⪰ I", Expr::from(vars.x).sub(&Expr::identity(n)), 0.0);
+        p.minimize(effort);
+        p.solve()?
+    };
     let x = sol.sym(vars.x);
     let p_mat = x.clone().try_inverse().ok_or_else(|| LmiError::Numerical {
         status: "X is singular at the solution".into(),
@@ -344,6 +367,7 @@ pub fn state_feedback(
         p: p_mat,
         gamma: vars.g.map(|g| sol.scalar(g).max(0.0).sqrt()),
         gamma_optimal,
+        suboptimality,
         gamma_achieved,
         h2_bound: vars.z.map(|z| sol.sym(z).trace().max(0.0).sqrt()),
         h2_achieved,
@@ -382,15 +406,30 @@ fn constraint_blocks(
         out.push((format!("region {}", region.describe()), block));
     }
     if let Some(g) = v.g {
-        let g_i = Expr::scaled(g, &DMatrix::identity(nw, nw));
+        // Where γ² sits decides how X is scaled. With H2 in the design it sits on the output block,
+        // so that X is scaled as in the H2 conditions and one X can serve both (Chilali & Gahinet's
+        // form: with γ² on the input block, mixed designs are often infeasible). Alone, it sits on
+        // the input block, which measured better conditioned. The two are equivalent by the
+        // congruence diag(√γ², 1/√γ², √γ²) for a single objective.
+        let (w_gain, z_gain) = if v.z.is_some() {
+            (
+                Expr::identity(nw),
+                Expr::scaled(g, &DMatrix::identity(nz, nz)),
+            )
+        } else {
+            (
+                Expr::scaled(g, &DMatrix::identity(nw, nw)),
+                Expr::identity(nz),
+            )
+        };
         let block = match spec.time {
-            // [[He(AX + B₂Y), B₁, (C₁X + D₁₂Y)ᵀ], [·, −γ²I, D₁₁ᵀ], [·, ·, −I]] ≺ 0
+            // [[He(AX + B₂Y), B₁, (C₁X + D₁₂Y)ᵀ], [·, −W, D₁₁ᵀ], [·, ·, −Z]] ≺ 0, {W, Z} = {I, γ²I}
             Time::Continuous => Expr::sym_block(&[
                 vec![Some(acl.he()), Some(b1.clone()), Some(ccl.transpose())],
-                vec![Some(g_i.scale(-1.0)), Some(d11.transpose())],
-                vec![Some(Expr::identity(nz).scale(-1.0))],
+                vec![Some(w_gain.scale(-1.0)), Some(d11.transpose())],
+                vec![Some(z_gain.scale(-1.0))],
             ]),
-            // −[[X, AX + B₂Y, B₁, 0], [·, X, 0, (C₁X + D₁₂Y)ᵀ], [·, ·, γ²I, D₁₁ᵀ], [·, ·, ·, I]] ≺ 0
+            // −[[X, AX + B₂Y, B₁, 0], [·, X, 0, (C₁X + D₁₂Y)ᵀ], [·, ·, W, D₁₁ᵀ], [·, ·, ·, Z]] ≺ 0
             Time::Discrete => Expr::sym_block(&[
                 vec![
                     Some(x.clone()),
@@ -403,8 +442,8 @@ fn constraint_blocks(
                     Some(Expr::zeros(sys.n(), nw)),
                     Some(ccl.transpose()),
                 ],
-                vec![Some(g_i), Some(d11.transpose())],
-                vec![Some(Expr::identity(nz))],
+                vec![Some(w_gain), Some(d11.transpose())],
+                vec![Some(z_gain)],
             ])
             .scale(-1.0),
         };

@@ -323,6 +323,9 @@ struct Lmi {
     expr: Expr,
     sense: Sense,
     margin: f64,
+    /// Part of the certificate: checked at the solution. Auxiliary constraints (bounds on the
+    /// objective or on gain size) steer the solver but prove nothing, so they are not checked.
+    certified: bool,
 }
 
 impl Lmi {
@@ -429,7 +432,7 @@ impl Problem {
         v
     }
 
-    fn add_lmi(&mut self, name: &str, expr: Expr, sense: Sense, margin: f64) {
+    fn add_lmi(&mut self, name: &str, expr: Expr, sense: Sense, margin: f64, certified: bool) {
         let (r, c) = expr.shape();
         let asym = |m: &DMatrix<f64>| (m - m.transpose()).amax() > SYMMETRY_TOL * m.amax().max(1.0);
         if r != c || asym(&expr.constant) || expr.terms.values().any(asym) {
@@ -444,17 +447,24 @@ impl Problem {
             expr,
             sense,
             margin,
+            certified,
         });
     }
 
     /// F ≻ 0, enforced as F ⪰ margin·I (margin 0: non-strict F ⪰ 0).
     pub fn positive(&mut self, name: &str, expr: Expr, margin: f64) {
-        self.add_lmi(name, expr, Sense::Positive, margin);
+        self.add_lmi(name, expr, Sense::Positive, margin, true);
+    }
+
+    /// An auxiliary F ⪰ 0 that shapes the solution (a bound on gains or on the objective) but is
+    /// not part of any certificate: the solver enforces it to its tolerance, it is not re-checked.
+    pub fn positive_auxiliary(&mut self, name: &str, expr: Expr) {
+        self.add_lmi(name, expr, Sense::Positive, 0.0, false);
     }
 
     /// F ≺ 0, enforced as F ⪯ −margin·I (margin 0: non-strict F ⪯ 0).
     pub fn negative(&mut self, name: &str, expr: Expr, margin: f64) {
-        self.add_lmi(name, expr, Sense::Negative, margin);
+        self.add_lmi(name, expr, Sense::Negative, margin, true);
     }
 
     /// Every entry of `expr` equals the corresponding entry of `value`.
@@ -475,15 +485,21 @@ impl Problem {
 
     /// Solves with clarabel and checks every LMI at the solution.
     ///
-    /// Strict LMIs hold only if the solver's error is below their margin; when the check finds a
-    /// violated strict LMI, the problem is solved once more with 100× the margins and a 100×
-    /// tighter tolerance before the failure is reported.
+    /// Strict LMIs hold only if the solver's error is below their margin. When the solver stalls,
+    /// it is run again at a 100× looser tolerance (the checks decide); when a check fails, each
+    /// LMI is rescaled by congruence to unit diagonal at the point reached and solved again, then
+    /// once more with 100× the margins and a 100× tighter tolerance, before the failure is reported.
     pub fn solve(&self) -> Result<Solution, LmiError> {
         if let Some(e) = &self.malformed {
             return Err(e.clone());
         }
         let tol = self.tolerance.unwrap_or(1e-9);
-        let x = match self.attempt(&self.lmis, tol, 1.0) {
+        let first = match self.attempt(&self.lmis, tol, 1.0) {
+            // A stalled solver may still reach a point that passes the checks at a looser tolerance.
+            Err((LmiError::Numerical { .. }, _)) => self.attempt(&self.lmis, tol * 100.0, 1.0),
+            other => other,
+        };
+        let x = match first {
             Ok(solution) => return Ok(solution),
             Err((LmiError::CheckFailed { .. }, x)) => x,
             Err((err, _)) => return Err(err),
@@ -500,6 +516,33 @@ impl Problem {
             Err((LmiError::CheckFailed { .. }, _)) => {
                 self.attempt(&scaled, tol * 1e-2, 100.0).map_err(|e| e.0)
             }
+            Err((e, _)) => Err(e),
+        }
+    }
+
+    /// The optimal objective value only, without certifying the point that attains it (for
+    /// optima that are approached but not attained, such as H∞ state feedback at γ*).
+    pub fn optimal_value(&self) -> Result<f64, LmiError> {
+        if let Some(e) = &self.malformed {
+            return Err(e.clone());
+        }
+        let uncertified: Vec<Lmi> = self
+            .lmis
+            .iter()
+            .map(|l| Lmi {
+                certified: false,
+                ..l.clone()
+            })
+            .collect();
+        let tol = self.tolerance.unwrap_or(1e-9);
+        // An optimum at the edge of feasibility can stall the solver at a tight tolerance: the
+        // value is still wanted, so loosen the tolerance before giving up.
+        match self.attempt(&uncertified, tol, 1.0) {
+            Ok(s) => Ok(s.objective),
+            Err((LmiError::Numerical { .. }, _)) => self
+                .attempt(&uncertified, tol * 100.0, 1.0)
+                .map(|s| s.objective)
+                .map_err(|e| e.0),
             Err((e, _)) => Err(e),
         }
     }
@@ -631,7 +674,9 @@ impl Problem {
             let scale = v.amax().max(1.0);
             let min = v.symmetric_eigenvalues().min();
             // Strict LMIs must hold strictly; non-strict ones to the solver's accuracy.
-            let ok = if lmi.margin > 0.0 {
+            let ok = if !lmi.certified {
+                true
+            } else if lmi.margin > 0.0 {
                 min > 0.0
             } else {
                 min >= -1e-7 * scale
