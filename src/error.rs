@@ -146,3 +146,9 @@ pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let col = before.rfind('\n').map_or(offset, |nl| offset - nl - 1) + 1;
     (line, col)
 }
+
+impl From<crate::synth::riccati::RiccatiError> for Error {
+    fn from(e: crate::synth::riccati::RiccatiError) -> Self {
+        Error::Design { message: e.message, help: Some(e.help) }
+    }
+}

@@ -444,3 +444,33 @@ fn lmi_lqr_equals_riccati_lqr_on_random_systems() {
         );
     }
 }
+
+/// Discrete H2 state feedback: the optimum equals the discrete LQR's √trace(B₁ᵀ X B₁) (DARE with
+/// Q = C₁ᵀC₁, R = D₁₂ᵀD₁₂), and the closed-loop norm from the Stein equation is within the bound.
+#[test]
+fn discrete_h2_state_feedback_matches_the_discrete_lqr() {
+    let c = hinf_plant();
+    let t = 0.05;
+    let sys = StateSpace { a: DMatrix::identity(3, 3) + &c.a * t, b1: &c.b1 * t, b2: &c.b2 * t, ..c };
+    let spec = FeedbackSpec { h2_weight: Some(1.0), suboptimality: 1e-6, ..FeedbackSpec::stabilize(Time::Discrete) };
+    let d = state_feedback(std::slice::from_ref(&sys), &spec).unwrap();
+    let achieved = d.h2_achieved.unwrap();
+    assert!(achieved <= d.h2_bound.unwrap() * (1.0 + 1e-6));
+    let lqr = loopsim::synth::riccati::dare(&sys.a, &sys.b2, &(sys.c1.transpose() * &sys.c1), &(sys.d12.transpose() * &sys.d12)).unwrap();
+    let optimal = (sys.b1.transpose() * &lqr.x * &sys.b1).trace().sqrt();
+    assert!((achieved - optimal).abs() < 1e-4 * optimal, "‖T‖₂ = {achieved} vs the DARE optimum {optimal}");
+}
+
+/// Discrete pole placement: all closed-loop eigenvalues in the disk |z − 0.3| < 0.5 (a decay
+/// radius of 0.8 and damping well away from z = −1).
+#[test]
+fn discrete_disk_region_places_the_poles() {
+    let c = hinf_plant();
+    let sys = StateSpace::new(DMatrix::identity(3, 3) + &c.a * 0.05, &c.b2 * 0.05);
+    let region = Region::Disk { center: 0.3, radius: 0.5 };
+    let spec = FeedbackSpec { regions: vec![region.clone()], ..FeedbackSpec::stabilize(Time::Discrete) };
+    let d = state_feedback(std::slice::from_ref(&sys), &spec).unwrap();
+    for p in poles(&(&sys.a - &sys.b2 * &d.gains[0])) {
+        assert!(region.contains(p.re, p.im), "pole {p}");
+    }
+}

@@ -5,8 +5,7 @@ use nalgebra::DMatrix;
 
 use super::feedback::{state_feedback, FeedbackSpec, StateSpace, Time};
 use super::lmi::LmiError;
-use super::riccati::{care, dare};
-use crate::error::Result;
+use super::riccati::{care, dare, RiccatiError};
 
 /// A steady-state Kalman filter for x⁺ = A x + w, y = C x + v (or ẋ = A x + w), E[wwᵀ] = Q_w,
 /// E[vvᵀ] = R_v.
@@ -27,7 +26,7 @@ pub fn kalman_discrete(
     c: &DMatrix<f64>,
     qw: &DMatrix<f64>,
     rv: &DMatrix<f64>,
-) -> Result<KalmanGain> {
+) -> Result<KalmanGain, RiccatiError> {
     let sol = dare(&a.transpose(), &c.transpose(), qw, rv)?;
     let p = sol.x;
     let s = c * &p * c.transpose() + rv;
@@ -45,7 +44,7 @@ pub fn kalman_continuous(
     c: &DMatrix<f64>,
     qw: &DMatrix<f64>,
     rv: &DMatrix<f64>,
-) -> Result<KalmanGain> {
+) -> Result<KalmanGain, RiccatiError> {
     let sol = care(&a.transpose(), &c.transpose(), qw, rv)?;
     let l = sol.k.transpose();
     Ok(KalmanGain {

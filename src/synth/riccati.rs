@@ -7,7 +7,22 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::error::{Error, Result};
+
+/// Why a Riccati equation gave no gain: what failed and what to try.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct RiccatiError {
+    pub message: String,
+    pub help: String,
+}
+
+impl RiccatiError {
+    fn new(message: impl Into<String>, help: impl Into<String>) -> Self {
+        Self { message: message.into(), help: help.into() }
+    }
+}
+
+type Result<T> = std::result::Result<T, RiccatiError>;
 
 /// A stabilising Riccati solution and the optimal state-feedback gain u = −K x.
 #[derive(Clone, Debug)]
@@ -27,7 +42,7 @@ const MAX_RELATIVE_RESIDUAL: f64 = 1e-9;
 
 fn check_weights(n: usize, m: usize, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<()> {
     if q.shape() != (n, n) || r.shape() != (m, m) {
-        return Err(Error::design(
+        return Err(RiccatiError::new(
             format!(
                 "weights have shapes Q {:?}, R {:?}; the system needs Q {n}×{n} and R {m}×{m}",
                 q.shape(),
@@ -38,19 +53,19 @@ fn check_weights(n: usize, m: usize, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Resu
     }
     let sym = |x: &DMatrix<f64>| (x - x.transpose()).norm() <= 1e-12 * x.norm().max(1.0);
     if !sym(q) || !sym(r) {
-        return Err(Error::design(
+        return Err(RiccatiError::new(
             "Q and R must be symmetric",
             "use diagonal weights or symmetric matrices",
         ));
     }
     if q.clone().symmetric_eigenvalues().min() < -1e-12 {
-        return Err(Error::design(
+        return Err(RiccatiError::new(
             "Q is not positive semi-definite",
             "give non-negative state weights",
         ));
     }
     if r.clone().symmetric_eigenvalues().min() <= 0.0 {
-        return Err(Error::design(
+        return Err(RiccatiError::new(
             "R is not positive definite",
             "give strictly positive input weights",
         ));
@@ -66,13 +81,13 @@ fn verify(
     stable: impl Fn(&(f64, f64)) -> bool,
 ) -> Result<()> {
     if let Some(p) = poles.iter().find(|p| !stable(p)) {
-        return Err(Error::design(
+        return Err(RiccatiError::new(
             format!("the {kind} Riccati equation has no stabilising solution: the closed loop keeps the pole {:.4} {:+.4}i", p.0, p.1),
             "check that (A, B) is stabilisable: every unstable mode must be reachable from the inputs",
         ));
     }
     if relative_residual > MAX_RELATIVE_RESIDUAL {
-        return Err(Error::design(
+        return Err(RiccatiError::new(
             format!("the {kind} Riccati solution failed its residual check ({relative_residual:.2e} > {MAX_RELATIVE_RESIDUAL:.0e})"),
             "the problem is badly conditioned: rescale the states or the weights",
         ));
@@ -100,7 +115,7 @@ pub fn care(
     let r_inv = r
         .clone()
         .try_inverse()
-        .ok_or_else(|| Error::design("R is singular", "give strictly positive input weights"))?;
+        .ok_or_else(|| RiccatiError::new("R is singular", "give strictly positive input weights"))?;
     let g = b * &r_inv * b.transpose();
     let mut h = DMatrix::zeros(2 * n, 2 * n);
     h.view_mut((0, 0), (n, n)).copy_from(a);
@@ -109,7 +124,7 @@ pub fn care(
     h.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
 
     let no_solution = || {
-        Error::design(
+        RiccatiError::new(
             "the continuous Riccati equation has no stabilising solution (Hamiltonian eigenvalues on the imaginary axis)",
             "check that (A, B) is stabilisable and (A, Q) has no unobservable modes on the imaginary axis; add weight on those states",
         )
@@ -210,9 +225,9 @@ pub fn dare(
     let r_inv = r
         .clone()
         .try_inverse()
-        .ok_or_else(|| Error::design("R is singular", "give strictly positive input weights"))?;
+        .ok_or_else(|| RiccatiError::new("R is singular", "give strictly positive input weights"))?;
     let no_solution = || {
-        Error::design(
+        RiccatiError::new(
             "the discrete Riccati equation has no stabilising solution",
             "check that (A, B) is stabilisable and (A, Q) has no unobservable modes on the unit circle",
         )
