@@ -13,7 +13,9 @@ use crate::error::{Error, Location, Result};
 use crate::models::{discretize_euler, discretize_zoh, linearize};
 use crate::scenario::{normalize, Scenario};
 use crate::synth::estimation::{kalman_continuous, kalman_discrete, observer_gain};
-use crate::synth::feedback::{lqr_by_lmi, state_feedback, FeedbackSpec, Scheme, StateSpace, Time};
+use crate::synth::feedback::{
+    lqr_by_lmi, state_feedback, FeedbackDesign, FeedbackSpec, Scheme, StateSpace, Time,
+};
 use crate::synth::lmi::LmiError;
 use crate::synth::regions::Region;
 use crate::synth::riccati::{care, dare};
@@ -155,12 +157,8 @@ pub struct DesignReport {
     pub gains: Vec<DMatrix<f64>>,
     /// Closed-loop (or estimator-error) poles per model.
     pub poles: Vec<Vec<(f64, f64)>>,
-    pub gamma: Option<f64>,
-    pub gamma_optimal: Option<f64>,
-    pub suboptimality: Option<f64>,
-    pub gamma_achieved: Option<f64>,
-    pub h2_bound: Option<f64>,
-    pub h2_achieved: Option<f64>,
+    /// The LMI design record (γ, H2 bounds, achieved norms), for LMI state-feedback methods.
+    pub feedback: Option<FeedbackDesign>,
     /// The certificate: smallest eigenvalue of each signed LMI, or the Riccati residual.
     pub certificate: String,
 }
@@ -468,12 +466,7 @@ impl Spec {
             method: d.method,
             gains: vec![],
             poles: vec![],
-            gamma: None,
-            gamma_optimal: None,
-            suboptimality: None,
-            gamma_achieved: None,
-            h2_bound: None,
-            h2_achieved: None,
+            feedback: None,
             certificate: String::new(),
         };
         match d.method {
@@ -554,13 +547,8 @@ impl Spec {
                     let k = &design.gains[if design.gains.len() == 1 { 0 } else { i }];
                     report.poles.push(poles_of(&(&s.a - &s.b2 * k)));
                 }
-                report.gamma = design.gamma;
-                report.gamma_optimal = design.gamma_optimal;
-                report.suboptimality = design.suboptimality;
-                report.gamma_achieved = design.gamma_achieved;
-                report.h2_bound = design.h2_bound;
-                report.h2_achieved = design.h2_achieved;
-                report.gains = design.gains;
+                report.gains = design.gains.clone();
+                report.feedback = Some(design);
             }
         }
         Ok(report)
@@ -706,25 +694,22 @@ impl DesignReport {
                 ps.join(", ")
             );
         }
-        if let Some(g) = self.gamma {
-            let optimum = self
-                .gamma_optimal
-                .map_or(String::new(), |o| format!("optimum {o:.6}, "));
-            let achieved = self
-                .gamma_achieved
-                .map_or("n/a for PDC".into(), |v| format!("{v:.6}"));
-            let _ = writeln!(s, "H∞: γ = {g:.6} ({optimum}closed loop {achieved})");
-        }
-        if let Some(d) = self.suboptimality {
-            let _ = writeln!(s, "objective within {:.1} % of its optimum", 100.0 * d);
-        }
-        if let Some(h) = self.h2_bound {
-            let _ = writeln!(
-                s,
-                "H2: bound {h:.6} (closed loop {})",
-                self.h2_achieved
-                    .map_or("n/a for PDC".into(), |v| format!("{v:.6}"))
-            );
+        if let Some(f) = &self.feedback {
+            let pdc = "n/a for PDC".to_string();
+            if let Some(g) = f.gamma {
+                let optimum = f
+                    .gamma_optimal
+                    .map_or(String::new(), |o| format!("optimum {o:.6}, "));
+                let achieved = f.gamma_achieved.map_or(pdc.clone(), |v| format!("{v:.6}"));
+                let _ = writeln!(s, "H∞: γ = {g:.6} ({optimum}closed loop {achieved})");
+            }
+            if let Some(h) = f.h2_bound {
+                let achieved = f.h2_achieved.map_or(pdc, |v| format!("{v:.6}"));
+                let _ = writeln!(s, "H2: bound {h:.6} (closed loop {achieved})");
+            }
+            if let Some(d) = f.suboptimality {
+                let _ = writeln!(s, "objective within {:.1} % of its optimum", 100.0 * d);
+            }
         }
         let _ = writeln!(s, "certificate: {}", self.certificate);
         s
@@ -738,8 +723,8 @@ impl DesignReport {
                 _ => "u = -K x".into(),
             },
             gains: self.gains.iter().map(matrix_to_rows).collect(),
-            gamma: self.gamma,
-            h2: self.h2_bound,
+            gamma: self.feedback.as_ref().and_then(|f| f.gamma),
+            h2: self.feedback.as_ref().and_then(|f| f.h2_bound),
         }
     }
 }

@@ -149,6 +149,9 @@ pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
 
 impl From<crate::synth::riccati::RiccatiError> for Error {
     fn from(e: crate::synth::riccati::RiccatiError) -> Self {
-        Error::Design { message: e.message, help: Some(e.help) }
+        Error::Design {
+            message: e.message,
+            help: Some(e.help),
+        }
     }
 }

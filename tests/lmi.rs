@@ -6,6 +6,7 @@ use loopsim::synth::feedback::{
     lqr_by_lmi, lyapunov_certificate, state_feedback, FeedbackSpec, Scheme, StateSpace, Time,
 };
 use loopsim::synth::lmi::{Expr, LmiError, Problem};
+use loopsim::synth::norms::sigma_max;
 use loopsim::synth::regions::Region;
 use loopsim::synth::riccati::{care, lyapunov_continuous};
 use nalgebra::{Complex, DMatrix};
@@ -28,23 +29,6 @@ fn random(r: usize, c: usize, seed: &mut u64) -> DMatrix<f64> {
 
 fn poles(a: &DMatrix<f64>) -> Vec<Complex<f64>> {
     a.clone().complex_eigenvalues().iter().copied().collect()
-}
-
-/// σ_max(C (sI − A)⁻¹ B + D) at one complex point.
-fn sigma_max(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    c: &DMatrix<f64>,
-    d: &DMatrix<f64>,
-    s: Complex<f64>,
-) -> f64 {
-    let n = a.nrows();
-    let cm = |x: &DMatrix<f64>| x.map(|v| Complex::new(v, 0.0));
-    let resolvent = (DMatrix::<Complex<f64>>::identity(n, n) * s - cm(a))
-        .try_inverse()
-        .unwrap();
-    let g = cm(c) * resolvent * cm(b) + cm(d);
-    g.svd(false, false).singular_values.max()
 }
 
 /// ‖G‖∞ of a stable discrete system by a dense sweep of the unit circle, refined around the peak.
@@ -186,6 +170,22 @@ fn sweep_continuous(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>, d: &DM
         .fold(0.0, f64::max)
 }
 
+/// The achieved norm (Hamiltonian) agrees with the sweep, stays below γ and within 1 % of it.
+fn assert_achieves(gamma: f64, achieved: f64, sweep: f64) {
+    assert!(
+        (sweep - achieved).abs() <= 1e-4 * achieved,
+        "sweep {sweep} vs Hamiltonian {achieved}"
+    );
+    assert!(
+        achieved <= gamma * (1.0 + 1e-6),
+        "‖T‖∞ = {achieved} > γ = {gamma}"
+    );
+    assert!(
+        achieved >= 0.99 * gamma,
+        "‖T‖∞ = {achieved} is not within 1 % of γ = {gamma}"
+    );
+}
+
 /// H∞ state feedback: the closed-loop norm of the returned gain, computed without LMIs (the
 /// Hamiltonian iteration in `synth::norms`, and here a dense frequency sweep), is below the
 /// certified γ and within 1 % of it; γ itself is within 1 % of the optimum.
@@ -209,18 +209,7 @@ fn continuous_hinf_state_feedback_achieves_its_gamma() {
         "γ* = {opt}, γ = {gamma}, achieved {achieved}, sweep {sweep}, K = {}",
         d.gains[0]
     );
-    assert!(
-        (sweep - achieved).abs() <= 1e-4 * achieved,
-        "sweep {sweep} vs Hamiltonian {achieved}"
-    );
-    assert!(
-        achieved <= gamma * (1.0 + 1e-6),
-        "‖T‖∞ = {achieved} > γ = {gamma}"
-    );
-    assert!(
-        achieved >= 0.99 * gamma,
-        "‖T‖∞ = {achieved} is not within 1 % of γ = {gamma}"
-    );
+    assert_achieves(gamma, achieved, sweep);
     assert!(gamma <= 1.01 * opt && gamma >= opt * (1.0 - 1e-6));
 }
 
@@ -248,18 +237,7 @@ fn discrete_hinf_state_feedback_achieves_its_gamma() {
         "γ* = {}, γ = {gamma}, achieved {achieved}, sweep {sweep}",
         d.gamma_optimal.unwrap()
     );
-    assert!(
-        (sweep - achieved).abs() <= 1e-4 * achieved,
-        "sweep {sweep} vs bilinear + Hamiltonian {achieved}"
-    );
-    assert!(
-        achieved <= gamma * (1.0 + 1e-6),
-        "‖T‖∞ = {achieved} > γ = {gamma}"
-    );
-    assert!(
-        achieved >= 0.99 * gamma,
-        "‖T‖∞ = {achieved} is not within 1 % of γ = {gamma}"
-    );
+    assert_achieves(gamma, achieved, sweep);
 }
 
 /// H2: the closed-loop norm from the Lyapunov equation (Kronecker solve, not an LMI) is below the
@@ -451,14 +429,32 @@ fn lmi_lqr_equals_riccati_lqr_on_random_systems() {
 fn discrete_h2_state_feedback_matches_the_discrete_lqr() {
     let c = hinf_plant();
     let t = 0.05;
-    let sys = StateSpace { a: DMatrix::identity(3, 3) + &c.a * t, b1: &c.b1 * t, b2: &c.b2 * t, ..c };
-    let spec = FeedbackSpec { h2_weight: Some(1.0), suboptimality: 1e-6, ..FeedbackSpec::stabilize(Time::Discrete) };
+    let sys = StateSpace {
+        a: DMatrix::identity(3, 3) + &c.a * t,
+        b1: &c.b1 * t,
+        b2: &c.b2 * t,
+        ..c
+    };
+    let spec = FeedbackSpec {
+        h2_weight: Some(1.0),
+        suboptimality: 1e-6,
+        ..FeedbackSpec::stabilize(Time::Discrete)
+    };
     let d = state_feedback(std::slice::from_ref(&sys), &spec).unwrap();
     let achieved = d.h2_achieved.unwrap();
     assert!(achieved <= d.h2_bound.unwrap() * (1.0 + 1e-6));
-    let lqr = loopsim::synth::riccati::dare(&sys.a, &sys.b2, &(sys.c1.transpose() * &sys.c1), &(sys.d12.transpose() * &sys.d12)).unwrap();
+    let lqr = loopsim::synth::riccati::dare(
+        &sys.a,
+        &sys.b2,
+        &(sys.c1.transpose() * &sys.c1),
+        &(sys.d12.transpose() * &sys.d12),
+    )
+    .unwrap();
     let optimal = (sys.b1.transpose() * &lqr.x * &sys.b1).trace().sqrt();
-    assert!((achieved - optimal).abs() < 1e-4 * optimal, "‖T‖₂ = {achieved} vs the DARE optimum {optimal}");
+    assert!(
+        (achieved - optimal).abs() < 1e-4 * optimal,
+        "‖T‖₂ = {achieved} vs the DARE optimum {optimal}"
+    );
 }
 
 /// Discrete pole placement: all closed-loop eigenvalues in the disk |z − 0.3| < 0.5 (a decay
@@ -467,8 +463,14 @@ fn discrete_h2_state_feedback_matches_the_discrete_lqr() {
 fn discrete_disk_region_places_the_poles() {
     let c = hinf_plant();
     let sys = StateSpace::new(DMatrix::identity(3, 3) + &c.a * 0.05, &c.b2 * 0.05);
-    let region = Region::Disk { center: 0.3, radius: 0.5 };
-    let spec = FeedbackSpec { regions: vec![region.clone()], ..FeedbackSpec::stabilize(Time::Discrete) };
+    let region = Region::Disk {
+        center: 0.3,
+        radius: 0.5,
+    };
+    let spec = FeedbackSpec {
+        regions: vec![region.clone()],
+        ..FeedbackSpec::stabilize(Time::Discrete)
+    };
     let d = state_feedback(std::slice::from_ref(&sys), &spec).unwrap();
     for p in poles(&(&sys.a - &sys.b2 * &d.gains[0])) {
         assert!(region.contains(p.re, p.im), "pole {p}");

@@ -94,7 +94,8 @@ fn pdc_hinf_design_is_certified() {
     for poles in &report.poles {
         assert!(poles.iter().all(|(re, im)| re.hypot(*im) < 1.0));
     }
-    let (g, opt) = (report.gamma.unwrap(), report.gamma_optimal.unwrap());
+    let f = report.feedback.as_ref().unwrap();
+    let (g, opt) = (f.gamma.unwrap(), f.gamma_optimal.unwrap());
     assert!(
         g >= opt * (1.0 - 1e-6) && g <= opt * 1.01,
         "γ {g}, optimum {opt}"

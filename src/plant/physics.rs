@@ -229,28 +229,16 @@ impl PhysicsPlant {
             .zip(&self.state_joints)
             .zip(x.iter())
         {
-            let link = mb.link(joint.link_id).expect("link");
-            let dof = link.assembly_id();
+            let (dof, coord) = {
+                let link = mb.link(joint.link_id).expect("link");
+                (link.assembly_id(), link.joint().coords()[joint.coord])
+            };
             match var.quantity {
-                Quantity::Position => {
-                    disp[dof] = *value as Real - link.joint().coords()[joint.coord]
-                }
-                Quantity::Velocity => {}
+                Quantity::Position => disp[dof] = *value as Real - coord,
+                Quantity::Velocity => mb.generalized_velocity_mut()[dof] = *value as Real,
             }
         }
         mb.apply_displacements(&disp);
-        for ((var, joint), value) in self
-            .layout
-            .states
-            .iter()
-            .zip(&self.state_joints)
-            .zip(x.iter())
-        {
-            if var.quantity == Quantity::Velocity {
-                let dof = mb.link(joint.link_id).expect("link").assembly_id();
-                mb.generalized_velocity_mut()[dof] = *value as Real;
-            }
-        }
         mb.forward_kinematics(&self.world.bodies, false);
         mb.update_rigid_bodies(&mut self.world.bodies, true);
     }

@@ -7,7 +7,6 @@
 
 use nalgebra::{DMatrix, DVector};
 
-
 /// Why a Riccati equation gave no gain: what failed and what to try.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{message}")]
@@ -18,7 +17,10 @@ pub struct RiccatiError {
 
 impl RiccatiError {
     fn new(message: impl Into<String>, help: impl Into<String>) -> Self {
-        Self { message: message.into(), help: help.into() }
+        Self {
+            message: message.into(),
+            help: help.into(),
+        }
     }
 }
 
@@ -112,10 +114,9 @@ pub fn care(
 ) -> Result<RiccatiSolution> {
     let (n, m) = (a.nrows(), b.ncols());
     check_weights(n, m, q, r)?;
-    let r_inv = r
-        .clone()
-        .try_inverse()
-        .ok_or_else(|| RiccatiError::new("R is singular", "give strictly positive input weights"))?;
+    let r_inv = r.clone().try_inverse().ok_or_else(|| {
+        RiccatiError::new("R is singular", "give strictly positive input weights")
+    })?;
     let g = b * &r_inv * b.transpose();
     let mut h = DMatrix::zeros(2 * n, 2 * n);
     h.view_mut((0, 0), (n, n)).copy_from(a);
@@ -222,10 +223,9 @@ pub fn dare(
 ) -> Result<RiccatiSolution> {
     let (n, m) = (a.nrows(), b.ncols());
     check_weights(n, m, q, r)?;
-    let r_inv = r
-        .clone()
-        .try_inverse()
-        .ok_or_else(|| RiccatiError::new("R is singular", "give strictly positive input weights"))?;
+    let r_inv = r.clone().try_inverse().ok_or_else(|| {
+        RiccatiError::new("R is singular", "give strictly positive input weights")
+    })?;
     let no_solution = || {
         RiccatiError::new(
             "the discrete Riccati equation has no stabilising solution",
