@@ -1,15 +1,24 @@
 #!/usr/bin/env bash
-# One-time set-up on a fresh Debian machine: the system OpenBLAS that clarabel's SDP cones link
-# (see build.rs). Safe to run again: it installs only what is missing.
+# One-time set-up on a fresh Debian machine; safe to run again (installs only what is missing):
+# - the system OpenBLAS that clarabel's SDP cones link (see build.rs);
+# - the stock rerun CLI of the version loopsim writes (rerun-sdk 0.36.3), which the tests use to
+#   verify recordings and people use to view them.
 set -euo pipefail
 
-if dpkg -s libopenblas-dev >/dev/null 2>&1; then
-    exit 0
+if ! dpkg -s libopenblas-dev >/dev/null 2>&1; then
+    sudo=""
+    if [ "$(id -u)" -ne 0 ]; then
+        sudo="sudo"
+    fi
+    echo "setup: installing libopenblas-dev (BLAS/LAPACK for clarabel)" >&2
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq libopenblas-dev >/dev/null
 fi
-sudo=""
-if [ "$(id -u)" -ne 0 ]; then
-    sudo="sudo"
+
+rerun_version() {
+    XDG_CONFIG_HOME="$(mktemp -d)" XDG_DATA_HOME="$(mktemp -d)" python3 -m rerun --version 2>/dev/null || true
+}
+if ! rerun_version | grep -q "0\.36\.3"; then
+    echo "setup: installing rerun-sdk 0.36.3 (the rerun viewer and CLI)" >&2
+    python3 -m pip install --quiet --disable-pip-version-check rerun-sdk==0.36.3
 fi
-echo "setup: installing libopenblas-dev (BLAS/LAPACK for clarabel)" >&2
-$sudo apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq libopenblas-dev >/dev/null

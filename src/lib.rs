@@ -6,6 +6,8 @@
 pub mod control;
 pub mod design;
 pub mod error;
+pub mod expect;
+pub mod inspect;
 pub mod metrics;
 pub mod models;
 pub mod plant;

@@ -32,6 +32,39 @@ enum Command {
         #[arg(long, value_name = "FILE.toml")]
         out: Option<PathBuf>,
     },
+    /// Show what a saved recording holds and recompute the run's metrics from its series.
+    Inspect {
+        /// The recording (.rrd).
+        recording: PathBuf,
+        /// Print the scenario stored in the recording.
+        #[arg(long)]
+        scenario: bool,
+        /// Export scalar series to this CSV file.
+        #[arg(long, value_name = "OUT.csv")]
+        csv: Option<PathBuf>,
+        /// With --csv: only series whose entity path contains this (repeatable).
+        #[arg(long, value_name = "PART")]
+        series: Vec<String>,
+    },
+    /// Compare the series of two recordings within tolerances (exit 0 if all match, 1 if not).
+    Compare {
+        a: PathBuf,
+        b: PathBuf,
+        /// Absolute tolerance on each sample.
+        #[arg(long, default_value_t = 0.0)]
+        abs_tol: f64,
+        /// Relative tolerance on each sample (of |b|).
+        #[arg(long, default_value_t = 0.0)]
+        rel_tol: f64,
+    },
+    /// Run scenarios and check their [expect] bounds (exit 1 if any fails).
+    Test {
+        /// Scenario files or directories of them (default: scenarios/).
+        paths: Vec<PathBuf>,
+        /// Also write the results as JUnit XML.
+        #[arg(long, value_name = "FILE.xml")]
+        junit: Option<PathBuf>,
+    },
     /// Check a scenario (and its URDF and controller design) without running it.
     Validate {
         /// The scenario file (TOML).
@@ -75,6 +108,70 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
                 println!("gains written to {}", path.display());
             }
             Ok(ExitCode::SUCCESS)
+        }
+        Command::Inspect {
+            recording,
+            scenario,
+            csv,
+            series,
+        } => {
+            let (rec, text) = loopsim::inspect::inspect(&recording)?;
+            print!("{text}");
+            if scenario {
+                println!(
+                    "--- meta/scenario ---\n{}",
+                    rec.texts
+                        .get("meta/scenario")
+                        .map_or("(none)", String::as_str)
+                );
+            }
+            if let Some(out) = csv {
+                let n = loopsim::inspect::write_csv(&rec, &series, &out)?;
+                println!("{n} series written to {}", out.display());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Compare {
+            a,
+            b,
+            abs_tol,
+            rel_tol,
+        } => {
+            if !(abs_tol >= 0.0 && rel_tol >= 0.0) {
+                return Err(loopsim::Error::Input {
+                    location: loopsim::error::Location::file(&a),
+                    message: "tolerances must be non-negative".into(),
+                    help: Some("pass --abs-tol and --rel-tol ≥ 0".into()),
+                });
+            }
+            let ra = loopsim::record::read::read_recording(&a)?;
+            let rb = loopsim::record::read::read_recording(&b)?;
+            let c = loopsim::inspect::compare(&ra, &rb, abs_tol, rel_tol);
+            print!("{}", c.text(abs_tol, rel_tol));
+            Ok(if c.passed() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            })
+        }
+        Command::Test { paths, junit } => {
+            let paths = if paths.is_empty() {
+                vec![PathBuf::from("scenarios")]
+            } else {
+                paths
+            };
+            let files = loopsim::expect::collect(&paths)?;
+            let results = loopsim::expect::run_tests(&files);
+            print!("{}", loopsim::expect::report_text(&results));
+            if let Some(path) = junit {
+                std::fs::write(&path, loopsim::expect::junit_xml(&results))
+                    .map_err(|e| loopsim::Error::io("cannot write JUnit XML", &path, e))?;
+            }
+            Ok(if results.iter().all(|r| r.passed()) {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            })
         }
         Command::Validate { scenario } => {
             let s = Scenario::load(&scenario)?;

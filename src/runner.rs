@@ -45,36 +45,17 @@ impl RunReport {
     pub fn summary(&self) -> String {
         let mut s = format!("scenario   {}\ncontroller {}\n", self.name, self.controller);
         for t in &self.traces {
-            let fin: Vec<String> = t
-                .state_names
-                .iter()
-                .zip(t.final_state())
-                .map(|(n, v)| format!("{n} = {v:.6}"))
-                .collect();
-            let peak: Vec<String> = t
-                .input_names
-                .iter()
-                .zip(t.peak_input())
-                .map(|(n, v)| format!("{n} {v:.4}"))
-                .collect();
             let end = t.t_s.last().copied().unwrap_or(0.0);
             s += &format!(
-                "{:<10} {} steps of {} s to t = {end:.3} s\n           final: {}\n           peak |input|: {}\n",
+                "{:<10} {} steps of {} s to t = {end:.3} s\n",
                 t.plant.name(),
                 t.steps,
-                self.dt_s,
-                fin.join(", "),
-                peak.join(", ")
+                self.dt_s
             );
+            s += &plant_metrics(t);
         }
         if let Some(diffs) = &self.diffs {
-            s += "physics − analytic, max |Δ| per state:\n";
-            for d in diffs {
-                s += &format!(
-                    "           {:<10} {:.3e} (at t = {:.3} s)\n",
-                    d.name, d.max_abs, d.at_s
-                );
-            }
+            s += &diff_metrics(diffs);
         }
         match &self.recording {
             Some(p) => s += &format!("recording  {}\n", p.display()),
@@ -82,6 +63,39 @@ impl RunReport {
         }
         s
     }
+}
+
+/// The final state and peak input of one trace, as `run` and `inspect` print them.
+pub fn plant_metrics(t: &Trace) -> String {
+    let fin: Vec<String> = t
+        .state_names
+        .iter()
+        .zip(t.final_state())
+        .map(|(n, v)| format!("{n} = {v:.6}"))
+        .collect();
+    let peak: Vec<String> = t
+        .input_names
+        .iter()
+        .zip(t.peak_input())
+        .map(|(n, v)| format!("{n} {v:.4}"))
+        .collect();
+    format!(
+        "           final: {}\n           peak |input|: {}\n",
+        fin.join(", "),
+        peak.join(", ")
+    )
+}
+
+/// The physics − analytic differences, as `run` and `inspect` print them.
+pub fn diff_metrics(diffs: &[SeriesDiff]) -> String {
+    let mut s = String::from("physics − analytic, max |Δ| per state:\n");
+    for d in diffs {
+        s += &format!(
+            "           {:<10} {:.3e} (at t = {:.3} s)\n",
+            d.name, d.max_abs, d.at_s
+        );
+    }
+    s
 }
 
 /// Runs the scenario as the CLI does: `out` overrides the scenario's recording path.

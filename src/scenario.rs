@@ -41,6 +41,43 @@ pub struct ScenarioFile {
     pub controller: ControllerSection,
     #[serde(default)]
     pub recording: RecordingSection,
+    /// Bounds that `loopsim test` checks after the run.
+    pub expect: Option<ExpectSection>,
+}
+
+/// Expectations on a run's results, checked by `loopsim test` (all optional; per-plant bounds
+/// apply to every plant that ran).
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ExpectSection {
+    /// max |physics − analytic| per state name (state units).
+    #[serde(default)]
+    pub max_diff: BTreeMap<String, f64>,
+    /// |final value| per state name.
+    #[serde(default)]
+    pub final_abs_max: BTreeMap<String, f64>,
+    /// max |applied input| per input name.
+    #[serde(default)]
+    pub peak_input_max: BTreeMap<String, f64>,
+    /// Latest time (s) at which |state| may still exceed `settling_band`, per state name.
+    #[serde(default)]
+    pub settling_time_s_max: BTreeMap<String, f64>,
+    /// The band for settling times (state units).
+    #[serde(default = "default_band")]
+    pub settling_band: f64,
+    /// A golden recording (relative to the scenario) whose series the run must reproduce.
+    pub golden: Option<PathBuf>,
+    #[serde(default)]
+    pub golden_abs_tol: f64,
+    #[serde(default)]
+    pub golden_rel_tol: f64,
+    /// Whether the run may stop early (default: a divergence fails the test).
+    #[serde(default)]
+    pub allow_divergence: bool,
+}
+
+fn default_band() -> f64 {
+    0.01
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]

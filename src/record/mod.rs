@@ -5,7 +5,8 @@
 //! - `world/{plant}/{link}`: the link's pose; its shapes under `world/{plant}/{link}/visual_{i}`
 //! - `series/{plant}/state/{name}`, `series/{plant}/input/{name}`, `series/{plant}/command/{name}`
 //! - `series/diff/state/{name}`: physics − analytic
-//! - `meta/scenario` (the scenario text), `meta/loopsim` (version), `events` (divergences)
+//! - `meta/scenario` (the scenario text), `meta/loopsim` (version), `meta/layout` (state and input
+//!   names in model order, TOML), `events` (divergences)
 
 pub mod read;
 
@@ -18,6 +19,13 @@ use crate::metrics::state_difference;
 use crate::plant::PlantKind;
 use crate::robot::{pose_of, RobotDescription};
 use crate::sim::Trace;
+
+/// The model's state and input names in order, stored in `meta/layout`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Layout {
+    pub states: Vec<String>,
+    pub inputs: Vec<String>,
+}
 
 /// The timeline every series is logged on.
 pub const TIMELINE: &str = "sim_time";
@@ -92,6 +100,16 @@ fn log_all(
         "meta/loopsim",
         &rerun::TextDocument::new(format!("loopsim {}", env!("CARGO_PKG_VERSION"))),
     )?;
+    if let Some(t) = traces.first() {
+        let layout = Layout {
+            states: t.state_names.clone(),
+            inputs: t.input_names.clone(),
+        };
+        rec.log_static(
+            "meta/layout",
+            &rerun::TextDocument::new(toml::to_string(&layout)?),
+        )?;
+    }
     rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
 
     for trace in traces {

@@ -6,8 +6,10 @@ use std::path::Path;
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 
-use super::TIMELINE;
+use super::{Layout, TIMELINE};
 use crate::error::{Error, Result};
+use crate::plant::PlantKind;
+use crate::sim::Trace;
 
 /// What a recording holds, as loopsim reads it back.
 #[derive(Clone, Debug, Default)]
@@ -30,8 +32,12 @@ pub fn read_recording(path: &Path) -> Result<RecordingContents> {
         std::fs::File::open(path).map_err(|e| Error::io("cannot open recording", path, e))?;
     let mut out = RecordingContents::default();
     let scalar_id = rerun::Scalars::descriptor_scalars().component;
-    let text_id = rerun::TextDocument::descriptor_text().component;
-    for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
+    let text_ids = [
+        rerun::TextDocument::descriptor_text().component,
+        rerun::TextLog::descriptor_text().component,
+    ];
+    let mut messages = DecoderApp::decode_lazy(std::io::BufReader::new(file));
+    for msg in &mut messages {
         let msg = msg.map_err(|e| err(format!("cannot decode: {e}")))?;
         let LogMsg::ArrowMsg(_, arrow) = msg else {
             continue;
@@ -43,8 +49,8 @@ pub fn read_recording(path: &Path) -> Result<RecordingContents> {
             .trim_start_matches('/')
             .to_string();
         *out.entity_rows.entry(entity.clone()).or_default() += chunk.num_rows();
-        if let Some(texts) = chunk.iter_slices::<String>(text_id).next() {
-            if let Some(t) = texts.first() {
+        for text_id in text_ids {
+            if let Some(t) = chunk.iter_slices::<String>(text_id).flatten().last() {
                 out.texts.insert(entity.clone(), t.to_string());
             }
         }
@@ -61,8 +67,63 @@ pub fn read_recording(path: &Path) -> Result<RecordingContents> {
         let series = out.scalars.entry(entity).or_default();
         series.extend(times.times_raw().iter().copied().zip(values));
     }
+    // A finished .rrd ends with a footer holding its manifest; a truncated one does not.
+    let complete = messages
+        .rrd_manifests()
+        .map(|m| !m.is_empty())
+        .unwrap_or(false);
+    if !complete {
+        return Err(err("the file ends without rerun's end-of-stream footer: it is truncated, or its writer did not finish".into()));
+    }
     for series in out.scalars.values_mut() {
         series.sort_by_key(|(t, _)| *t);
     }
     Ok(out)
+}
+
+impl RecordingContents {
+    /// The state and input names recorded in `meta/layout`.
+    pub fn layout(&self) -> Option<Layout> {
+        toml::from_str(self.texts.get("meta/layout")?).ok()
+    }
+
+    /// The plants' traces rebuilt from the recorded series (states, applied inputs, commands), so
+    /// that metrics can be recomputed from the recording alone.
+    pub fn traces(&self) -> Vec<Trace> {
+        let Some(layout) = self.layout() else {
+            return Vec::new();
+        };
+        let mut out = Vec::new();
+        for plant in [PlantKind::Physics, PlantKind::Analytic] {
+            let name = plant.name();
+            let series =
+                |kind: &str, n: &str| self.scalars.get(&format!("series/{name}/{kind}/{n}"));
+            let Some(first) = layout.states.first().and_then(|s| series("state", s)) else {
+                continue;
+            };
+            let values = |kind: &str, names: &[String]| -> Vec<Vec<f64>> {
+                names
+                    .iter()
+                    .map(|n| {
+                        series(kind, n)
+                            .map(|v| v.iter().map(|(_, x)| *x).collect())
+                            .unwrap_or_default()
+                    })
+                    .collect()
+            };
+            out.push(Trace {
+                plant,
+                state_names: layout.states.clone(),
+                input_names: layout.inputs.clone(),
+                t_s: first.iter().map(|(t, _)| *t as f64 * 1e-9).collect(),
+                states: values("state", &layout.states),
+                commands: values("command", &layout.inputs),
+                inputs: values("input", &layout.inputs),
+                poses: Vec::new(),
+                divergence: None,
+                steps: first.len().saturating_sub(1),
+            });
+        }
+        out
+    }
 }

@@ -1,0 +1,334 @@
+//! `loopsim test`: run scenarios and check their `[expect]` bounds, report each with its measured
+//! value, and write JUnit XML for CI.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::inspect::compare;
+use crate::record::read::read_recording;
+use crate::runner::{run_recording_to, RunReport};
+use crate::scenario::{normalize, ExpectSection, Scenario};
+use crate::sim::Trace;
+
+/// One checked expectation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Check {
+    /// e.g. `max_diff.theta` or `physics: final_abs_max.theta`.
+    pub name: String,
+    pub measured: f64,
+    /// The bound as written, e.g. `≤ 2.000e-4`.
+    pub bound: String,
+    pub passed: bool,
+}
+
+/// The checks of one scenario.
+#[derive(Clone, Debug)]
+pub struct ScenarioResult {
+    pub path: PathBuf,
+    pub checks: Vec<Check>,
+    /// Set when the scenario could not be run at all.
+    pub error: Option<String>,
+}
+
+impl ScenarioResult {
+    pub fn passed(&self) -> bool {
+        self.error.is_none() && self.checks.iter().all(|c| c.passed)
+    }
+}
+
+fn check(name: String, measured: f64, bound: f64) -> Check {
+    Check {
+        name,
+        measured,
+        bound: format!("≤ {bound:.3e}"),
+        passed: measured <= bound,
+    }
+}
+
+fn index(names: &[String], name: &str) -> Option<usize> {
+    names.iter().position(|n| n == name)
+}
+
+/// The last time |series| exceeds `band` (0 if never).
+fn settling_time(t: &Trace, i: usize, band: f64) -> f64 {
+    t.states[i]
+        .iter()
+        .zip(&t.t_s)
+        .filter(|(v, _)| v.abs() > band)
+        .map(|(_, t)| *t)
+        .fold(0.0, f64::max)
+}
+
+/// Checks `expect` against a finished run.
+pub fn evaluate(
+    scenario: &Scenario,
+    expect: &ExpectSection,
+    report: &RunReport,
+) -> Result<Vec<Check>> {
+    let mut checks = Vec::new();
+    let unknown = |keys: &[&str], what: &str, names: &[String]| {
+        Error::input(
+            scenario.locate(keys),
+            format!(
+                "unknown {what} `{}` in [expect]",
+                keys.last().unwrap_or(&"")
+            ),
+            format!("the model's {what}s are: {}", names.join(", ")),
+        )
+    };
+    if !expect.allow_divergence {
+        for t in &report.traces {
+            let what = t
+                .divergence
+                .as_ref()
+                .map_or("ran to the end".to_string(), |d| {
+                    format!("diverged at t = {:.6} s: {}", d.time_s, d.reason)
+                });
+            checks.push(Check {
+                name: format!("{}: no divergence", t.plant.name()),
+                measured: t.t_s.last().copied().unwrap_or(0.0),
+                bound: what,
+                passed: t.divergence.is_none(),
+            });
+        }
+    }
+    for (state, bound) in &expect.max_diff {
+        let Some(diffs) = &report.diffs else {
+            return Err(Error::input(
+                scenario.locate(&["expect", "max_diff"]),
+                "max_diff needs both plants",
+                "run plants = [\"physics\", \"analytic\"]",
+            ));
+        };
+        let d = diffs.iter().find(|d| &d.name == state).ok_or_else(|| {
+            unknown(
+                &["expect", "max_diff", state],
+                "state",
+                &report.traces[0].state_names,
+            )
+        })?;
+        checks.push(check(format!("max_diff.{state}"), d.max_abs, *bound));
+    }
+    for t in &report.traces {
+        let p = t.plant.name();
+        for (state, bound) in &expect.final_abs_max {
+            let i = index(&t.state_names, state).ok_or_else(|| {
+                unknown(&["expect", "final_abs_max", state], "state", &t.state_names)
+            })?;
+            checks.push(check(
+                format!("{p}: final_abs_max.{state}"),
+                t.final_state()[i].abs(),
+                *bound,
+            ));
+        }
+        for (input, bound) in &expect.peak_input_max {
+            let i = index(&t.input_names, input).ok_or_else(|| {
+                unknown(
+                    &["expect", "peak_input_max", input],
+                    "input",
+                    &t.input_names,
+                )
+            })?;
+            checks.push(check(
+                format!("{p}: peak_input_max.{input}"),
+                t.peak_input()[i],
+                *bound,
+            ));
+        }
+        for (state, bound) in &expect.settling_time_s_max {
+            let i = index(&t.state_names, state).ok_or_else(|| {
+                unknown(
+                    &["expect", "settling_time_s_max", state],
+                    "state",
+                    &t.state_names,
+                )
+            })?;
+            checks.push(check(
+                format!(
+                    "{p}: settling_time_s_max.{state} (band {})",
+                    expect.settling_band
+                ),
+                settling_time(t, i, expect.settling_band),
+                *bound,
+            ));
+        }
+    }
+    Ok(checks)
+}
+
+/// Runs one scenario and checks its expectations (a golden recording is compared through a
+/// temporary recording of this run).
+pub fn test_scenario(path: &Path) -> Result<Vec<Check>> {
+    let scenario = Scenario::load(path)?;
+    let Some(expect) = scenario.file.expect.clone() else {
+        return Ok(Vec::new());
+    };
+    let tmp = expect.golden.as_ref().map(|_| {
+        std::env::temp_dir().join(format!(
+            "loopsim-test-{}-{}.rrd",
+            std::process::id(),
+            scenario.name()
+        ))
+    });
+    let report = run_recording_to(&scenario, tmp.as_deref())?;
+    let mut checks = evaluate(&scenario, &expect, &report)?;
+    if let (Some(golden), Some(tmp)) = (&expect.golden, &tmp) {
+        let golden_path = normalize(
+            &scenario
+                .path
+                .parent()
+                .unwrap_or(Path::new("."))
+                .join(golden),
+        );
+        let result = read_recording(&golden_path).and_then(|g| Ok((g, read_recording(tmp)?)));
+        let _ = std::fs::remove_file(tmp);
+        let (g, now) = result?;
+        let c = compare(&g, &now, expect.golden_abs_tol, expect.golden_rel_tol);
+        let worst = c.series.iter().map(|s| s.max_abs).fold(0.0, f64::max);
+        let failed: Vec<String> = c
+            .series
+            .iter()
+            .filter(|s| !s.passed)
+            .map(|s| s.entity.clone())
+            .chain(c.only_in_a.iter().cloned())
+            .chain(c.only_in_b.iter().cloned())
+            .collect();
+        let bound = format!(
+            "≤ {:e} + {:e}·|golden|{}",
+            expect.golden_abs_tol,
+            expect.golden_rel_tol,
+            if failed.is_empty() {
+                String::new()
+            } else {
+                format!("; differs in {}", failed.join(", "))
+            }
+        );
+        checks.push(Check {
+            name: format!("golden {}", golden.display()),
+            measured: worst,
+            bound,
+            passed: c.passed(),
+        });
+    }
+    Ok(checks)
+}
+
+/// The scenario files named by `paths`: files as given, directories' `*.toml` (not recursive).
+pub fn collect(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    for p in paths {
+        if p.is_dir() {
+            let mut files: Vec<PathBuf> = std::fs::read_dir(p)
+                .map_err(|e| Error::io("cannot list", p, e))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| f.extension().is_some_and(|x| x == "toml") && f.is_file())
+                .collect();
+            files.sort();
+            out.extend(files);
+        } else {
+            out.push(p.clone());
+        }
+    }
+    Ok(out)
+}
+
+/// Runs every scenario that has an `[expect]` section.
+pub fn run_tests(files: &[PathBuf]) -> Vec<ScenarioResult> {
+    files
+        .iter()
+        .filter(|f| Scenario::load(f).map_or(true, |s| s.file.expect.is_some()))
+        .map(|f| match test_scenario(f) {
+            Ok(checks) => ScenarioResult {
+                path: f.clone(),
+                checks,
+                error: None,
+            },
+            Err(e) => ScenarioResult {
+                path: f.clone(),
+                checks: Vec::new(),
+                error: Some(e.to_string()),
+            },
+        })
+        .collect()
+}
+
+/// The human-readable report, ending with the line `N passed, M failed`.
+pub fn report_text(results: &[ScenarioResult]) -> String {
+    let mut s = String::new();
+    let (mut passed, mut failed) = (0, 0);
+    for r in results {
+        let _ = writeln!(
+            s,
+            "{} {}",
+            if r.passed() { "ok  " } else { "FAIL" },
+            r.path.display()
+        );
+        if let Some(e) = &r.error {
+            let _ = writeln!(s, "      error: {}", e.replace('\n', "\n      "));
+            failed += 1;
+        }
+        for c in &r.checks {
+            let _ = writeln!(
+                s,
+                "      {} {:<52} {:.3e} {}",
+                if c.passed { "ok  " } else { "FAIL" },
+                c.name,
+                c.measured,
+                c.bound
+            );
+            if c.passed {
+                passed += 1
+            } else {
+                failed += 1
+            }
+        }
+    }
+    let _ = writeln!(s, "{passed} passed, {failed} failed");
+    s
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// JUnit XML: one testsuite per scenario, one testcase per expectation.
+pub fn junit_xml(results: &[ScenarioResult]) -> String {
+    let mut s =
+        String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"loopsim\">\n");
+    for r in results {
+        let name = xml_escape(&r.path.display().to_string());
+        let failures =
+            r.checks.iter().filter(|c| !c.passed).count() + usize::from(r.error.is_some());
+        let _ = writeln!(
+            s,
+            "  <testsuite name=\"{name}\" tests=\"{}\" failures=\"{failures}\">",
+            r.checks.len() + usize::from(r.error.is_some())
+        );
+        if let Some(e) = &r.error {
+            let _ = writeln!(s, "    <testcase classname=\"{name}\" name=\"run\"><error message=\"{}\"/></testcase>", xml_escape(e));
+        }
+        for c in &r.checks {
+            let _ = write!(
+                s,
+                "    <testcase classname=\"{name}\" name=\"{}\">",
+                xml_escape(&c.name)
+            );
+            if !c.passed {
+                let _ = write!(
+                    s,
+                    "<failure message=\"measured {:.3e}, expected {}\"/>",
+                    c.measured,
+                    xml_escape(&c.bound)
+                );
+            }
+            s.push_str("</testcase>\n");
+        }
+        s.push_str("  </testsuite>\n");
+    }
+    s.push_str("</testsuites>\n");
+    s
+}

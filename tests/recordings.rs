@@ -1,0 +1,176 @@
+//! Saved recordings: the stock rerun CLI of the same version accepts them, `inspect` reproduces
+//! the run's printed metrics, `compare` finds planted differences, bad files are clear errors.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn loopsim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_loopsim"))
+        .args(args)
+        .current_dir(common::repo())
+        .output()
+        .unwrap()
+}
+
+fn run_to(scenario: &str, out: &Path) -> String {
+    let o = loopsim(&["run", scenario, "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// `rerun rrd verify` from rerun-sdk 0.36.3 (installed by scripts/setup.sh) accepts the file.
+#[test]
+fn stock_rerun_verifies_loopsim_recordings() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("lqr.rrd");
+    run_to("scenarios/cart_pendulum_lqr.toml", &rrd);
+    let o = Command::new("python3")
+        .args(["-m", "rerun", "rrd", "verify", rrd.to_str().unwrap()])
+        .env("XDG_CONFIG_HOME", dir.path())
+        .env("XDG_DATA_HOME", dir.path())
+        .output()
+        .expect("python3 with rerun-sdk 0.36.3 (scripts/setup.sh installs it)");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        o.status.success() && text.contains("verified without error"),
+        "{text}"
+    );
+    let v = Command::new("python3")
+        .args(["-m", "rerun", "--version"])
+        .env("XDG_CONFIG_HOME", dir.path())
+        .env("XDG_DATA_HOME", dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        String::from_utf8_lossy(&v.stdout).contains("0.36.3"),
+        "rerun CLI of another version"
+    );
+}
+
+/// Every metric line the run printed reappears, digit for digit, in `inspect`'s recomputation.
+#[test]
+fn inspect_reproduces_the_printed_metrics() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("lqr.rrd");
+    let printed = run_to("scenarios/cart_pendulum_lqr.toml", &rrd);
+    let o = loopsim(&["inspect", rrd.to_str().unwrap()]);
+    let shown = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success());
+    let metric_lines: Vec<&str> = printed
+        .lines()
+        .filter(|l| l.contains("final:") || l.contains("peak |input|") || l.contains("(at t ="))
+        .collect();
+    assert_eq!(metric_lines.len(), 2 * 2 + 4);
+    for line in metric_lines {
+        assert!(
+            shown.contains(line),
+            "`{line}` not in inspect output:\n{shown}"
+        );
+    }
+    assert!(
+        shown.contains("scenario   cart_pendulum_lqr") && shown.contains("loopsim 0.1.0"),
+        "{shown}"
+    );
+    assert!(shown.contains("series/physics/state/theta") && shown.contains("5001 samples"));
+    // CSV export of chosen series.
+    let csv = dir.path().join("theta.csv");
+    let o = loopsim(&[
+        "inspect",
+        rrd.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+        "--series",
+        "state/theta",
+    ]);
+    assert!(o.status.success());
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("time_s,series/analytic/state/theta,"));
+    assert_eq!(text.lines().count(), 5002);
+}
+
+#[test]
+fn compare_passes_identical_runs_and_finds_a_planted_difference() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, c) = (
+        dir.path().join("a.rrd"),
+        dir.path().join("b.rrd"),
+        dir.path().join("c.rrd"),
+    );
+    run_to("scenarios/cart_pendulum_lqr.toml", &a);
+    run_to("scenarios/cart_pendulum_lqr.toml", &b);
+    let same = loopsim(&["compare", a.to_str().unwrap(), b.to_str().unwrap()]);
+    assert_eq!(
+        same.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&same.stdout)
+    );
+    // The planted change: Q on θ 10 → 11 in a copy of the scenario.
+    let text =
+        std::fs::read_to_string(common::repo().join("scenarios/cart_pendulum_lqr.toml")).unwrap();
+    let changed = dir.path().join("changed.toml");
+    std::fs::write(
+        &changed,
+        text.replace(
+            "q_diag = [1.0, 1.0, 10.0, 1.0]",
+            "q_diag = [1.0, 1.0, 11.0, 1.0]",
+        )
+        .replace("../urdf/", &format!("{}/urdf/", common::repo().display())),
+    )
+    .unwrap();
+    run_to(changed.to_str().unwrap(), &c);
+    let diff = loopsim(&[
+        "compare",
+        a.to_str().unwrap(),
+        c.to_str().unwrap(),
+        "--abs-tol",
+        "1e-6",
+    ]);
+    let out = String::from_utf8_lossy(&diff.stdout);
+    assert_eq!(diff.status.code(), Some(1), "{out}");
+    assert!(
+        out.lines()
+            .any(|l| l.starts_with("FAIL series/physics/state/theta ") && l.contains("max |Δ|")),
+        "{out}"
+    );
+}
+
+#[test]
+fn corrupt_and_truncated_recordings_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("good.rrd");
+    run_to("scenarios/cart_pendulum_release.toml", &good);
+    let bytes = std::fs::read(&good).unwrap();
+    let cases = [
+        ("garbage.rrd", b"this is not a rerun file at all".to_vec()),
+        ("truncated.rrd", bytes[..bytes.len() / 2].to_vec()),
+        ("empty.rrd", Vec::new()),
+    ];
+    for (name, content) in cases {
+        let p = dir.path().join(name);
+        std::fs::write(&p, content).unwrap();
+        for args in [
+            vec!["inspect", p.to_str().unwrap()],
+            vec!["compare", p.to_str().unwrap(), good.to_str().unwrap()],
+        ] {
+            let o = loopsim(&args);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(1), "{name}: {err}");
+            assert!(
+                err.starts_with("error: recording ")
+                    && err.contains(name)
+                    && !err.contains("panicked"),
+                "{name}: {err}"
+            );
+        }
+    }
+    let missing = loopsim(&["inspect", "no/such/file.rrd"]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("cannot open recording"));
+}
