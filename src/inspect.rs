@@ -52,6 +52,12 @@ pub fn inspect(path: &Path) -> Result<(RecordingContents, String)> {
             *hi as f64 * 1e-9
         );
     }
+    let layout = if rec.blueprint_chunks > 0 {
+        format!("blueprint ({} chunks)", rec.blueprint_chunks)
+    } else {
+        "none (the viewer picks one)".into()
+    };
+    let _ = writeln!(s, "layout     {layout}");
     let _ = writeln!(s, "entities   {}", rec.entity_rows.len());
     for (entity, rows) in &rec.entity_rows {
         let kind = if rec.scalars.contains_key(entity) {

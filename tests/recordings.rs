@@ -78,6 +78,10 @@ fn inspect_reproduces_the_printed_metrics() {
         "{shown}"
     );
     assert!(shown.contains("series/physics/state/theta") && shown.contains("5001 samples"));
+    assert!(
+        shown.contains("layout     blueprint ("),
+        "every recording carries its viewer layout: {shown}"
+    );
     // CSV export of chosen series.
     let csv = dir.path().join("theta.csv");
     let o = loopsim(&[

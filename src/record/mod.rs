@@ -109,6 +109,11 @@ fn log_all(
             "meta/layout",
             &rerun::TextDocument::new(toml::to_string(&layout)?),
         )?;
+        let activation = rerun::blueprint::BlueprintActivation {
+            make_active: true,
+            make_default: true,
+        };
+        blueprint(&layout).send(rec, activation)?;
     }
     rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
 
@@ -210,6 +215,42 @@ fn log_all(
         }
     }
     Ok(())
+}
+
+/// The viewer layout every loopsim recording carries: the 3-D scene beside one time-series panel
+/// per state overlaying physics and analytic model, the inputs (commanded and applied), and the
+/// physics − analytic differences.
+pub fn blueprint(layout: &Layout) -> rerun::blueprint::Blueprint {
+    use rerun::blueprint::{
+        Blueprint, ContainerLike, Grid, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
+    };
+    let mut panels: Vec<ContainerLike> = layout
+        .states
+        .iter()
+        .map(|s| {
+            TimeSeriesView::new(s.as_str())
+                .with_contents([
+                    format!("/series/physics/state/{s}"),
+                    format!("/series/analytic/state/{s}"),
+                ])
+                .into()
+        })
+        .collect();
+    panels.push(
+        TimeSeriesView::new("physics − analytic")
+            .with_contents(["/series/diff/**"])
+            .into(),
+    );
+    let inputs = TimeSeriesView::new("inputs (command, applied)")
+        .with_contents(["/series/*/input/**", "/series/*/command/**"]);
+    Blueprint::new(Horizontal::new([
+        Vertical::new([
+            Spatial3DView::new("scene").with_origin("/world").into(),
+            inputs.into(),
+        ])
+        .into(),
+        Grid::new(panels).into(),
+    ]))
 }
 
 /// The URDF's visual shapes, static, under each link of one plant.

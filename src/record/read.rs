@@ -20,6 +20,8 @@ pub struct RecordingContents {
     pub scalars: BTreeMap<String, Vec<(i64, f64)>>,
     /// Text documents by entity path (for example `meta/scenario`).
     pub texts: BTreeMap<String, String>,
+    /// Chunks of the viewer layout (blueprint) stored with the recording.
+    pub blueprint_chunks: usize,
 }
 
 /// Decodes every chunk of the recording at `path`.
@@ -39,9 +41,14 @@ pub fn read_recording(path: &Path) -> Result<RecordingContents> {
     let mut messages = DecoderApp::decode_lazy(std::io::BufReader::new(file));
     for msg in &mut messages {
         let msg = msg.map_err(|e| err(format!("cannot decode: {e}")))?;
-        let LogMsg::ArrowMsg(_, arrow) = msg else {
+        let LogMsg::ArrowMsg(store, arrow) = msg else {
             continue;
         };
+        if !store.is_recording() {
+            // The viewer layout (blueprint) is a store of its own, holding no data of the run.
+            out.blueprint_chunks += 1;
+            continue;
+        }
         let chunk = Chunk::from_arrow_msg(&arrow).map_err(|e| err(format!("bad chunk: {e}")))?;
         let entity = chunk
             .entity_path()
