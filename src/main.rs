@@ -23,6 +23,12 @@ enum Command {
         /// Where to save the recording (.rrd); overrides the scenario's [recording] path.
         #[arg(long, value_name = "FILE.rrd")]
         out: Option<PathBuf>,
+        /// Stream to a running rerun viewer (default URL: the stock viewer's local address).
+        #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = loopsim::record::DEFAULT_VIEWER_URL)]
+        connect: Option<String>,
+        /// With --connect: do not also save the scenario's [recording] file.
+        #[arg(long, requires = "connect")]
+        no_save: bool,
     },
     /// Solve a controller/estimator design problem (LQR, H∞, H2, pole regions, PDC, Kalman).
     Synth {
@@ -85,10 +91,24 @@ fn main() -> ExitCode {
 
 fn execute(command: Command) -> loopsim::Result<ExitCode> {
     match command {
-        Command::Run { scenario, out } => {
+        Command::Run {
+            scenario,
+            out,
+            connect,
+            no_save,
+        } => {
             let s = Scenario::load(&scenario)?;
-            let report = loopsim::runner::run(&s, out.as_deref())?;
+            let file = if no_save {
+                None
+            } else {
+                out.or_else(|| s.file.recording.path.clone())
+            };
+            let report =
+                loopsim::runner::run_with_outputs(&s, file.as_deref(), connect.as_deref())?;
             print!("{}", report.summary());
+            for w in &report.warnings {
+                eprintln!("warning: {w}");
+            }
             if let Some(e) = report.divergence() {
                 eprintln!("error: {e}");
                 eprintln!("  note: the recording keeps everything up to that point");

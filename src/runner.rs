@@ -22,6 +22,10 @@ pub struct RunReport {
     /// Physics − analytic per state, when both ran.
     pub diffs: Option<Vec<SeriesDiff>>,
     pub recording: Option<PathBuf>,
+    /// The live viewer streamed to, if any.
+    pub viewer: Option<String>,
+    /// Problems that did not stop the run (for example a viewer that did not answer).
+    pub warnings: Vec<String>,
 }
 
 impl RunReport {
@@ -57,9 +61,16 @@ impl RunReport {
         if let Some(diffs) = &self.diffs {
             s += &diff_metrics(diffs);
         }
-        match &self.recording {
-            Some(p) => s += &format!("recording  {}\n", p.display()),
-            None => s += "recording  none (set [recording] path or pass --out FILE.rrd)\n",
+        match (&self.recording, &self.viewer) {
+            (None, None) => s += "recording  none (set [recording] path or pass --out FILE.rrd)\n",
+            (file, viewer) => {
+                if let Some(p) = file {
+                    s += &format!("recording  {}\n", p.display());
+                }
+                if let Some(url) = viewer {
+                    s += &format!("streamed   {url}\n");
+                }
+            }
         }
         s
     }
@@ -98,20 +109,26 @@ pub fn diff_metrics(diffs: &[SeriesDiff]) -> String {
     s
 }
 
-/// Runs the scenario as the CLI does: `out` overrides the scenario's recording path.
-pub fn run(scenario: &Scenario, out: Option<&Path>) -> Result<RunReport> {
-    let recording = out
-        .map(Path::to_path_buf)
-        .or_else(|| scenario.file.recording.path.clone());
-    run_recording_to(scenario, recording.as_deref())
-}
-
 /// Runs the scenario and saves the recording at `recording` (none if `None`).
 pub fn run_recording_to(scenario: &Scenario, recording: Option<&Path>) -> Result<RunReport> {
+    run_with_outputs(scenario, recording, None)
+}
+
+/// Runs the scenario, saving to `recording` and streaming to the viewer at `viewer` (either,
+/// both or neither).
+pub fn run_with_outputs(
+    scenario: &Scenario,
+    recording: Option<&Path>,
+    viewer: Option<&str>,
+) -> Result<RunReport> {
     let setup = scenario.build()?;
-    let recorder = recording
-        .map(|p| Recorder::create(p, &scenario.name()))
-        .transpose()?;
+    let mut recorder = Recorder::default();
+    if let Some(p) = recording {
+        recorder.add_file(p, &scenario.name())?;
+    }
+    if let Some(url) = viewer {
+        recorder.add_viewer(url, &scenario.name())?;
+    }
     let f = &scenario.file;
     let settings = PhysicsSettings {
         dt_s: f.physics.dt_s,
@@ -131,9 +148,7 @@ pub fn run_recording_to(scenario: &Scenario, recording: Option<&Path>) -> Result
         (Some(p), Some(a)) => Some(max_state_differences(p, a)),
         _ => None,
     };
-    if let Some(recorder) = recorder {
-        recorder.write(&scenario.source, &setup.robot, &traces)?;
-    }
+    let warnings = recorder.write(&scenario.source, &setup.robot, &traces)?;
     Ok(RunReport {
         name: scenario.name(),
         controller: setup.controller.describe(),
@@ -141,6 +156,8 @@ pub fn run_recording_to(scenario: &Scenario, recording: Option<&Path>) -> Result
         traces,
         diffs,
         recording: recording.map(Path::to_path_buf),
+        viewer: viewer.map(str::to_string),
+        warnings,
     })
 }
 

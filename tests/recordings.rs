@@ -3,6 +3,7 @@
 
 mod common;
 
+use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -177,4 +178,93 @@ fn corrupt_and_truncated_recordings_are_clear_errors() {
     let missing = loopsim(&["inspect", "no/such/file.rrd"]);
     assert_eq!(missing.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("cannot open recording"));
+}
+
+/// `--connect` streams to a running viewer (the stock `rerun --serve-grpc` of the same version);
+/// with no viewer it warns and returns instead of hanging; a malformed URL is an input error.
+#[test]
+fn live_streaming_reaches_a_viewer_and_never_hangs() {
+    let dir = tempfile::tempdir().unwrap();
+    let port = 20000 + std::process::id() % 20000;
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let server = Command::new("python3")
+        .args(["-m", "rerun", "--serve-grpc", "--port", &port.to_string()])
+        .env("XDG_CONFIG_HOME", dir.path())
+        .env("XDG_DATA_HOME", dir.path())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .process_group(0)
+        .spawn()
+        .expect("python3 with rerun-sdk 0.36.3 (scripts/setup.sh installs it)");
+    // python's `rerun` starts the viewer binary as a child: stop the whole process group, also
+    // when an assertion fails.
+    struct Group(std::process::Child);
+    impl Drop for Group {
+        fn drop(&mut self) {
+            Command::new("kill")
+                .args(["--", &format!("-{}", self.0.id())])
+                .status()
+                .ok();
+            self.0.wait().ok();
+        }
+    }
+    let server = Group(server);
+    // Wait (bounded) for the server to listen.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    while std::net::TcpStream::connect(("127.0.0.1", port as u16)).is_err() {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "rerun --serve-grpc did not start"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(200));
+    }
+    let o = loopsim(&[
+        "run",
+        "scenarios/cart_pendulum_release.toml",
+        "--connect",
+        &url,
+        "--no-save",
+    ]);
+    drop(server);
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    while std::net::TcpStream::connect(("127.0.0.1", port as u16)).is_ok() {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the rerun server did not stop"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(200));
+    }
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && !err.contains("warning"), "{err}");
+    assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("streamed   {url}")));
+
+    // Nothing listens any more: a warning, exit 0, and no hang (measured 6 s: a 3 s flush wait).
+    let start = std::time::Instant::now();
+    let o = loopsim(&[
+        "run",
+        "scenarios/cart_pendulum_release.toml",
+        "--connect",
+        &url,
+        "--no-save",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success() && err.contains("warning: no rerun viewer took the stream"),
+        "{err}"
+    );
+    assert!(start.elapsed() < std::time::Duration::from_secs(30));
+
+    let o = loopsim(&[
+        "run",
+        "scenarios/cart_pendulum_release.toml",
+        "--connect",
+        "not a url",
+        "--no-save",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }

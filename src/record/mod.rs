@@ -44,20 +44,34 @@ fn color(plant: PlantKind) -> rerun::Color {
     }
 }
 
-/// An open `.rrd` file, created before a run so that a bad path fails before any simulation.
+/// Where a run's recording goes: a `.rrd` file, a live viewer, or both. Sinks are opened
+/// before the run, so that a bad path or URL fails before any simulation.
+#[derive(Default)]
 pub struct Recorder {
-    rec: RecordingStream,
-    path: PathBuf,
+    file: Option<(RecordingStream, PathBuf)>,
+    viewer: Option<(RecordingStream, String)>,
+}
+
+/// How long to wait for a live viewer to take the data before warning that it may be missing.
+const VIEWER_FLUSH: std::time::Duration = std::time::Duration::from_secs(3);
+
+fn builder(app: &str) -> RecordingStreamBuilder {
+    RecordingStreamBuilder::new(rerun::ApplicationId::new_or_unknown(format!(
+        "loopsim/{app}"
+    )))
 }
 
 impl Recorder {
     /// Creates (truncates) the recording file at `path`.
     pub fn create(path: &Path, app: &str) -> Result<Self> {
-        let rec = RecordingStreamBuilder::new(rerun::ApplicationId::new_or_unknown(format!(
-            "loopsim/{app}"
-        )))
-        .save(path)
-        .map_err(|e| Error::Io {
+        let mut r = Self::default();
+        r.add_file(path, app)?;
+        Ok(r)
+    }
+
+    /// Also save to `path`.
+    pub fn add_file(&mut self, path: &Path, app: &str) -> Result<()> {
+        let rec = builder(app).save(path).map_err(|e| Error::Io {
             action: "cannot create recording",
             path: path.to_path_buf(),
             source: std::io::Error::other(e.to_string()),
@@ -65,26 +79,58 @@ impl Recorder {
                 "check that the directory exists and is writable, or pass --out elsewhere".into(),
             ),
         })?;
-        Ok(Self {
-            rec,
-            path: path.to_path_buf(),
-        })
+        self.file = Some((rec, path.to_path_buf()));
+        Ok(())
     }
 
-    /// Logs `traces` (one per plant) and flushes the file.
+    /// Also stream to a running rerun viewer at `url` (its gRPC proxy address).
+    pub fn add_viewer(&mut self, url: &str, app: &str) -> Result<()> {
+        let rec = builder(app)
+            .connect_grpc_opts(url)
+            .map_err(|e| Error::Input {
+                location: crate::error::Location::file(Path::new(url)),
+                message: format!("cannot stream to `{url}`: {e}"),
+                help: Some(format!(
+                    "give the viewer's proxy URL, e.g. {DEFAULT_VIEWER_URL}"
+                )),
+            })?;
+        self.viewer = Some((rec, url.to_string()));
+        Ok(())
+    }
+
+    /// Logs `traces` (one per plant) to every sink and flushes them. Returns warnings (a viewer
+    /// that did not take the data in time); a failing file is an error.
     pub fn write(
         self,
         scenario_text: &str,
         robot: &RobotDescription,
         traces: &[Trace],
-    ) -> Result<()> {
-        log_all(&self.rec, scenario_text, robot, traces).map_err(|e| rec_err(&self.path, e))?;
-        self.rec
-            .flush_blocking()
-            .map_err(|e| rec_err(&self.path, e))?;
-        Ok(())
+    ) -> Result<Vec<String>> {
+        let mut warnings = Vec::new();
+        if let Some((rec, path)) = &self.file {
+            log_all(rec, scenario_text, robot, traces).map_err(|e| rec_err(path, e))?;
+            rec.flush_blocking().map_err(|e| rec_err(path, e))?;
+        }
+        if let Some((rec, url)) = &self.viewer {
+            let sent = log_all(rec, scenario_text, robot, traces)
+                .map_err(|e| e.to_string())
+                .and_then(|_| {
+                    rec.flush_with_timeout(VIEWER_FLUSH)
+                        .map_err(|e| e.to_string())
+                });
+            if let Err(e) = sent {
+                warnings.push(format!(
+                    "no rerun viewer took the stream at {url} within {} s ({e}); start one with `rerun` (pip install rerun-sdk==0.36.3) and run again",
+                    VIEWER_FLUSH.as_secs()
+                ));
+            }
+        }
+        Ok(warnings)
     }
 }
+
+/// The stock viewer's default gRPC proxy address.
+pub const DEFAULT_VIEWER_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
 
 fn log_all(
     rec: &RecordingStream,
