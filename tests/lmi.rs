@@ -213,17 +213,21 @@ fn continuous_hinf_state_feedback_achieves_its_gamma() {
     assert!(gamma <= 1.01 * opt && gamma >= opt * (1.0 - 1e-6));
 }
 
-#[test]
-fn discrete_hinf_state_feedback_achieves_its_gamma() {
-    // The continuous plant discretised by forward Euler at 0.05 s.
+/// The H∞ plant discretised by forward Euler at 0.05 s.
+fn discrete_plant() -> StateSpace {
     let c = hinf_plant();
     let t = 0.05;
-    let sys = StateSpace {
+    StateSpace {
         a: DMatrix::identity(3, 3) + &c.a * t,
         b1: &c.b1 * t,
         b2: &c.b2 * t,
         ..c
-    };
+    }
+}
+
+#[test]
+fn discrete_hinf_state_feedback_achieves_its_gamma() {
+    let sys = discrete_plant();
     let spec = FeedbackSpec {
         hinf_weight: Some(1.0),
         ..FeedbackSpec::stabilize(Time::Discrete)
@@ -427,14 +431,7 @@ fn lmi_lqr_equals_riccati_lqr_on_random_systems() {
 /// Q = C₁ᵀC₁, R = D₁₂ᵀD₁₂), and the closed-loop norm from the Stein equation is within the bound.
 #[test]
 fn discrete_h2_state_feedback_matches_the_discrete_lqr() {
-    let c = hinf_plant();
-    let t = 0.05;
-    let sys = StateSpace {
-        a: DMatrix::identity(3, 3) + &c.a * t,
-        b1: &c.b1 * t,
-        b2: &c.b2 * t,
-        ..c
-    };
+    let sys = discrete_plant();
     let spec = FeedbackSpec {
         h2_weight: Some(1.0),
         suboptimality: 1e-6,

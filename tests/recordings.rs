@@ -180,6 +180,19 @@ fn corrupt_and_truncated_recordings_are_clear_errors() {
     assert!(String::from_utf8_lossy(&missing.stderr).contains("cannot open recording"));
 }
 
+/// Waits (at most 30 s) until something listens on `port` (`up`) or nothing does.
+fn wait_for_port(port: u16, up: bool) {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_ok() != up {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "port {port} did not become {}",
+            if up { "open" } else { "free" }
+        );
+        std::thread::sleep(std::time::Duration::from_millis(200));
+    }
+}
+
 /// `--connect` streams to a running viewer (the stock `rerun --serve-grpc` of the same version);
 /// with no viewer it warns and returns instead of hanging; a malformed URL is an input error.
 #[test]
@@ -209,15 +222,7 @@ fn live_streaming_reaches_a_viewer_and_never_hangs() {
         }
     }
     let server = Group(server);
-    // Wait (bounded) for the server to listen.
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
-    while std::net::TcpStream::connect(("127.0.0.1", port as u16)).is_err() {
-        assert!(
-            std::time::Instant::now() < deadline,
-            "rerun --serve-grpc did not start"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(200));
-    }
+    wait_for_port(port as u16, true);
     let o = loopsim(&[
         "run",
         "scenarios/cart_pendulum_release.toml",
@@ -226,14 +231,7 @@ fn live_streaming_reaches_a_viewer_and_never_hangs() {
         "--no-save",
     ]);
     drop(server);
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
-    while std::net::TcpStream::connect(("127.0.0.1", port as u16)).is_ok() {
-        assert!(
-            std::time::Instant::now() < deadline,
-            "the rerun server did not stop"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(200));
-    }
+    wait_for_port(port as u16, false);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success() && !err.contains("warning"), "{err}");
     assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("streamed   {url}")));
