@@ -71,6 +71,24 @@ enum Command {
         #[arg(long, value_name = "FILE.xml")]
         junit: Option<PathBuf>,
     },
+    /// Find the largest initial value of a state from which the loop returns to rest, per plant.
+    Region {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// The state whose initial value is varied.
+        #[arg(long, default_value = "theta")]
+        state: String,
+        /// Converged: |state| within this band over the run's last second.
+        #[arg(long, default_value_t = 0.05)]
+        band: f64,
+        /// Scan step and limit, then bisection tolerance (state units).
+        #[arg(long, default_value_t = 0.1)]
+        step: f64,
+        #[arg(long, default_value_t = 3.1)]
+        max: f64,
+        #[arg(long, default_value_t = 1e-3)]
+        tol: f64,
+    },
     /// Check a scenario (and its URDF and controller design) without running it.
     Validate {
         /// The scenario file (TOML).
@@ -192,6 +210,37 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             } else {
                 ExitCode::from(1)
             })
+        }
+        Command::Region {
+            scenario,
+            state,
+            band,
+            step,
+            max,
+            tol,
+        } => {
+            if !(band > 0.0 && step > 0.0 && max > 0.0 && tol > 0.0) {
+                return Err(loopsim::Error::Input {
+                    location: loopsim::error::Location::file(&scenario),
+                    message: "band, step, max and tol must be positive".into(),
+                    help: Some("for example --step 0.1 --max 3.1 --tol 0.001".into()),
+                });
+            }
+            let s = Scenario::load(&scenario)?;
+            for r in loopsim::region::convergence_region(&s, &state, band, step, max, tol)? {
+                let limit = r
+                    .first_failure
+                    .map_or(format!("all converged up to {max}"), |f| {
+                        format!("first failure at {f:.4}")
+                    });
+                println!(
+                    "{:<10} converges from {state}(0) ≤ {:.4} ({limit}; {} runs)",
+                    r.plant.name(),
+                    r.largest,
+                    r.runs
+                );
+            }
+            Ok(ExitCode::SUCCESS)
         }
         Command::Validate { scenario } => {
             let s = Scenario::load(&scenario)?;

@@ -215,6 +215,16 @@ pub enum ControllerSection {
         #[serde(default)]
         operating_point: BTreeMap<String, f64>,
     },
+    /// PDC over T-S rules: u = −Σ hᵢ(z) Fᵢ x, gains from a `loopsim synth` file (one per rule) or
+    /// inline, memberships on the state `premise`.
+    Pdc {
+        period_s: f64,
+        gains: Option<PathBuf>,
+        /// Or the gains inline: one matrix (rows = inputs) per rule.
+        f: Option<Vec<Vec<Vec<f64>>>>,
+        premise: String,
+        memberships: crate::fuzzy::membership::Memberships,
+    },
     /// A constant input (zeros for a passive release).
     Constant {
         period_s: f64,
@@ -389,6 +399,7 @@ impl Scenario {
         match &self.file.controller {
             ControllerSection::Lqr { period_s, .. }
             | ControllerSection::StateFeedback { period_s, .. }
+            | ControllerSection::Pdc { period_s, .. }
             | ControllerSection::Constant { period_s, .. } => *period_s,
         }
     }
@@ -540,6 +551,75 @@ impl Scenario {
                     k,
                     x0,
                     u0: DVector::zeros(m),
+                    period_s: *period_s,
+                })
+            }
+            ControllerSection::Pdc {
+                period_s,
+                gains,
+                f,
+                premise,
+                memberships,
+            } => {
+                let (n, m) = (model.state_dim(), model.input_dim());
+                let mats: Vec<DMatrix<f64>> = match (gains, f) {
+                    (Some(file), None) => {
+                        let path = normalize(&self.path.parent().unwrap_or(Path::new(".")).join(file));
+                        crate::design::read_gains(&path)?.1
+                    }
+                    (None, Some(rules)) => rules
+                        .iter()
+                        .map(|rows| {
+                            let c = rows.first().map_or(0, Vec::len);
+                            if rows.iter().any(|r| r.len() != c) {
+                                return Err(Error::input(self.locate(&["controller", "f"]), "a gain in controller.f has rows of different lengths", "one row per input, one column per state"));
+                            }
+                            Ok(DMatrix::from_fn(rows.len(), c, |i, j| rows[i][j]))
+                        })
+                        .collect::<Result<_>>()?,
+                    _ => return Err(Error::input(self.locate(&["controller"]), "pdc needs exactly one of `gains` (a file) and `f` (inline)", "write PDC gains with `loopsim synth` (scheme = \"pdc\") and name the file here")),
+                };
+                if let Some(k) = mats.iter().find(|k| k.shape() != (m, n)) {
+                    return Err(Error::input(
+                        self.locate(&["controller"]),
+                        format!(
+                            "a PDC gain is {}×{}; the model needs {m}×{n} (inputs × states)",
+                            k.nrows(),
+                            k.ncols()
+                        ),
+                        "design the gains for this model",
+                    ));
+                }
+                memberships.check().map_err(|why| {
+                    Error::input(
+                        self.locate(&["controller", "memberships"]),
+                        why,
+                        "see the README's PDC section",
+                    )
+                })?;
+                if memberships.rules() != mats.len() {
+                    return Err(Error::input(
+                        self.locate(&["controller", "memberships"]),
+                        format!(
+                            "{} memberships for {} gains",
+                            memberships.rules(),
+                            mats.len()
+                        ),
+                        "give one membership per rule",
+                    ));
+                }
+                let names = model.layout().state_names();
+                let premise = names.iter().position(|n| n == premise).ok_or_else(|| {
+                    Error::input(
+                        self.locate(&["controller", "premise"]),
+                        format!("unknown state `{premise}`"),
+                        format!("the model's states are: {}", names.join(", ")),
+                    )
+                })?;
+                Box::new(crate::control::pdc::Pdc {
+                    gains: mats,
+                    premise,
+                    memberships: memberships.clone(),
                     period_s: *period_s,
                 })
             }

@@ -2,6 +2,7 @@
 
 pub mod lqr;
 pub mod open_loop;
+pub mod pdc;
 pub mod state_feedback;
 
 use nalgebra::DVector;

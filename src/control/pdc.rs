@@ -1,0 +1,65 @@
+//! Parallel distributed compensation for T-S models: u = −Σ hᵢ(z) Fᵢ x (seed 000 eq. (6)), the
+//! rule weights hᵢ from memberships on one state entry z.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::Controller;
+use crate::fuzzy::membership::Memberships;
+
+#[derive(Clone, Debug)]
+pub struct Pdc {
+    /// One gain per rule, u = −Fᵢ x.
+    pub gains: Vec<DMatrix<f64>>,
+    /// The state entry the memberships read.
+    pub premise: usize,
+    pub memberships: Memberships,
+    pub period_s: f64,
+}
+
+impl Pdc {
+    /// The rule weights at state `x`.
+    pub fn weights(&self, x: &DVector<f64>) -> Vec<f64> {
+        self.memberships.weights(x[self.premise])
+    }
+}
+
+impl Controller for Pdc {
+    fn period_s(&self) -> f64 {
+        self.period_s
+    }
+
+    fn describe(&self) -> String {
+        let gains: Vec<String> = self
+            .gains
+            .iter()
+            .map(|k| {
+                format!(
+                    "[{}]",
+                    k.iter()
+                        .map(|v| format!("{v:.4}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })
+            .collect();
+        format!(
+            "PDC over {} rules, F = {}",
+            self.gains.len(),
+            gains.join(" ")
+        )
+    }
+
+    fn update(&mut self, _t_s: f64, x: &DVector<f64>) -> DVector<f64> {
+        let h = self.weights(x);
+        self.gains
+            .iter()
+            .zip(h)
+            .fold(DVector::zeros(self.gains[0].nrows()), |acc, (f, h)| {
+                acc - f * x * h
+            })
+    }
+
+    fn clone_box(&self) -> Box<dyn Controller> {
+        Box::new(self.clone())
+    }
+}

@@ -1,0 +1,4 @@
+//! Fuzzy modelling: membership functions and Takagi–Sugeno models built from analytic models.
+
+pub mod membership;
+pub mod ts;

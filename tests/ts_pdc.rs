@@ -1,0 +1,182 @@
+//! T-S modelling and PDC for the cart-pendulum (seed 000): memberships, rules exact at their
+//! operating points, the printed rule matrices against loopsim's own linearisation, and the
+//! paper's PDC gains on both plants with their measured convergence region.
+
+mod common;
+
+use loopsim::fuzzy::membership::Memberships;
+use loopsim::fuzzy::ts::TsModel;
+use loopsim::models::cart_pendulum::{CartPendulum, CartPendulumParams};
+use loopsim::models::Model;
+use loopsim::plant::PlantKind;
+use loopsim::region::convergence_region;
+use loopsim::scenario::Scenario;
+use nalgebra::{DMatrix, DVector};
+
+const DEG88: f64 = 88.0 * std::f64::consts::PI / 180.0;
+
+fn paper_model() -> CartPendulum {
+    let p = CartPendulumParams {
+        cart_mass: 1.378,
+        pole_mass: 0.051,
+        pole_com: 0.325,
+        pole_inertia: 0.0,
+        cart_damping: 12.98,
+        pole_damping: 0.0,
+        gravity: 9.8,
+        force_limit: 100.0,
+    };
+    CartPendulum::new(p, "cart_slider", "pole_hinge")
+}
+
+fn at_theta(t: f64) -> DVector<f64> {
+    DVector::from_vec(vec![0.0, 0.0, t, 0.0])
+}
+
+#[test]
+fn memberships_are_partitions_of_unity() {
+    let tri = Memberships::Triangular {
+        centers: vec![-DEG88, 0.0, DEG88],
+    };
+    assert_eq!(tri.weights(0.0), vec![0.0, 1.0, 0.0]);
+    assert_eq!(
+        tri.weights(-2.0),
+        vec![1.0, 0.0, 0.0],
+        "saturated beyond the outer centre"
+    );
+    let w = tri.weights(0.3);
+    assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-15 && (w[2] - 0.3 / DEG88).abs() < 1e-15);
+    let g = Memberships::Gaussian {
+        centers: vec![-1.0, 1.0, 0.0],
+        sigmas: vec![0.8; 3],
+    };
+    let w = g.weights(0.4);
+    assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-15 && w[2] > w[1] && w[1] > w[0]);
+    let trap = Memberships::Trapezoidal {
+        corners: vec![
+            [-3.0, -2.0, -0.5, 0.0],
+            [-0.5, 0.0, 0.0, 0.5],
+            [0.0, 0.5, 2.0, 3.0],
+        ],
+    };
+    assert_eq!(trap.weights(1.0), vec![0.0, 0.0, 1.0]);
+    assert!(Memberships::Triangular {
+        centers: vec![1.0, 0.0]
+    }
+    .check()
+    .is_err());
+}
+
+/// Each rule is the exact linearisation at its operating point, affine term included, so the
+/// blended model equals the nonlinear vector field at the rule centres; between them it does not
+/// (the max error over θ ∈ [−88°, 88°] is reported: measured 5.4 rad/s² on θ̈ at θ ≈ ±0.67 rad).
+#[test]
+fn ts_rules_are_exact_at_their_operating_points() {
+    let model = paper_model();
+    let points: Vec<DVector<f64>> = [-DEG88, 0.0, DEG88].iter().map(|t| at_theta(*t)).collect();
+    let ts = TsModel::from_model(
+        &model,
+        &points,
+        2,
+        Memberships::Triangular {
+            centers: vec![-DEG88, 0.0, DEG88],
+        },
+    );
+    let u = DVector::from_element(1, 3.0);
+    for p in &points {
+        assert!((model.derivative(p, &u) - ts.derivative(p, &u)).amax() < 1e-8);
+    }
+    assert!(
+        ts.rules[1].affine.amax() < 1e-12,
+        "upright is an equilibrium: no affine term"
+    );
+    assert!(
+        ts.rules[0].affine.amax() > 0.1,
+        "88° is not an equilibrium: the affine term carries gravity"
+    );
+    let err = ts.max_field_error(&model, &DVector::zeros(4), -DEG88, DEG88, 400);
+    println!("max |f − f̂| per state over θ ∈ [−88°, 88°]: {err:?}");
+    assert!(err[3].0 > 0.1 && err[3].0 < 10.0);
+}
+
+/// The printed off-equilibrium matrix A1 (seed 000) against loopsim's Euler-discretised Jacobian
+/// (T = 0.1 s, J = 0): it matches the Jacobian at 90° to print precision, not the stated 88°
+/// (REFERENCE §1). The upright rule matches A2 (tests/model.rs).
+#[test]
+fn printed_a1_is_the_jacobian_at_90_degrees_not_88() {
+    let printed_a1 = DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            1.0, 0.1, 0.0, 0.0, 0.0, 0.0917, 0.035, 0.0, 0.0, 0.0, 1.0, 0.1, 0.0, 0.0, 0.0, 1.0,
+        ],
+    );
+    let model = paper_model();
+    let rule = |t: f64| {
+        let ts = TsModel::from_model(
+            &model,
+            &[at_theta(t)],
+            2,
+            Memberships::Triangular {
+                centers: vec![t - 1.0, t],
+            },
+        );
+        ts.discretize(0.1, false).remove(0)
+    };
+    let (r90, r88) = (rule(std::f64::consts::FRAC_PI_2), rule(DEG88));
+    // A1(1,1) = 0.998 is the delay split ρ of 1.0; compare the rest (4 printed digits).
+    let worst = |a: &DMatrix<f64>| {
+        (a - &printed_a1)
+            .iter()
+            .skip(1)
+            .fold(0.0_f64, |m, v| m.max(v.abs()))
+    };
+    println!("A(88°) = {}A(90°) = {}", r88.a, r90.a);
+    assert!(worst(&r90.a) < 6e-4, "90°: {}", worst(&r90.a));
+    assert!(
+        worst(&r88.a) > 5e-3,
+        "88° should differ visibly from the printed A1: {}",
+        worst(&r88.a)
+    );
+    // The printed B1 = B2 also ignores the angle: at 88° the Jacobian's B differs from upright.
+    let upright = rule(0.0);
+    assert!((&r88.b - &upright.b).amax() > 1e-2);
+}
+
+/// The paper's PDC gains at T = 0.1 s balance both plants from 0.3 rad; the paper claims global
+/// stability, the sandbox measures a convergence region of θ₀ ≤ 0.855 rad (49°) on both plants,
+/// and the same with the actuator bound lifted to 1e6 N (so not saturation).
+#[test]
+fn paper_pdc_balances_both_plants_and_its_region_is_measured() {
+    let s = Scenario::load(&common::repo().join("scenarios/cart_pendulum_pdc_paper.toml")).unwrap();
+    let run = common::run_quiet(&s);
+    for t in &run.traces {
+        assert!(t.final_state()[2].abs() < 1e-3, "{:?}", t.plant);
+    }
+    let region = convergence_region(&s, "theta", 0.05, 0.1, 1.6, 2e-3).unwrap();
+    for r in &region {
+        println!("{:?}: converges up to θ₀ = {:.4} rad", r.plant, r.largest);
+        // Measured 0.8547 (physics) and 0.8555 (analytic), bisected to 1e-3.
+        assert!(
+            (0.84..0.87).contains(&r.largest),
+            "{:?}: {}",
+            r.plant,
+            r.largest
+        );
+        assert!(
+            r.first_failure.is_some(),
+            "the paper's claim of global stability does not hold here"
+        );
+    }
+    let p = region
+        .iter()
+        .find(|r| r.plant == PlantKind::Physics)
+        .unwrap()
+        .largest;
+    let a = region
+        .iter()
+        .find(|r| r.plant == PlantKind::Analytic)
+        .unwrap()
+        .largest;
+    assert!((p - a).abs() < 0.01);
+}
