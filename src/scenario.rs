@@ -617,6 +617,7 @@ impl Scenario {
                     )
                 })?;
                 Box::new(crate::control::pdc::Pdc {
+                    last_weights: Vec::new(),
                     gains: mats,
                     premise,
                     memberships: memberships.clone(),

@@ -32,6 +32,8 @@ pub struct Trace {
     pub poses: Vec<Vec<(String, Isometry3<f64>)>>,
     /// Set when the run stopped before its end.
     pub divergence: Option<Divergence>,
+    /// The controller's internal signals per sample (name, values).
+    pub signals: Vec<(String, Vec<f64>)>,
     /// Physics steps taken.
     pub steps: usize,
 }
@@ -49,6 +51,7 @@ impl Trace {
             inputs: vec![Vec::new(); layout.inputs.len()],
             poses: Vec::new(),
             divergence: None,
+            signals: Vec::new(),
             steps: 0,
         }
     }
@@ -60,7 +63,17 @@ impl Trace {
         cmd: &DVector<f64>,
         applied: &DVector<f64>,
         poses: Vec<(String, Isometry3<f64>)>,
+        signals: Vec<(String, f64)>,
     ) {
+        if self.signals.is_empty() {
+            self.signals = signals
+                .iter()
+                .map(|(n, _)| (n.clone(), Vec::new()))
+                .collect();
+        }
+        for ((_, col), (_, v)) in self.signals.iter_mut().zip(signals) {
+            col.push(v);
+        }
         self.t_s.push(t);
         for (col, v) in self.states.iter_mut().zip(x.iter()) {
             col.push(*v);
@@ -132,7 +145,14 @@ pub fn run_loop(
             } else {
                 format!("{} became {}", trace.state_names[i], x[i])
             };
-            trace.push(t, &x, &cmd, &applied, plant.link_poses());
+            trace.push(
+                t,
+                &x,
+                &cmd,
+                &applied,
+                plant.link_poses(),
+                controller.signals(),
+            );
             trace.divergence = Some(Divergence {
                 time_s: t,
                 step: k,
@@ -141,13 +161,27 @@ pub fn run_loop(
             return trace;
         }
         if k == opts.steps {
-            trace.push(t, &x, &cmd, &applied, plant.link_poses());
+            trace.push(
+                t,
+                &x,
+                &cmd,
+                &applied,
+                plant.link_poses(),
+                controller.signals(),
+            );
             break;
         }
         if k % hold == 0 {
             cmd = controller.update(t, &x);
             if let Some(i) = cmd.iter().position(|v| !v.is_finite()) {
-                trace.push(t, &x, &cmd, &applied, plant.link_poses());
+                trace.push(
+                    t,
+                    &x,
+                    &cmd,
+                    &applied,
+                    plant.link_poses(),
+                    controller.signals(),
+                );
                 trace.divergence = Some(Divergence {
                     time_s: t,
                     step: k,
@@ -167,7 +201,7 @@ pub fn run_loop(
         applied = plant.step(&cmd);
         trace.steps += 1;
         if let Some(poses) = poses {
-            trace.push(t, &x, &cmd, &applied, poses);
+            trace.push(t, &x, &cmd, &applied, poses, controller.signals());
         }
     }
     trace

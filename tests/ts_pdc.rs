@@ -180,3 +180,28 @@ fn paper_pdc_balances_both_plants_and_its_region_is_measured() {
         .largest;
     assert!((p - a).abs() < 0.01);
 }
+
+/// The recording carries the PDC rule weights hᵢ(t) of each plant, summing to one.
+#[test]
+fn recordings_carry_the_memberships() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("pdc.rrd");
+    let s = Scenario::load(&common::repo().join("scenarios/cart_pendulum_pdc_paper.toml")).unwrap();
+    loopsim::runner::run_recording_to(&s, Some(&rrd)).unwrap();
+    let rec = loopsim::record::read::read_recording(&rrd).unwrap();
+    for plant in ["physics", "analytic"] {
+        let h: Vec<&Vec<(i64, f64)>> = (1..=3)
+            .map(|i| &rec.scalars[&format!("series/{plant}/controller/h{i}")])
+            .collect();
+        assert_eq!(h[0].len(), 10_001);
+        for k in 0..h[0].len() {
+            let sum: f64 = h.iter().map(|s| s[k].1).sum();
+            assert!(
+                (sum - 1.0).abs() < 1e-12,
+                "{plant} at sample {k}: Σh = {sum}"
+            );
+        }
+        // From 0.3 rad the upright rule dominates but the ±88° rule starts with a share.
+        assert!((h[2][0].1 - 0.3 / DEG88).abs() < 1e-6);
+    }
+}

@@ -20,4 +20,10 @@ pub trait Controller: Send + Sync {
 
     /// A fresh copy, so that each plant runs its own closed loop.
     fn clone_box(&self) -> Box<dyn Controller>;
+
+    /// Internal signals of the last update worth recording (for example PDC rule weights),
+    /// as (name, value); the names must not change during a run.
+    fn signals(&self) -> Vec<(String, f64)> {
+        Vec::new()
+    }
 }

@@ -8,6 +8,8 @@ use crate::fuzzy::membership::Memberships;
 
 #[derive(Clone, Debug)]
 pub struct Pdc {
+    /// The rule weights hᵢ of the last update.
+    pub last_weights: Vec<f64>,
     /// One gain per rule, u = −Fᵢ x.
     pub gains: Vec<DMatrix<f64>>,
     /// The state entry the memberships read.
@@ -51,6 +53,7 @@ impl Controller for Pdc {
 
     fn update(&mut self, _t_s: f64, x: &DVector<f64>) -> DVector<f64> {
         let h = self.weights(x);
+        self.last_weights = h.clone();
         self.gains
             .iter()
             .zip(h)
@@ -61,5 +64,16 @@ impl Controller for Pdc {
 
     fn clone_box(&self) -> Box<dyn Controller> {
         Box::new(self.clone())
+    }
+
+    fn signals(&self) -> Vec<(String, f64)> {
+        (0..self.gains.len())
+            .map(|i| {
+                (
+                    format!("h{}", i + 1),
+                    self.last_weights.get(i).copied().unwrap_or(0.0),
+                )
+            })
+            .collect()
     }
 }

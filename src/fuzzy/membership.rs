@@ -28,7 +28,11 @@ impl Memberships {
     pub fn check(&self) -> Result<(), String> {
         match self {
             Memberships::Triangular { centers } => {
-                if centers.len() < 2 || centers.windows(2).any(|w| w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Less)) {
+                if centers.len() < 2
+                    || centers
+                        .windows(2)
+                        .any(|w| w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Less))
+                {
                     return Err(
                         "triangular memberships need at least two strictly increasing centres"
                             .into(),
@@ -47,7 +51,9 @@ impl Memberships {
             Memberships::Gaussian { centers, sigmas } => {
                 if centers.is_empty()
                     || centers.len() != sigmas.len()
-                    || sigmas.iter().any(|s| s.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater))
+                    || sigmas
+                        .iter()
+                        .any(|s| s.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater))
                 {
                     return Err("Gaussian memberships need one positive sigma per centre".into());
                 }

@@ -4,6 +4,7 @@
 //! Entity paths (one convention for every robot):
 //! - `world/{plant}/{link}`: the link's pose; its shapes under `world/{plant}/{link}/visual_{i}`
 //! - `series/{plant}/state/{name}`, `series/{plant}/input/{name}`, `series/{plant}/command/{name}`
+//! - `series/{plant}/controller/{name}`: controller signals (PDC rule weights h1, h2, …)
 //! - `series/diff/state/{name}`: physics − analytic
 //! - `meta/scenario` (the scenario text), `meta/loopsim` (version), `meta/layout` (state and input
 //!   names in model order, TOML), `events` (divergences)
@@ -232,6 +233,13 @@ fn log_all(
                 rerun::Scalars::new(cmd.iter().copied()).columns_of_unit_batches()?,
             )?;
         }
+        for (name, values) in &trace.signals {
+            rec.send_columns(
+                format!("series/{plant}/controller/{name}"),
+                times(),
+                rerun::Scalars::new(values.iter().copied()).columns_of_unit_batches()?,
+            )?;
+        }
         if let Some(d) = &trace.divergence {
             rec.set_duration_secs(TIMELINE, d.time_s);
             rec.log(
@@ -285,6 +293,11 @@ pub fn blueprint(layout: &Layout) -> rerun::blueprint::Blueprint {
     panels.push(
         TimeSeriesView::new("physics − analytic")
             .with_contents(["/series/diff/**"])
+            .into(),
+    );
+    panels.push(
+        TimeSeriesView::new("controller signals")
+            .with_contents(["/series/*/controller/**"])
             .into(),
     );
     let inputs = TimeSeriesView::new("inputs (command, applied)")

@@ -128,6 +128,17 @@ impl RecordingContents {
                 inputs: values("input", &layout.inputs),
                 poses: Vec::new(),
                 divergence: None,
+                signals: self
+                    .scalars
+                    .iter()
+                    .filter_map(|(k, v)| {
+                        Some((
+                            k.strip_prefix(&format!("series/{name}/controller/"))?
+                                .to_string(),
+                            v.iter().map(|(_, x)| *x).collect(),
+                        ))
+                    })
+                    .collect(),
                 steps: first.len().saturating_sub(1),
             });
         }
