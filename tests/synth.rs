@@ -101,6 +101,15 @@ fn pdc_hinf_design_is_certified() {
         "γ {g}, optimum {opt}"
     );
     assert!(report.certificate.contains("strict ones hold"));
+    // The committed gains file that scenarios/cart_pendulum_pdc_own.toml applies is current.
+    let (_, committed) =
+        read_gains(&spec("cart_pendulum_pdc_hinf.toml").gains_path().unwrap()).unwrap();
+    for (c, k) in committed.iter().zip(&report.gains) {
+        assert!(
+            (c - k).amax() / k.amax() < 1e-4,
+            "stale PDC gains: {c} vs {k}"
+        );
+    }
 }
 
 /// The CLI prints gains, poles, γ and the certificate, and writes a gains file a scenario reads.

@@ -205,3 +205,18 @@ fn recordings_carry_the_memberships() {
         assert!((h[2][0].1 - 0.3 / DEG88).abs() < 1e-6);
     }
 }
+
+/// loopsim's own PDC H∞ gains (rules at ±60°, T = 0.1 s) enlarge the measured convergence region
+/// to θ₀ ≤ 1.208 rad (69°) on both plants, against 0.855 rad for the paper's gains.
+#[test]
+fn own_pdc_design_converges_from_larger_tilts_than_the_papers() {
+    let s = Scenario::load(&common::repo().join("scenarios/cart_pendulum_pdc_own.toml")).unwrap();
+    for r in convergence_region(&s, "theta", 0.05, 0.1, 1.6, 2e-3).unwrap() {
+        assert!(
+            (1.18..1.23).contains(&r.largest),
+            "{:?}: {}",
+            r.plant,
+            r.largest
+        );
+    }
+}
