@@ -87,6 +87,19 @@ impl Trace {
         self.poses.push(poses);
     }
 
+    /// Records a sample with the plant's link poses and the controller's signals.
+    fn push_sample(
+        &mut self,
+        t: f64,
+        x: &DVector<f64>,
+        cmd: &DVector<f64>,
+        applied: &DVector<f64>,
+        plant: &dyn Plant,
+        controller: &dyn Controller,
+    ) {
+        self.push(t, x, cmd, applied, plant.link_poses(), controller.signals());
+    }
+
     /// The last recorded state.
     pub fn final_state(&self) -> Vec<f64> {
         self.states
@@ -145,14 +158,7 @@ pub fn run_loop(
             } else {
                 format!("{} became {}", trace.state_names[i], x[i])
             };
-            trace.push(
-                t,
-                &x,
-                &cmd,
-                &applied,
-                plant.link_poses(),
-                controller.signals(),
-            );
+            trace.push_sample(t, &x, &cmd, &applied, plant, controller);
             trace.divergence = Some(Divergence {
                 time_s: t,
                 step: k,
@@ -161,27 +167,13 @@ pub fn run_loop(
             return trace;
         }
         if k == opts.steps {
-            trace.push(
-                t,
-                &x,
-                &cmd,
-                &applied,
-                plant.link_poses(),
-                controller.signals(),
-            );
+            trace.push_sample(t, &x, &cmd, &applied, plant, controller);
             break;
         }
         if k % hold == 0 {
             cmd = controller.update(t, &x);
             if let Some(i) = cmd.iter().position(|v| !v.is_finite()) {
-                trace.push(
-                    t,
-                    &x,
-                    &cmd,
-                    &applied,
-                    plant.link_poses(),
-                    controller.signals(),
-                );
+                trace.push_sample(t, &x, &cmd, &applied, plant, controller);
                 trace.divergence = Some(Divergence {
                     time_s: t,
                     step: k,

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use loopsim::models::cart_pendulum::{CartPendulum, CartPendulumParams};
+use loopsim::models::cart_pendulum::CartPendulum;
 use loopsim::models::{discretize_euler, discretize_zoh, euler_step, linearize, rk4_step, Model};
 use loopsim::robot::RobotDescription;
 use nalgebra::{DMatrix, DVector};
@@ -14,21 +14,6 @@ fn bundled() -> CartPendulum {
     )
     .unwrap();
     CartPendulum::from_urdf(&desc, 9.8).unwrap()
-}
-
-/// The paper's parameters with a massless rod (J = 0, REFERENCE §1).
-fn paper() -> CartPendulum {
-    let p = CartPendulumParams {
-        cart_mass: 1.378,
-        pole_mass: 0.051,
-        pole_com: 0.325,
-        pole_inertia: 0.0,
-        cart_damping: 12.98,
-        pole_damping: 0.0,
-        gravity: 9.8,
-        force_limit: 100.0,
-    };
-    CartPendulum::new(p, "cart_slider", "pole_hinge")
 }
 
 /// A fixed pseudo-random sequence in [-1, 1) (no dependency, reproducible).
@@ -100,7 +85,7 @@ fn rk4_conserves_energy_without_damping() {
 /// With J = 0 the upright Jacobian has a closed form (linearise eq. (1) by hand).
 #[test]
 fn upright_linearisation_matches_closed_form() {
-    let model = paper();
+    let model = CartPendulum::paper();
     let (a, b) = linearize(&model, &DVector::zeros(4), &DVector::zeros(1));
     let (mm, m, l, bb, g) = (1.378, 0.051, 0.325, 12.98, 9.8);
     let a_ref = DMatrix::from_row_slice(
@@ -135,7 +120,7 @@ fn upright_linearisation_matches_closed_form() {
 /// The printed A2(1,1) = 0.998 is the delay split ρ of 1.0 (the delayed part carries 0.002).
 #[test]
 fn euler_model_reproduces_the_papers_a2() {
-    let model = paper();
+    let model = CartPendulum::paper();
     let (a, b) = linearize(&model, &DVector::zeros(4), &DVector::zeros(1));
     let (ad, _) = discretize_euler(&a, &b, 0.1);
     let printed = [

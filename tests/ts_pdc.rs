@@ -6,7 +6,7 @@ mod common;
 
 use loopsim::fuzzy::membership::Memberships;
 use loopsim::fuzzy::ts::TsModel;
-use loopsim::models::cart_pendulum::{CartPendulum, CartPendulumParams};
+use loopsim::models::cart_pendulum::CartPendulum;
 use loopsim::models::Model;
 use loopsim::plant::PlantKind;
 use loopsim::region::convergence_region;
@@ -14,20 +14,6 @@ use loopsim::scenario::Scenario;
 use nalgebra::{DMatrix, DVector};
 
 const DEG88: f64 = 88.0 * std::f64::consts::PI / 180.0;
-
-fn paper_model() -> CartPendulum {
-    let p = CartPendulumParams {
-        cart_mass: 1.378,
-        pole_mass: 0.051,
-        pole_com: 0.325,
-        pole_inertia: 0.0,
-        cart_damping: 12.98,
-        pole_damping: 0.0,
-        gravity: 9.8,
-        force_limit: 100.0,
-    };
-    CartPendulum::new(p, "cart_slider", "pole_hinge")
-}
 
 fn at_theta(t: f64) -> DVector<f64> {
     DVector::from_vec(vec![0.0, 0.0, t, 0.0])
@@ -72,7 +58,7 @@ fn memberships_are_partitions_of_unity() {
 /// (the max error over θ ∈ [−88°, 88°] is reported: measured 5.4 rad/s² on θ̈ at θ ≈ ±0.67 rad).
 #[test]
 fn ts_rules_are_exact_at_their_operating_points() {
-    let model = paper_model();
+    let model = CartPendulum::paper();
     let points: Vec<DVector<f64>> = [-DEG88, 0.0, DEG88].iter().map(|t| at_theta(*t)).collect();
     let ts = TsModel::from_model(
         &model,
@@ -111,7 +97,7 @@ fn printed_a1_is_the_jacobian_at_90_degrees_not_88() {
             1.0, 0.1, 0.0, 0.0, 0.0, 0.0917, 0.035, 0.0, 0.0, 0.0, 1.0, 0.1, 0.0, 0.0, 0.0, 1.0,
         ],
     );
-    let model = paper_model();
+    let model = CartPendulum::paper();
     let rule = |t: f64| {
         let ts = TsModel::from_model(
             &model,

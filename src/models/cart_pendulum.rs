@@ -203,6 +203,22 @@ impl CartPendulum {
         Ok(Self::new(params, &cart_joint.name, &pole_joint.name))
     }
 
+    /// The paper's printed parameters (REFERENCE §1: point-mass pole, J = 0, g = 9.8) on the
+    /// joints of `urdf/cart_pendulum.urdf`, for comparisons with the paper's own numbers.
+    pub fn paper() -> Self {
+        let params = CartPendulumParams {
+            cart_mass: 1.378,
+            pole_mass: 0.051,
+            pole_com: 0.325,
+            pole_inertia: 0.0,
+            cart_damping: 12.98,
+            pole_damping: 0.0,
+            gravity: 9.8,
+            force_limit: 100.0,
+        };
+        Self::new(params, "cart_slider", "pole_hinge")
+    }
+
     /// A model from explicit parameters, mapped to the named URDF joints.
     pub fn new(params: CartPendulumParams, cart_joint: &str, pole_joint: &str) -> Self {
         let sv = |name: &str, joint: &str, quantity, unit| StateVar {
