@@ -5,6 +5,7 @@
 
 pub mod control;
 pub mod design;
+pub mod disturbance;
 pub mod error;
 pub mod expect;
 pub mod fuzzy;

@@ -40,3 +40,16 @@ pub fn state_difference(a: &Trace, b: &Trace, i: usize) -> Vec<f64> {
     let n = a.t_s.len().min(b.t_s.len());
     (0..n).map(|k| a.states[i][k] - b.states[i][k]).collect()
 }
+
+/// The disturbance attenuation of a run: ∫ xᵀx dt / ∫ d² dt over the recorded samples (S = I;
+/// state and disturbance in their SI units). None without a disturbance or with d ≡ 0.
+pub fn attenuation(t: &Trace) -> Option<f64> {
+    if t.disturbance.is_empty() {
+        return None;
+    }
+    let xx: f64 = (0..t.t_s.len())
+        .map(|k| t.states.iter().map(|s| s[k] * s[k]).sum::<f64>())
+        .sum();
+    let dd: f64 = t.disturbance.iter().map(|d| d * d).sum();
+    (dd > 0.0).then(|| xx / dd)
+}

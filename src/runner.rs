@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::metrics::{max_state_differences, SeriesDiff};
+use crate::metrics::{attenuation, max_state_differences, SeriesDiff};
 use crate::plant::analytic::AnalyticPlant;
 use crate::plant::physics::{PhysicsPlant, PhysicsSettings};
 use crate::plant::{Plant, PlantKind};
@@ -60,6 +60,14 @@ impl RunReport {
         }
         if let Some(diffs) = &self.diffs {
             s += &diff_metrics(diffs);
+        }
+        for t in &self.traces {
+            if let Some(a) = attenuation(t) {
+                s += &format!(
+                    "attenuation ∫xᵀx dt / ∫d² dt on {}: {a:.4e}\n",
+                    t.plant.name()
+                );
+            }
         }
         match (&self.recording, &self.viewer) {
             (None, None) => s += "recording  none (set [recording] path or pass --out FILE.rrd)\n",
@@ -175,7 +183,12 @@ pub fn run_plants(
                 let mut controller = setup.controller.clone_box();
                 scope.spawn(move || -> Result<Trace> {
                     let mut plant = build_plant(kind, setup, settings)?;
-                    Ok(run_loop(plant.as_mut(), controller.as_mut(), opts))
+                    Ok(run_loop(
+                        plant.as_mut(),
+                        controller.as_mut(),
+                        opts,
+                        setup.disturbance.as_ref(),
+                    ))
                 })
             })
             .collect();

@@ -43,6 +43,8 @@ pub struct ScenarioFile {
     pub recording: RecordingSection,
     /// Bounds that `loopsim test` checks after the run.
     pub expect: Option<ExpectSection>,
+    /// An exogenous disturbance acting on both plants alike.
+    pub disturbance: Option<crate::disturbance::Signal>,
 }
 
 /// Expectations on a run's results, checked by `loopsim test` (all optional; per-plant bounds
@@ -272,6 +274,7 @@ pub struct Setup {
     pub controller: Box<dyn Controller>,
     pub plants: Vec<PlantKind>,
     pub steps: usize,
+    pub disturbance: Option<crate::disturbance::Disturbance>,
 }
 
 impl Scenario {
@@ -652,6 +655,36 @@ impl Scenario {
         };
         let plants = f.run.plants.iter().map(|p| p.kind()).collect();
         let steps = (f.run.duration_s / f.physics.dt_s).round() as usize;
+        let disturbance = match &f.disturbance {
+            None => None,
+            Some(signal) => {
+                let joints = model.layout().joints();
+                let Some(j) = joints.iter().position(|n| n == signal.joint()) else {
+                    return Err(Error::input(
+                        self.locate(&["disturbance", "joint"]),
+                        format!("the model has no joint `{}`", signal.joint()),
+                        format!(
+                            "disturbances act on the model's joints: {}",
+                            joints.join(", ")
+                        ),
+                    ));
+                };
+                signal.check(f.physics.dt_s).map_err(|why| {
+                    Error::input(
+                        self.locate(&["disturbance"]),
+                        why,
+                        "see the README's disturbance section",
+                    )
+                })?;
+                Some(crate::disturbance::Disturbance::sample(
+                    signal,
+                    j,
+                    signal.joint(),
+                    steps,
+                    f.physics.dt_s,
+                ))
+            }
+        };
         Ok(Setup {
             robot,
             model,
@@ -659,6 +692,7 @@ impl Scenario {
             controller,
             plants,
             steps,
+            disturbance,
         })
     }
 

@@ -4,6 +4,7 @@
 use nalgebra::{DVector, Isometry3};
 
 use crate::control::Controller;
+use crate::disturbance::Disturbance;
 use crate::plant::{Plant, PlantKind};
 
 /// Why a run ended early.
@@ -32,6 +33,8 @@ pub struct Trace {
     pub poses: Vec<Vec<(String, Isometry3<f64>)>>,
     /// Set when the run stopped before its end.
     pub divergence: Option<Divergence>,
+    /// The disturbance value per sample (empty without a disturbance).
+    pub disturbance: Vec<f64>,
     /// The controller's internal signals per sample (name, values).
     pub signals: Vec<(String, Vec<f64>)>,
     /// Physics steps taken.
@@ -51,6 +54,7 @@ impl Trace {
             inputs: vec![Vec::new(); layout.inputs.len()],
             poses: Vec::new(),
             divergence: None,
+            disturbance: Vec::new(),
             signals: Vec::new(),
             steps: 0,
         }
@@ -88,6 +92,7 @@ impl Trace {
     }
 
     /// Records a sample with the plant's link poses and the controller's signals.
+    #[allow(clippy::too_many_arguments)]
     fn push_sample(
         &mut self,
         t: f64,
@@ -96,7 +101,11 @@ impl Trace {
         applied: &DVector<f64>,
         plant: &dyn Plant,
         controller: &dyn Controller,
+        d: Option<f64>,
     ) {
+        if let Some(d) = d {
+            self.disturbance.push(d);
+        }
         self.push(t, x, cmd, applied, plant.link_poses(), controller.signals());
     }
 
@@ -134,7 +143,9 @@ pub fn run_loop(
     plant: &mut dyn Plant,
     controller: &mut dyn Controller,
     opts: &LoopOptions,
+    disturbance: Option<&Disturbance>,
 ) -> Trace {
+    let n_joints = plant.layout().joints().len();
     let dt = plant.dt_s();
     let hold = (controller.period_s() / dt).round().max(1.0) as usize;
     let mut trace = Trace::new(plant);
@@ -143,6 +154,7 @@ pub fn run_loop(
     let mut applied = DVector::zeros(m);
     for k in 0..=opts.steps {
         let t = k as f64 * dt;
+        let dk = disturbance.map(|d| d.values.get(k).copied().unwrap_or(0.0));
         let x = plant.state();
         let bad_state = x
             .iter()
@@ -158,7 +170,7 @@ pub fn run_loop(
             } else {
                 format!("{} became {}", trace.state_names[i], x[i])
             };
-            trace.push_sample(t, &x, &cmd, &applied, plant, controller);
+            trace.push_sample(t, &x, &cmd, &applied, plant, controller, dk);
             trace.divergence = Some(Divergence {
                 time_s: t,
                 step: k,
@@ -167,13 +179,13 @@ pub fn run_loop(
             return trace;
         }
         if k == opts.steps {
-            trace.push_sample(t, &x, &cmd, &applied, plant, controller);
+            trace.push_sample(t, &x, &cmd, &applied, plant, controller, dk);
             break;
         }
         if k % hold == 0 {
             cmd = controller.update(t, &x);
             if let Some(i) = cmd.iter().position(|v| !v.is_finite()) {
-                trace.push_sample(t, &x, &cmd, &applied, plant, controller);
+                trace.push_sample(t, &x, &cmd, &applied, plant, controller, dk);
                 trace.divergence = Some(Divergence {
                     time_s: t,
                     step: k,
@@ -190,9 +202,15 @@ pub fn run_loop(
         } else {
             None
         };
-        applied = plant.step(&cmd);
+        applied = match disturbance {
+            Some(d) => plant.step_forced(&cmd, &d.forces(k, n_joints)),
+            None => plant.step(&cmd),
+        };
         trace.steps += 1;
         if let Some(poses) = poses {
+            if let Some(d) = dk {
+                trace.disturbance.push(d);
+            }
             trace.push(t, &x, &cmd, &applied, poses, controller.signals());
         }
     }

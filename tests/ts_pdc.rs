@@ -206,3 +206,63 @@ fn own_pdc_design_converges_from_larger_tilts_than_the_papers() {
         );
     }
 }
+
+/// A seeded white torque on the hinge reaches both plants alike: the same sequence (bit for bit on
+/// a rerun), the plants agree to 1.2e-4 rad, and the measured attenuation ∫xᵀx / ∫d² agrees
+/// between them to 1e-3 relative (measured 1.074e3 on both). A different seed changes the run.
+#[test]
+fn a_seeded_disturbance_acts_alike_on_both_plants() {
+    let s = Scenario::load(&common::repo().join("scenarios/cart_pendulum_pdc_own_disturbed.toml"))
+        .unwrap();
+    let a = common::run_quiet(&s);
+    let b = common::run_quiet(&s);
+    let (p, n) = (
+        a.trace(PlantKind::Physics).unwrap(),
+        a.trace(PlantKind::Analytic).unwrap(),
+    );
+    assert_eq!(p.disturbance, n.disturbance);
+    assert_eq!(
+        p.disturbance,
+        b.trace(PlantKind::Physics).unwrap().disturbance
+    );
+    let std =
+        (p.disturbance.iter().map(|d| d * d).sum::<f64>() / p.disturbance.len() as f64).sqrt();
+    assert!(
+        (0.007..0.013).contains(&std),
+        "sample std {std} of a 0.01 N·m white torque"
+    );
+    let (ap, an) = (
+        loopsim::metrics::attenuation(p).unwrap(),
+        loopsim::metrics::attenuation(n).unwrap(),
+    );
+    assert!(
+        (ap - an).abs() < 1e-3 * an && (500.0..2000.0).contains(&ap),
+        "{ap} vs {an}"
+    );
+    let mut other = s.clone();
+    if let Some(loopsim::disturbance::Signal::White { seed, .. }) = &mut other.file.disturbance {
+        *seed = 8;
+    }
+    let c = common::run_quiet(&other);
+    assert_ne!(c.traces[0].disturbance, p.disturbance);
+}
+
+#[test]
+fn a_disturbance_on_an_unknown_joint_is_rejected() {
+    let path = common::repo().join("scenarios/cart_pendulum_pdc_own_disturbed.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("joint = \"pole_hinge\"", "joint = \"elbow\"");
+    let err = Scenario::parse(&path, text)
+        .unwrap()
+        .build()
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("no joint `elbow`")
+            && err.contains("cart_slider, pole_hinge")
+            && err.contains(".toml:"),
+        "{err}"
+    );
+}

@@ -266,15 +266,17 @@ impl Model for CartPendulum {
         &self.layout
     }
 
-    fn derivative(&self, x: &DVector<f64>, u: &DVector<f64>) -> DVector<f64> {
+    /// q = [extra force on the cart (N), torque on the hinge (N·m)], added to the generalized
+    /// forces of x and θ.
+    fn derivative_forced(&self, x: &DVector<f64>, u: &DVector<f64>, q: &[f64]) -> DVector<f64> {
         let p = &self.params;
         let (s, c) = x[2].sin_cos();
         let ml = p.pole_mass * p.pole_com;
         let m11 = p.cart_mass + p.pole_mass;
         let m12 = ml * c;
         let m22 = ml * p.pole_com + p.pole_inertia;
-        let f1 = u[0] - p.cart_damping * x[1] + ml * s * x[3] * x[3];
-        let f2 = ml * p.gravity * s - p.pole_damping * x[3];
+        let f1 = u[0] + q[0] - p.cart_damping * x[1] + ml * s * x[3] * x[3];
+        let f2 = ml * p.gravity * s - p.pole_damping * x[3] + q[1];
         let det = m11 * m22 - m12 * m12;
         DVector::from_vec(vec![
             x[1],

@@ -52,6 +52,17 @@ impl Layout {
         self.inputs.iter().map(|s| s.name.clone()).collect()
     }
 
+    /// The joints whose positions are states, in state order (each once).
+    pub fn joints(&self) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for s in &self.states {
+            if s.quantity == Quantity::Position && !out.contains(&s.joint) {
+                out.push(s.joint.clone());
+            }
+        }
+        out
+    }
+
     /// Clamps each input to its actuator limit.
     pub fn saturate(&self, u: &DVector<f64>) -> DVector<f64> {
         DVector::from_iterator(
@@ -68,7 +79,13 @@ pub trait Model: Send + Sync {
     fn layout(&self) -> &Layout;
 
     /// The time derivative of the state.
-    fn derivative(&self, x: &DVector<f64>, u: &DVector<f64>) -> DVector<f64>;
+    fn derivative(&self, x: &DVector<f64>, u: &DVector<f64>) -> DVector<f64> {
+        self.derivative_forced(x, u, &vec![0.0; self.layout().joints().len()])
+    }
+
+    /// The time derivative with external generalized forces `q` (N or N·m, unsaturated) on the
+    /// layout's joints, in the order of [`Layout::joints`]: disturbances act through this.
+    fn derivative_forced(&self, x: &DVector<f64>, u: &DVector<f64>, q: &[f64]) -> DVector<f64>;
 
     fn state_dim(&self) -> usize {
         self.layout().states.len()
@@ -81,10 +98,21 @@ pub trait Model: Send + Sync {
 
 /// One classical fourth-order Runge–Kutta step with the input held over `dt`.
 pub fn rk4_step(model: &dyn Model, x: &DVector<f64>, u: &DVector<f64>, dt: f64) -> DVector<f64> {
-    let k1 = model.derivative(x, u);
-    let k2 = model.derivative(&(x + &k1 * (dt / 2.0)), u);
-    let k3 = model.derivative(&(x + &k2 * (dt / 2.0)), u);
-    let k4 = model.derivative(&(x + &k3 * dt), u);
+    rk4_step_forced(model, x, u, &vec![0.0; model.layout().joints().len()], dt)
+}
+
+/// RK4 with external generalized forces `q` held over the step (see [`Model::derivative_forced`]).
+pub fn rk4_step_forced(
+    model: &dyn Model,
+    x: &DVector<f64>,
+    u: &DVector<f64>,
+    q: &[f64],
+    dt: f64,
+) -> DVector<f64> {
+    let k1 = model.derivative_forced(x, u, q);
+    let k2 = model.derivative_forced(&(x + &k1 * (dt / 2.0)), u, q);
+    let k3 = model.derivative_forced(&(x + &k2 * (dt / 2.0)), u, q);
+    let k4 = model.derivative_forced(&(x + &k3 * dt), u, q);
     x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0)
 }
 

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use nalgebra::{DVector, Isometry3};
 
 use super::{Plant, PlantKind};
-use crate::models::{rk4_step, Layout, Model, Quantity};
+use crate::models::{rk4_step_forced, Layout, Model, Quantity};
 use crate::robot::RobotDescription;
 
 pub struct AnalyticPlant {
@@ -49,9 +49,9 @@ impl Plant for AnalyticPlant {
         self.x.clone()
     }
 
-    fn step(&mut self, u: &DVector<f64>) -> DVector<f64> {
+    fn step_forced(&mut self, u: &DVector<f64>, q: &[f64]) -> DVector<f64> {
         let applied = self.model.layout().saturate(u);
-        self.x = rk4_step(self.model.as_ref(), &self.x, &applied, self.dt_s);
+        self.x = rk4_step_forced(self.model.as_ref(), &self.x, &applied, q, self.dt_s);
         applied
     }
 

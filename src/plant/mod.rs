@@ -40,7 +40,14 @@ pub trait Plant: Send {
 
     /// Advances one step with input `u` held; the plant saturates `u` to its actuator limits and
     /// returns what it applied.
-    fn step(&mut self, u: &DVector<f64>) -> DVector<f64>;
+    fn step(&mut self, u: &DVector<f64>) -> DVector<f64> {
+        let q = vec![0.0; self.layout().joints().len()];
+        self.step_forced(u, &q)
+    }
+
+    /// Advances one step with input `u` and external generalized forces `q` (unsaturated, one
+    /// per [`Layout::joints`] entry) held over it.
+    fn step_forced(&mut self, u: &DVector<f64>, q: &[f64]) -> DVector<f64>;
 
     /// World poses of the URDF links, for the 3-D scene.
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)>;

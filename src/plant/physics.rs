@@ -50,8 +50,33 @@ pub struct PhysicsPlant {
     state_joints: Vec<MbJoint>,
     /// One entry per layout input.
     input_joints: Vec<MbJoint>,
+    /// One entry per [`Layout::joints`] entry, for external generalized forces.
+    force_joints: Vec<MbJoint>,
     links: Vec<(String, RigidBodyHandle)>,
     dt_s: f64,
+}
+
+/// A joint effort as equal and opposite forces (prismatic) or torques (revolute) on the joint's
+/// child and (if dynamic) parent, along the joint axis.
+fn apply_effort(bodies: &mut RigidBodySet, joint: &MbJoint, effort: f64) {
+    let parent_rot = to_iso(bodies[joint.parent].position()).rotation;
+    let axis = parent_rot * joint.axis_in_parent * effort;
+    let v = Vector::new(axis.x as Real, axis.y as Real, axis.z as Real);
+    let parent_dynamic = bodies[joint.parent].is_dynamic();
+    match joint.kind {
+        JointKind::Prismatic => {
+            bodies[joint.child].add_force(v, false);
+            if parent_dynamic {
+                bodies[joint.parent].add_force(-v, false);
+            }
+        }
+        _ => {
+            bodies[joint.child].add_torque(v, false);
+            if parent_dynamic {
+                bodies[joint.parent].add_torque(-v, false);
+            }
+        }
+    }
 }
 
 fn to_iso(p: &Pose) -> Isometry3<f64> {
@@ -166,6 +191,11 @@ impl PhysicsPlant {
             .iter()
             .map(|s| lookup(&s.joint))
             .collect::<Result<Vec<_>>>()?;
+        let force_joints = layout
+            .joints()
+            .iter()
+            .map(|j| lookup(j))
+            .collect::<Result<Vec<_>>>()?;
         let mb_handle = mb_handle.ok_or_else(|| {
             Error::input(
                 robot.locate("<robot"),
@@ -207,6 +237,7 @@ impl PhysicsPlant {
             mb_handle,
             state_joints,
             input_joints,
+            force_joints,
             links,
             dt_s: settings.dt_s,
         };
@@ -279,7 +310,7 @@ impl Plant for PhysicsPlant {
         )
     }
 
-    fn step(&mut self, u: &DVector<f64>) -> DVector<f64> {
+    fn step_forced(&mut self, u: &DVector<f64>, q: &[f64]) -> DVector<f64> {
         let applied = self.layout.saturate(u);
         for (_, h) in &self.links {
             if let Some(rb) = self.world.bodies.get_mut(*h) {
@@ -288,23 +319,11 @@ impl Plant for PhysicsPlant {
             }
         }
         for (joint, effort) in self.input_joints.iter().zip(applied.iter()) {
-            let parent_rot = to_iso(self.world.bodies[joint.parent].position()).rotation;
-            let axis = parent_rot * joint.axis_in_parent * *effort;
-            let v = Vector::new(axis.x as Real, axis.y as Real, axis.z as Real);
-            let parent_dynamic = self.world.bodies[joint.parent].is_dynamic();
-            match joint.kind {
-                JointKind::Prismatic => {
-                    self.world.bodies[joint.child].add_force(v, false);
-                    if parent_dynamic {
-                        self.world.bodies[joint.parent].add_force(-v, false);
-                    }
-                }
-                _ => {
-                    self.world.bodies[joint.child].add_torque(v, false);
-                    if parent_dynamic {
-                        self.world.bodies[joint.parent].add_torque(-v, false);
-                    }
-                }
+            apply_effort(&mut self.world.bodies, joint, *effort);
+        }
+        for (joint, effort) in self.force_joints.iter().zip(q) {
+            if *effort != 0.0 {
+                apply_effort(&mut self.world.bodies, joint, *effort);
             }
         }
         self.world.step();

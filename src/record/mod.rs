@@ -5,6 +5,7 @@
 //! - `world/{plant}/{link}`: the link's pose; its shapes under `world/{plant}/{link}/visual_{i}`
 //! - `series/{plant}/state/{name}`, `series/{plant}/input/{name}`, `series/{plant}/command/{name}`
 //! - `series/{plant}/controller/{name}`: controller signals (PDC rule weights h1, h2, …)
+//! - `series/{plant}/disturbance`: the disturbance force or torque, when the scenario has one
 //! - `series/diff/state/{name}`: physics − analytic
 //! - `meta/scenario` (the scenario text), `meta/loopsim` (version), `meta/layout` (state and input
 //!   names in model order, TOML), `events` (divergences)
@@ -231,6 +232,13 @@ fn log_all(
                 format!("series/{plant}/command/{name}"),
                 times(),
                 rerun::Scalars::new(cmd.iter().copied()).columns_of_unit_batches()?,
+            )?;
+        }
+        if !trace.disturbance.is_empty() {
+            rec.send_columns(
+                format!("series/{plant}/disturbance"),
+                times(),
+                rerun::Scalars::new(trace.disturbance.iter().copied()).columns_of_unit_batches()?,
             )?;
         }
         for (name, values) in &trace.signals {

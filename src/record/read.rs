@@ -128,6 +128,11 @@ impl RecordingContents {
                 inputs: values("input", &layout.inputs),
                 poses: Vec::new(),
                 divergence: None,
+                disturbance: self
+                    .scalars
+                    .get(&format!("series/{name}/disturbance"))
+                    .map(|v| v.iter().map(|(_, x)| *x).collect())
+                    .unwrap_or_default(),
                 signals: self
                     .scalars
                     .iter()
