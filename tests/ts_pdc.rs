@@ -266,3 +266,77 @@ fn a_disturbance_on_an_unknown_joint_is_rejected() {
         "{err}"
     );
 }
+
+/// Delay-independent PDC design for the paper's delayed-state structure (A(1,1) = ρ = 0.998,
+/// A_d(1,1) = 0.002, Euler rules at T = 0.1 s, θ = −60°, 0, +60°): the Lyapunov–Krasovskii
+/// decrease re-checked in P, Q form for each rule's own loop, and the upright rule's delayed loop
+/// simulated for τ = 0, 1, 5 and 30 steps converges every time.
+#[test]
+fn delay_independent_pdc_design_holds_for_any_delay() {
+    use loopsim::synth::feedback::{pdc_delay_independent, DelayRule};
+    let model = CartPendulum::paper();
+    let rules: Vec<DelayRule> = [-1.0471975511965976, 0.0, 1.0471975511965976]
+        .iter()
+        .map(|t| {
+            let r = TsModel::from_model(
+                &model,
+                &[at_theta(*t)],
+                2,
+                Memberships::Triangular {
+                    centers: vec![t - 1.0, *t],
+                },
+            )
+            .discretize(0.1, false)
+            .remove(0);
+            let mut a = r.a.clone();
+            a[(0, 0)] -= 0.002;
+            let mut a_d = DMatrix::zeros(4, 4);
+            a_d[(0, 0)] = 0.002;
+            DelayRule { a, a_d, b: r.b }
+        })
+        .collect();
+    let d = pdc_delay_independent(&rules, 1e-7).unwrap();
+    for (r, f) in rules.iter().zip(&d.gains) {
+        let g = &r.a - &r.b * f;
+        let mut m = DMatrix::zeros(8, 8);
+        m.view_mut((0, 0), (4, 4))
+            .copy_from(&(g.transpose() * &d.p * &g - &d.p + &d.q));
+        m.view_mut((0, 4), (4, 4))
+            .copy_from(&(g.transpose() * &d.p * &r.a_d));
+        m.view_mut((4, 0), (4, 4))
+            .copy_from(&(r.a_d.transpose() * &d.p * &g));
+        m.view_mut((4, 4), (4, 4))
+            .copy_from(&(r.a_d.transpose() * &d.p * &r.a_d - &d.q));
+        let worst = ((&m + m.transpose()) * 0.5).symmetric_eigenvalues().max();
+        assert!(worst < 0.0, "ΔV not negative: {worst:e}");
+    }
+    let (r, f) = (&rules[1], &d.gains[1]);
+    for tau in [0usize, 1, 5, 30] {
+        let mut hist: Vec<DVector<f64>> =
+            vec![DVector::from_vec(vec![0.1, 0.0, 0.2, 0.0]); tau + 1];
+        for _ in 0..600 {
+            let x = hist.last().unwrap().clone();
+            let xd = hist[hist.len() - 1 - tau].clone();
+            hist.push(&r.a * &x - &r.b * (f * &x) + &r.a_d * xd);
+        }
+        let end = hist.last().unwrap().norm();
+        assert!(end < 1e-3 * 0.2236, "τ = {tau}: ‖x‖ = {end:e} after 60 s");
+    }
+}
+
+/// A delayed term no current-state feedback can dominate for every delay (A_d = 1.1·I: for
+/// large τ the loop behaves like x⁺ ≈ 1.1 x(k − τ)) is reported infeasible, not as gains.
+#[test]
+fn an_impossible_delay_independent_design_is_infeasible() {
+    use loopsim::synth::feedback::{pdc_delay_independent, DelayRule};
+    use loopsim::synth::lmi::LmiError;
+    let rule = DelayRule {
+        a: DMatrix::identity(2, 2) * 0.5,
+        a_d: DMatrix::identity(2, 2) * 1.1,
+        b: DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+    };
+    assert!(matches!(
+        pdc_delay_independent(&[rule], 1e-7),
+        Err(LmiError::Infeasible { .. })
+    ));
+}

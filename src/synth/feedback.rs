@@ -539,3 +539,96 @@ pub fn lqr_by_lmi(
     })?;
     Ok(-(sol.full(yv) * inv))
 }
+
+/// One rule of a discrete system with a delayed state: x⁺ = A x + A_d x(k − τ) + B u.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DelayRule {
+    pub a: DMatrix<f64>,
+    pub a_d: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+}
+
+/// A delay-independent design: gains and the Lyapunov–Krasovskii matrices.
+#[derive(Clone, Debug)]
+pub struct DelayDesign {
+    /// One gain per rule (PDC), u = −Σ hⱼ Fⱼ x.
+    pub gains: Vec<DMatrix<f64>>,
+    /// V = xᵀ P x + Σᵢ₌₁^τ x(k − i)ᵀ Q x(k − i).
+    pub p: DMatrix<f64>,
+    pub q: DMatrix<f64>,
+    pub lmi_margins: Vec<LmiMargin>,
+}
+
+/// Delay-independent PDC stabilisation of discrete rules with a delayed state (stable for every
+/// constant delay τ ≥ 0). With X = P⁻¹, Q̄ = X Q X and Yⱼ = −Fⱼ X the Lyapunov–Krasovskii
+/// decrease is Mᵢⱼ = [[−X + Q̄, 0, (AᵢX + BᵢYⱼ)ᵀ], [·, −Q̄, (A_dᵢX)ᵀ], [·, ·, −X]] ≺ 0, imposed
+/// as Mᵢᵢ ≺ 0 and Mᵢⱼ + Mⱼᵢ ⪯ 0 (i < j); X ⪰ I normalises the homogeneous problem.
+pub fn pdc_delay_independent(rules: &[DelayRule], margin: f64) -> Result<DelayDesign, LmiError> {
+    let Some(first) = rules.first() else {
+        return Err(LmiError::Malformed {
+            name: "rules".into(),
+            why: "no rule given".into(),
+        });
+    };
+    let (n, m) = (first.a.nrows(), first.b.ncols());
+    for (i, r) in rules.iter().enumerate() {
+        if r.a.shape() != (n, n) || r.a_d.shape() != (n, n) || r.b.shape() != (n, m) {
+            return Err(LmiError::Malformed {
+                name: format!("rule {}", i + 1),
+                why: "A and A_d must be n×n and B n×m, alike for every rule".into(),
+            });
+        }
+    }
+    let mut p = Problem::new();
+    let xv = p.sym(n);
+    let qv = p.sym(n);
+    let yv: Vec<FullVar> = (0..rules.len()).map(|_| p.full(m, n)).collect();
+    let x: Expr = xv.into();
+    let q: Expr = qv.into();
+    p.positive("X ⪰ I", x.sub(&Expr::identity(n)), 0.0);
+    p.positive("Q̄ ≻ 0", q.clone(), margin);
+    let block = |r: &DelayRule, y: FullVar| {
+        let g = x.lmul(&r.a).add(&Expr::from(y).lmul(&r.b));
+        Expr::sym_block(&[
+            vec![
+                Some(x.scale(-1.0).add(&q)),
+                Some(Expr::zeros(n, n)),
+                Some(g.transpose()),
+            ],
+            vec![Some(q.scale(-1.0)), Some(x.lmul(&r.a_d).transpose())],
+            vec![Some(x.scale(-1.0))],
+        ])
+    };
+    for (i, r) in rules.iter().enumerate() {
+        p.negative(
+            &format!("Lyapunov–Krasovskii (rule {})", i + 1),
+            block(r, yv[i]),
+            margin,
+        );
+    }
+    for i in 0..rules.len() {
+        for j in i + 1..rules.len() {
+            p.negative(
+                &format!("Lyapunov–Krasovskii (pair {}, {})", i + 1, j + 1),
+                block(&rules[i], yv[j]).add(&block(&rules[j], yv[i])),
+                0.0,
+            );
+        }
+    }
+    let sol = p.solve()?;
+    let xm = sol.sym(xv);
+    let pm = xm
+        .clone()
+        .try_inverse()
+        .ok_or_else(|| LmiError::Numerical {
+            status: "X is singular at the solution".into(),
+        })?;
+    let gains = yv.iter().map(|y| -(sol.full(*y) * &pm)).collect();
+    let qm = &pm * sol.sym(qv) * &pm;
+    Ok(DelayDesign {
+        gains,
+        p: pm,
+        q: qm,
+        lmi_margins: sol.margins,
+    })
+}
