@@ -62,6 +62,9 @@ pub struct SystemSection {
     pub scenario: Option<PathBuf>,
     #[serde(default)]
     pub operating_points: Vec<BTreeMap<String, f64>>,
+    /// With `scenario`: B₁ is the channel of a generalized force on this joint (N or N·m), from
+    /// the model's linearisation, discretised with B₂ (so a held disturbance matches a held input).
+    pub disturbance_joint: Option<String>,
     /// Disturbance input, performance output and measured output, shared by all models.
     pub b1: Option<Rows>,
     pub c1: Option<Rows>,
@@ -234,6 +237,8 @@ impl Spec {
     pub fn systems(&self) -> Result<Vec<StateSpace>> {
         let sys = &self.file.system;
         let mut base: Vec<(DMatrix<f64>, DMatrix<f64>)> = Vec::new();
+        // Per-model disturbance channels (from `disturbance_joint`).
+        let mut model_b1: Vec<DMatrix<f64>> = Vec::new();
         match (&sys.scenario, sys.models.is_empty()) {
             (Some(_), false) => {
                 return Err(Error::input(
@@ -299,8 +304,29 @@ impl Spec {
                         };
                         x[k] = *v;
                     }
-                    let (a, b) = linearize(model.as_ref(), &x, &DVector::zeros(model.input_dim()));
-                    base.push(match sys.time {
+                    let (a, mut b) =
+                        linearize(model.as_ref(), &x, &DVector::zeros(model.input_dim()));
+                    let m = b.ncols();
+                    if let Some(joint) = &sys.disturbance_joint {
+                        let joints = model.layout().joints();
+                        let j = joints.iter().position(|n| n == joint).ok_or_else(|| {
+                            Error::input(
+                                self.locate(&["system", "disturbance_joint"]),
+                                format!("the model has no joint `{joint}`"),
+                                format!("its joints are: {}", joints.join(", ")),
+                            )
+                        })?;
+                        // ∂f/∂qⱼ by central differences (f is affine in q; h = 1 is exact up to rounding).
+                        let u0 = DVector::zeros(m);
+                        let q = |v: f64| {
+                            let mut q = vec![0.0; joints.len()];
+                            q[j] = v;
+                            model.derivative_forced(&x, &u0, &q)
+                        };
+                        b = b.insert_column(m, 0.0);
+                        b.set_column(m, &((q(1.0) - q(-1.0)) / 2.0));
+                    }
+                    let (ad, bd) = match sys.time {
                         TimeName::Continuous => (a, b),
                         TimeName::Discrete => {
                             let t = sys.period_s.filter(|t| t.is_finite() && *t > 0.0).ok_or_else(|| {
@@ -311,7 +337,11 @@ impl Spec {
                                 Discretization::Euler => discretize_euler(&a, &b, t),
                             }
                         }
-                    });
+                    };
+                    if sys.disturbance_joint.is_some() {
+                        model_b1.push(bd.columns(m, 1).into_owned());
+                    }
+                    base.push((ad, bd.columns(0, m).into_owned()));
                 }
             }
         }
@@ -331,6 +361,14 @@ impl Spec {
                 .transpose()
         };
         let b1 = opt(&sys.b1, "b1")?;
+        if b1.is_some() && !model_b1.is_empty() {
+            return Err(Error::input(
+                self.locate(&["system", "b1"]),
+                "both `b1` and `disturbance_joint` are given",
+                "give the disturbance channel one way",
+            ));
+        }
+        let b1 = b1.or_else(|| model_b1.first().cloned());
         let c1 = opt(&sys.c1, "c1")?;
         let nw = b1.as_ref().map_or(0, |b| b.ncols());
         let nz = c1.as_ref().map_or(0, |c| c.nrows());
@@ -370,9 +408,11 @@ impl Spec {
         }
         Ok(base
             .into_iter()
-            .map(|(a, b)| {
+            .enumerate()
+            .map(|(i, (a, b))| {
+                let b1 = model_b1.get(i).cloned().or_else(|| b1.clone());
                 StateSpace::new(a, b).with_performance(
-                    b1.clone().unwrap_or_else(|| DMatrix::zeros(n, 0)),
+                    b1.unwrap_or_else(|| DMatrix::zeros(n, 0)),
                     c1.clone().unwrap_or_else(|| DMatrix::zeros(0, n)),
                     d11.clone(),
                     d12.clone(),

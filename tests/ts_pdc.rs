@@ -340,3 +340,34 @@ fn an_impossible_delay_independent_design_is_infeasible() {
         Err(LmiError::Infeasible { .. })
     ));
 }
+
+/// A PDC H∞ design for the hinge-torque channel itself (B₁ from the model's linearisation in
+/// that torque, held like the input) certifies γ = 179.4; under a white torque from rest both
+/// plants measure ∫xᵀx dt / ∫d² dt = 1.03e3, below γ² = 3.2e4 (white noise is far from the worst
+/// case the bound covers).
+#[test]
+fn measured_attenuation_stays_below_the_designed_gamma_squared() {
+    let spec = loopsim::design::Spec::load(
+        &common::repo().join("scenarios/designs/cart_pendulum_pdc_torque_hinf.toml"),
+    )
+    .unwrap();
+    let report = spec.solve().unwrap();
+    let gamma = report.feedback.as_ref().unwrap().gamma.unwrap();
+    let (_, committed) = loopsim::design::read_gains(&spec.gains_path().unwrap()).unwrap();
+    for (c, k) in committed.iter().zip(&report.gains) {
+        assert!((c - k).amax() / k.amax() < 1e-4, "stale gains file");
+    }
+    let run = common::run_quiet(
+        &Scenario::load(&common::repo().join("scenarios/cart_pendulum_pdc_torque_disturbed.toml"))
+            .unwrap(),
+    );
+    for t in &run.traces {
+        let a = loopsim::metrics::attenuation(t).unwrap();
+        assert!(
+            a < gamma * gamma && a > 100.0,
+            "{:?}: measured {a} vs γ² {}",
+            t.plant,
+            gamma * gamma
+        );
+    }
+}

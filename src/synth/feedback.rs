@@ -199,6 +199,42 @@ pub fn state_feedback(
     systems: &[StateSpace],
     spec: &FeedbackSpec,
 ) -> Result<FeedbackDesign, LmiError> {
+    // A large disturbance input is scaled down to unit size: ‖T‖ scales with it, so γ and the H2
+    // bound are scaled back afterwards. Measured: the hinge-torque channel of the cart-pendulum
+    // (‖B₁‖ ≈ 19) stalls clarabel unscaled and solves scaled, while scaling a small B₁ (0.2) up
+    // made a design that solved unscaled stall, so only large ones are scaled.
+    let scale = systems.iter().map(|s| s.b1.amax()).fold(0.0, f64::max);
+    if scale > 1.0 {
+        let scaled: Vec<StateSpace> = systems
+            .iter()
+            .map(|s| StateSpace {
+                b1: &s.b1 / scale,
+                d11: &s.d11 / scale,
+                ..s.clone()
+            })
+            .collect();
+        let mut d = state_feedback_scaled(&scaled, spec)?;
+        for v in [
+            &mut d.gamma,
+            &mut d.gamma_optimal,
+            &mut d.gamma_achieved,
+            &mut d.h2_bound,
+            &mut d.h2_achieved,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            *v *= scale;
+        }
+        return Ok(d);
+    }
+    state_feedback_scaled(systems, spec)
+}
+
+fn state_feedback_scaled(
+    systems: &[StateSpace],
+    spec: &FeedbackSpec,
+) -> Result<FeedbackDesign, LmiError> {
     let Some(first) = systems.first() else {
         return Err(LmiError::Malformed {
             name: "systems".into(),
