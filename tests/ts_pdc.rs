@@ -371,3 +371,128 @@ fn measured_attenuation_stays_below_the_designed_gamma_squared() {
         );
     }
 }
+
+/// Every printed matrix of the paper's T-S model (seed 000 eq. (18)–(21)) against loopsim's own
+/// Euler-discretised rules (T = 0.1 s, J = 0), entry by entry: the disagreements beyond print
+/// precision are listed (run with --nocapture) and the documented ones asserted.
+#[test]
+fn printed_ts_model_entry_by_entry() {
+    let model = CartPendulum::paper();
+    let rule = |t: f64| {
+        TsModel::from_model(
+            &model,
+            &[at_theta(t)],
+            2,
+            Memberships::Triangular {
+                centers: vec![t - 1.0, t],
+            },
+        )
+        .discretize(0.1, false)
+        .remove(0)
+    };
+    let a = |v: [f64; 16]| DMatrix::from_row_slice(4, 4, &v);
+    let printed_a = [
+        (
+            "A1",
+            a([
+                0.998, 0.1, 0.0, 0.0, 0.0, 0.0917, 0.035, 0.0, 0.0, 0.0, 1.0, 0.1, 0.0, 0.0, 0.0,
+                1.0,
+            ]),
+        ),
+        (
+            "A2",
+            a([
+                0.998, 0.1, 0.0, 0.0, 0.0, 0.0581, -0.0363, 0.0, 0.0, 0.0, 1.0, 0.1, 0.0, 2.8983,
+                3.127, 1.0,
+            ]),
+        ),
+        (
+            "A3",
+            a([
+                0.998, 0.1, 0.0, 0.0, 0.0, 0.0917, 0.035, 0.0464, 0.0, 0.0, 1.0, 0.1, 0.0, 0.0,
+                0.0, 1.0,
+            ]),
+        ),
+    ];
+    let printed_aff = [
+        DVector::from_vec(vec![0.0, 0.0549, 0.0, -3.0154]),
+        DVector::zeros(4),
+        DVector::from_vec(vec![0.0, -0.0549, 0.0, 3.0154]),
+    ];
+    let printed_b = DVector::from_vec(vec![0.0, 0.0726, 0.0, -0.2233]);
+    let tol = 6e-4; // four printed digits
+    let mut listed = Vec::new();
+    for (k, theta) in [DEG88, 0.0, -DEG88].iter().enumerate() {
+        let r = rule(*theta);
+        let (name, pa) = &printed_a[k];
+        for i in 0..4 {
+            for j in 0..4 {
+                // A(1,1): the printed 0.998 is the delay split ρ of 1 (A_d(1,1) = 0.002).
+                let ours = if (i, j) == (0, 0) {
+                    r.a[(i, j)] - 0.002
+                } else {
+                    r.a[(i, j)]
+                };
+                if (ours - pa[(i, j)]).abs() > tol {
+                    listed.push(format!(
+                        "{name}({},{}) printed {} vs {:.4} at {:+.0}°",
+                        i + 1,
+                        j + 1,
+                        pa[(i, j)],
+                        ours,
+                        theta.to_degrees()
+                    ));
+                }
+            }
+            if (r.b[i] - printed_b[i]).abs() > tol {
+                listed.push(format!(
+                    "B{}({}) printed {} vs {:.4} at {:+.0}°",
+                    k + 1,
+                    i + 1,
+                    printed_b[i],
+                    r.b[i],
+                    theta.to_degrees()
+                ));
+            }
+            if (r.affine[i] - printed_aff[k][i]).abs() > tol {
+                listed.push(format!(
+                    "a{}({}) printed {} vs {:.4} at {:+.0}°",
+                    k + 1,
+                    i + 1,
+                    printed_aff[k][i],
+                    r.affine[i],
+                    theta.to_degrees()
+                ));
+            }
+        }
+    }
+    println!(
+        "printed T-S model vs loopsim (rules 1, 2, 3 at +88°, 0, −88°):\n{}",
+        listed.join("\n")
+    );
+    // Rule 2 (upright) agrees everywhere; the off-equilibrium rules do not.
+    assert!(
+        !listed
+            .iter()
+            .any(|l| l.starts_with("A2") || l.starts_with("B2") || l.starts_with("a2")),
+        "{listed:?}"
+    );
+    assert!(
+        listed.iter().any(|l| l.starts_with("A3(2,4)")),
+        "the unexplained A3(2,4) = 0.0464"
+    );
+    assert!(
+        listed.iter().any(|l| l.starts_with("B1")) && listed.iter().any(|l| l.starts_with("B3")),
+        "B1 = B3 = B2 ignores the angle"
+    );
+    // The printed a1 (rule 1, +88°) is the affine term at −90° (REFERENCE §1: rules 1 and 3 look
+    // swapped in sign, and 90° rather than 88°): measured a(−90°) = [0, 0.0549, 0, −3.0154].
+    let r_minus = rule(-std::f64::consts::FRAC_PI_2);
+    assert!(
+        (&r_minus.affine - &printed_aff[0]).amax() < tol,
+        "{}",
+        r_minus.affine
+    );
+    // B printed for every rule is the upright B = [0, T/M, 0, −T/(M l)].
+    assert!((&rule(0.0).b.column(0) - &printed_b).amax() < tol);
+}
