@@ -494,5 +494,5 @@ fn printed_ts_model_entry_by_entry() {
         r_minus.affine
     );
     // B printed for every rule is the upright B = [0, T/M, 0, −T/(M l)].
-    assert!((&rule(0.0).b.column(0) - &printed_b).amax() < tol);
+    assert!((rule(0.0).b.column(0) - &printed_b).amax() < tol);
 }
