@@ -166,7 +166,8 @@ pub struct DesignReport {
     pub certificate: String,
 }
 
-fn rows_to_matrix(rows: &Rows) -> Option<DMatrix<f64>> {
+/// A matrix from rows, or None if the rows differ in length.
+pub(crate) fn rows_to_matrix(rows: &Rows) -> Option<DMatrix<f64>> {
     let r = rows.len();
     let c = rows.first().map_or(0, Vec::len);
     if rows.iter().any(|row| row.len() != c) {

@@ -515,17 +515,13 @@ impl Scenario {
                         }
                         mats.into_iter().next().expect("one gain")
                     }
-                    (None, Some(rows)) => {
-                        let c = rows.first().map_or(0, Vec::len);
-                        if rows.iter().any(|r| r.len() != c) {
-                            return Err(Error::input(
-                                self.locate(&["controller", "k"]),
-                                "controller.k has rows of different lengths",
-                                "one row per input, one column per state",
-                            ));
-                        }
-                        DMatrix::from_fn(rows.len(), c, |i, j| rows[i][j])
-                    }
+                    (None, Some(rows)) => crate::design::rows_to_matrix(rows).ok_or_else(|| {
+                        Error::input(
+                            self.locate(&["controller", "k"]),
+                            "controller.k has rows of different lengths",
+                            "one row per input, one column per state",
+                        )
+                    })?,
                     _ => {
                         return Err(Error::input(
                             self.locate(&["controller"]),
@@ -573,11 +569,9 @@ impl Scenario {
                     (None, Some(rules)) => rules
                         .iter()
                         .map(|rows| {
-                            let c = rows.first().map_or(0, Vec::len);
-                            if rows.iter().any(|r| r.len() != c) {
-                                return Err(Error::input(self.locate(&["controller", "f"]), "a gain in controller.f has rows of different lengths", "one row per input, one column per state"));
-                            }
-                            Ok(DMatrix::from_fn(rows.len(), c, |i, j| rows[i][j]))
+                            crate::design::rows_to_matrix(rows).ok_or_else(|| {
+                                Error::input(self.locate(&["controller", "f"]), "a gain in controller.f has rows of different lengths", "one row per input, one column per state")
+                            })
                         })
                         .collect::<Result<_>>()?,
                     _ => return Err(Error::input(self.locate(&["controller"]), "pdc needs exactly one of `gains` (a file) and `f` (inline)", "write PDC gains with `loopsim synth` (scheme = \"pdc\") and name the file here")),

@@ -145,7 +145,7 @@ pub fn run_loop(
     opts: &LoopOptions,
     disturbance: Option<&Disturbance>,
 ) -> Trace {
-    let n_joints = plant.layout().joints().len();
+    let n_joints = plant.layout().joint_count();
     let dt = plant.dt_s();
     let hold = (controller.period_s() / dt).round().max(1.0) as usize;
     let mut trace = Trace::new(plant);

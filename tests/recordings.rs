@@ -222,14 +222,17 @@ fn live_streaming_reaches_a_viewer_and_never_hangs() {
         }
     }
     let server = Group(server);
+    let stream = |url: &str| {
+        loopsim(&[
+            "run",
+            "scenarios/cart_pendulum_release.toml",
+            "--connect",
+            url,
+            "--no-save",
+        ])
+    };
     wait_for_port(port as u16, true);
-    let o = loopsim(&[
-        "run",
-        "scenarios/cart_pendulum_release.toml",
-        "--connect",
-        &url,
-        "--no-save",
-    ]);
+    let o = stream(&url);
     drop(server);
     wait_for_port(port as u16, false);
     let err = String::from_utf8_lossy(&o.stderr);
@@ -238,13 +241,7 @@ fn live_streaming_reaches_a_viewer_and_never_hangs() {
 
     // Nothing listens any more: a warning, exit 0, and no hang (measured 6 s: a 3 s flush wait).
     let start = std::time::Instant::now();
-    let o = loopsim(&[
-        "run",
-        "scenarios/cart_pendulum_release.toml",
-        "--connect",
-        &url,
-        "--no-save",
-    ]);
+    let o = stream(&url);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         o.status.success() && err.contains("warning: no rerun viewer took the stream"),

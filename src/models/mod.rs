@@ -52,6 +52,20 @@ impl Layout {
         self.inputs.iter().map(|s| s.name.clone()).collect()
     }
 
+    /// How many joints [`Layout::joints`] lists, without allocating (used on every step).
+    pub fn joint_count(&self) -> usize {
+        self.states
+            .iter()
+            .enumerate()
+            .filter(|(i, s)| {
+                s.quantity == Quantity::Position
+                    && !self.states[..*i]
+                        .iter()
+                        .any(|p| p.quantity == Quantity::Position && p.joint == s.joint)
+            })
+            .count()
+    }
+
     /// The joints whose positions are states, in state order (each once).
     pub fn joints(&self) -> Vec<String> {
         let mut out: Vec<String> = Vec::new();
@@ -80,7 +94,7 @@ pub trait Model: Send + Sync {
 
     /// The time derivative of the state.
     fn derivative(&self, x: &DVector<f64>, u: &DVector<f64>) -> DVector<f64> {
-        self.derivative_forced(x, u, &vec![0.0; self.layout().joints().len()])
+        self.derivative_forced(x, u, &vec![0.0; self.layout().joint_count()])
     }
 
     /// The time derivative with external generalized forces `q` (N or N·m, unsaturated) on the
@@ -98,7 +112,7 @@ pub trait Model: Send + Sync {
 
 /// One classical fourth-order Runge–Kutta step with the input held over `dt`.
 pub fn rk4_step(model: &dyn Model, x: &DVector<f64>, u: &DVector<f64>, dt: f64) -> DVector<f64> {
-    rk4_step_forced(model, x, u, &vec![0.0; model.layout().joints().len()], dt)
+    rk4_step_forced(model, x, u, &vec![0.0; model.layout().joint_count()], dt)
 }
 
 /// RK4 with external generalized forces `q` held over the step (see [`Model::derivative_forced`]).

@@ -41,7 +41,7 @@ pub trait Plant: Send {
     /// Advances one step with input `u` held; the plant saturates `u` to its actuator limits and
     /// returns what it applied.
     fn step(&mut self, u: &DVector<f64>) -> DVector<f64> {
-        let q = vec![0.0; self.layout().joints().len()];
+        let q = vec![0.0; self.layout().joint_count()];
         self.step_forced(u, &q)
     }
 
