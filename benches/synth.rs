@@ -54,6 +54,14 @@ fn designs(c: &mut Criterion) {
     group.bench_function("cart_pendulum_pdc_hinf_3_rules", |b| {
         b.iter(|| spec.solve().unwrap())
     });
+    let ilmi = Spec::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios/designs/cart_pendulum_pdc_ilmi.toml"),
+    )
+    .unwrap();
+    group.bench_function("cart_pendulum_pdc_ilmi_3_rules_delay_affine", |b| {
+        b.iter(|| ilmi.solve().unwrap())
+    });
     let rules = six_state_rules();
     let mixed = FeedbackSpec {
         scheme: Scheme::Pdc,

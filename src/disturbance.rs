@@ -1,6 +1,8 @@
 //! Exogenous disturbances: a generalized force on one URDF joint, the same sequence for every
-//! plant (seeded, so runs are bit-identical), held over its own period like the paper's E v(k).
+//! plant (seeded, so runs are bit-identical), held over its own period like the paper's E v(k);
+//! or the paper's E v(k) itself, a jump of the analytic model's state once per period.
 
+use nalgebra::DVector;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -11,9 +13,14 @@ use serde::Deserialize;
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Signal {
-    /// Zero-mean Gaussian samples of standard deviation `std`, each held for `period_s`.
+    /// Zero-mean Gaussian samples v of standard deviation `std`, each held for `period_s`: a
+    /// force on `joint`, or the state jump x ← x + `state`·v at the start of each period (seed 000's
+    /// E v(k); analytic plant only, a jump of a position has no physical counterpart).
     White {
-        joint: String,
+        #[serde(default)]
+        joint: Option<String>,
+        #[serde(default)]
+        state: Option<Vec<f64>>,
         std: f64,
         period_s: f64,
         seed: u64,
@@ -32,13 +39,31 @@ pub enum Signal {
     },
 }
 
+/// Where a disturbance acts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Target<'a> {
+    Joint(&'a str),
+    State(&'a [f64]),
+}
+
 impl Signal {
-    /// The joint the disturbance acts on.
-    pub fn joint(&self) -> &str {
+    /// The joint or state direction the disturbance acts on (exactly one must be given).
+    pub fn target(&self) -> Result<Target<'_>, String> {
         match self {
-            Signal::White { joint, .. }
-            | Signal::Step { joint, .. }
-            | Signal::Sine { joint, .. } => joint,
+            Signal::White {
+                joint: Some(j),
+                state: None,
+                ..
+            } => Ok(Target::Joint(j)),
+            Signal::White {
+                joint: None,
+                state: Some(e),
+                ..
+            } => Ok(Target::State(e)),
+            Signal::White { .. } => {
+                Err("give exactly one of `joint` (a force) and `state` (a state jump E)".into())
+            }
+            Signal::Step { joint, .. } | Signal::Sine { joint, .. } => Ok(Target::Joint(joint)),
         }
     }
 
@@ -77,12 +102,19 @@ impl Signal {
     }
 }
 
+/// Where a sampled disturbance acts.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Channel {
+    /// A generalized force on the layout joint with this index.
+    Joint(usize),
+    /// A state jump E·v at the start of each hold period.
+    State(DVector<f64>),
+}
+
 /// A disturbance ready to apply: its value at every physics step of a run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Disturbance {
-    /// Index of the joint in the model layout's joints.
-    pub joint: usize,
-    pub joint_name: String,
+    pub channel: Channel,
     /// d at each physics step.
     pub values: Vec<f64>,
     /// The white-noise hold period in steps (1 for deterministic signals).
@@ -91,13 +123,7 @@ pub struct Disturbance {
 
 impl Disturbance {
     /// Samples `signal` for `steps` steps of `dt_s`.
-    pub fn sample(
-        signal: &Signal,
-        joint: usize,
-        joint_name: &str,
-        steps: usize,
-        dt_s: f64,
-    ) -> Self {
+    pub fn sample(signal: &Signal, channel: Channel, steps: usize, dt_s: f64) -> Self {
         let (values, hold_steps) = match signal {
             Signal::White {
                 std,
@@ -145,8 +171,7 @@ impl Disturbance {
             ),
         };
         Self {
-            joint,
-            joint_name: joint_name.into(),
+            channel,
             values,
             hold_steps,
         }
@@ -155,7 +180,19 @@ impl Disturbance {
     /// The generalized-force vector (one entry per layout joint) at step `k`.
     pub fn forces(&self, k: usize, n_joints: usize) -> Vec<f64> {
         let mut q = vec![0.0; n_joints];
-        q[self.joint] = self.values.get(k).copied().unwrap_or(0.0);
+        if let Channel::Joint(j) = self.channel {
+            q[j] = self.values.get(k).copied().unwrap_or(0.0);
+        }
         q
+    }
+
+    /// The state jump E·v(k) due at step `k` (at the start of each hold period), if any.
+    pub fn jump(&self, k: usize) -> Option<DVector<f64>> {
+        match &self.channel {
+            Channel::State(e) if k.is_multiple_of(self.hold_steps) => {
+                Some(e * self.values.get(k).copied().unwrap_or(0.0))
+            }
+            _ => None,
+        }
     }
 }

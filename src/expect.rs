@@ -153,6 +153,16 @@ pub fn evaluate(
                 *bound,
             ));
         }
+        if let Some(bound) = expect.attenuation_max {
+            let a = crate::metrics::attenuation(t).ok_or_else(|| {
+                Error::input(
+                    scenario.locate(&["expect", "attenuation_max"]),
+                    "attenuation_max needs a non-zero [disturbance]",
+                    "add a [disturbance] section or drop the bound",
+                )
+            })?;
+            checks.push(check(format!("{p}: attenuation_max"), a, bound));
+        }
     }
     Ok(checks)
 }

@@ -12,6 +12,7 @@ pub mod fuzzy;
 pub mod inspect;
 pub mod metrics;
 pub mod models;
+pub mod perturbation;
 pub mod plant;
 pub mod record;
 pub mod region;

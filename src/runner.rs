@@ -212,11 +212,14 @@ pub fn build_plant(
             settings,
             &setup.x0,
         )?),
-        PlantKind::Analytic => Box::new(AnalyticPlant::new(
-            setup.model.clone(),
-            setup.robot.clone(),
-            setup.x0.clone(),
-            settings.dt_s,
-        )),
+        PlantKind::Analytic => Box::new(
+            AnalyticPlant::new(
+                setup.model.clone(),
+                setup.robot.clone(),
+                setup.x0.clone(),
+                settings.dt_s,
+            )
+            .with_perturbation(setup.perturbation.clone()),
+        ),
     })
 }

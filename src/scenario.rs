@@ -15,9 +15,11 @@ use crate::control::lqr::{Lqr, LqrDesign};
 use crate::control::open_loop::ConstantInput;
 use crate::control::state_feedback::StateFeedback;
 use crate::control::Controller;
+use crate::disturbance::{Channel, Target};
 use crate::error::{Error, Location, Result};
 use crate::models::cart_pendulum::CartPendulum;
 use crate::models::Model;
+use crate::perturbation::{Perturbation, PerturbationSection};
 use crate::plant::PlantKind;
 use crate::robot::RobotDescription;
 
@@ -45,6 +47,8 @@ pub struct ScenarioFile {
     pub expect: Option<ExpectSection>,
     /// An exogenous disturbance acting on both plants alike.
     pub disturbance: Option<crate::disturbance::Signal>,
+    /// Model perturbations (ΔA(t), a delayed state) of the analytic plant.
+    pub perturbation: Option<crate::perturbation::PerturbationSection>,
 }
 
 /// Expectations on a run's results, checked by `loopsim test` (all optional; per-plant bounds
@@ -73,6 +77,8 @@ pub struct ExpectSection {
     pub golden_abs_tol: f64,
     #[serde(default)]
     pub golden_rel_tol: f64,
+    /// Upper bound on the measured attenuation ∫xᵀx dt / ∫d² dt (needs a disturbance).
+    pub attenuation_max: Option<f64>,
     /// Whether the run may stop early (default: a divergence fails the test).
     #[serde(default)]
     pub allow_divergence: bool,
@@ -275,6 +281,7 @@ pub struct Setup {
     pub plants: Vec<PlantKind>,
     pub steps: usize,
     pub disturbance: Option<crate::disturbance::Disturbance>,
+    pub perturbation: Option<Perturbation>,
 }
 
 impl Scenario {
@@ -647,21 +654,52 @@ impl Scenario {
                 })
             }
         };
-        let plants = f.run.plants.iter().map(|p| p.kind()).collect();
+        let plants: Vec<PlantKind> = f.run.plants.iter().map(|p| p.kind()).collect();
         let steps = (f.run.duration_s / f.physics.dt_s).round() as usize;
         let disturbance = match &f.disturbance {
             None => None,
             Some(signal) => {
-                let joints = model.layout().joints();
-                let Some(j) = joints.iter().position(|n| n == signal.joint()) else {
-                    return Err(Error::input(
-                        self.locate(&["disturbance", "joint"]),
-                        format!("the model has no joint `{}`", signal.joint()),
-                        format!(
-                            "disturbances act on the model's joints: {}",
-                            joints.join(", ")
-                        ),
-                    ));
+                let target = signal.target().map_err(|why| {
+                    Error::input(
+                        self.locate(&["disturbance"]),
+                        why,
+                        "see the README's disturbance section",
+                    )
+                })?;
+                let channel = match target {
+                    Target::Joint(joint) => {
+                        let joints = model.layout().joints();
+                        let Some(j) = joints.iter().position(|n| n == joint) else {
+                            return Err(Error::input(
+                                self.locate(&["disturbance", "joint"]),
+                                format!("the model has no joint `{joint}`"),
+                                format!(
+                                    "disturbances act on the model's joints: {}",
+                                    joints.join(", ")
+                                ),
+                            ));
+                        };
+                        Channel::Joint(j)
+                    }
+                    Target::State(e) => {
+                        let n = model.layout().states.len();
+                        if e.len() != n || e.iter().any(|v| !v.is_finite()) {
+                            return Err(Error::input(
+                                self.locate(&["disturbance", "state"]),
+                                format!(
+                                    "`state` has {} entries; the model has {n} states",
+                                    e.len()
+                                ),
+                                "give the jump direction E with one finite number per state",
+                            ));
+                        }
+                        self.analytic_only(
+                            &plants,
+                            &["disturbance", "state"],
+                            "a state-jump disturbance",
+                        )?;
+                        Channel::State(DVector::from_column_slice(e))
+                    }
                 };
                 signal.check(f.physics.dt_s).map_err(|why| {
                     Error::input(
@@ -672,12 +710,15 @@ impl Scenario {
                 })?;
                 Some(crate::disturbance::Disturbance::sample(
                     signal,
-                    j,
-                    signal.joint(),
+                    channel,
                     steps,
                     f.physics.dt_s,
                 ))
             }
+        };
+        let perturbation = match &f.perturbation {
+            None => None,
+            Some(p) => Some(self.perturbation(p, model.as_ref(), &plants)?),
         };
         Ok(Setup {
             robot,
@@ -687,7 +728,103 @@ impl Scenario {
             plants,
             steps,
             disturbance,
+            perturbation,
         })
+    }
+
+    /// Resolves `[perturbation]` to state indices and physics steps.
+    fn perturbation(
+        &self,
+        p: &PerturbationSection,
+        model: &dyn Model,
+        plants: &[PlantKind],
+    ) -> Result<Perturbation> {
+        self.analytic_only(plants, &["perturbation"], "a model perturbation")?;
+        let names = model.layout().state_names();
+        let index = |name: &str, keys: &[&str]| -> Result<usize> {
+            names.iter().position(|n| n == name).ok_or_else(|| {
+                Error::input(
+                    self.locate(keys),
+                    format!("unknown state `{name}`"),
+                    format!("the model's states are: {}", names.join(", ")),
+                )
+            })
+        };
+        let finite = |v: f64, keys: &[&str]| -> Result<()> {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(Error::input(
+                    self.locate(keys),
+                    format!("{} = {v} is not finite", keys.join(".")),
+                    "give a finite number",
+                ))
+            }
+        };
+        let mut delta_a = Vec::new();
+        for (k, t) in p.delta_a.iter().enumerate() {
+            let ks = k.to_string();
+            let at = |key: &'static str| ["perturbation", "delta_a", ks.as_str(), key];
+            let r = index(&t.row, &at("row"))?;
+            let c = index(&t.col, &at("col"))?;
+            finite(t.amplitude_per_s, &at("amplitude_per_s"))?;
+            finite(t.omega_rad_s, &at("omega_rad_s"))?;
+            finite(t.phase_rad, &at("phase_rad"))?;
+            delta_a.push((r, c, t.amplitude_per_s, t.omega_rad_s, t.phase_rad));
+        }
+        let (mut delay_steps, mut delay_terms) = (0, Vec::new());
+        if let Some(d) = &p.state_delay {
+            let dt = self.file.physics.dt_s;
+            let ratio = d.delay_s / dt;
+            if !(d.delay_s.is_finite()
+                && d.delay_s > 0.0
+                && (ratio - ratio.round()).abs() < 1e-9 * ratio.max(1.0))
+            {
+                return Err(Error::input(
+                    self.locate(&["perturbation", "state_delay", "delay_s"]),
+                    format!(
+                        "delay_s = {} must be a positive whole multiple of the physics step {dt} s",
+                        d.delay_s
+                    ),
+                    "the paper's τ samples of T = 0.1 s: delay_s = 0.1·τ",
+                ));
+            }
+            delay_steps = ratio.round() as usize;
+            for (k, t) in d.terms.iter().enumerate() {
+                let ks = k.to_string();
+                let r = index(
+                    &t.row,
+                    &["perturbation", "state_delay", "terms", &ks, "row"],
+                )?;
+                let c = index(
+                    &t.col,
+                    &["perturbation", "state_delay", "terms", &ks, "col"],
+                )?;
+                finite(
+                    t.gain_per_s,
+                    &["perturbation", "state_delay", "terms", &ks, "gain_per_s"],
+                )?;
+                delay_terms.push((r, c, t.gain_per_s));
+            }
+        }
+        Ok(Perturbation {
+            delta_a,
+            delay_steps,
+            delay_terms,
+        })
+    }
+
+    /// Model-only terms (state jumps, perturbations of A, a delayed state) have no physical
+    /// counterpart: they need a run of the analytic plant alone.
+    fn analytic_only(&self, plants: &[PlantKind], keys: &[&str], what: &str) -> Result<()> {
+        if plants.contains(&PlantKind::Physics) {
+            return Err(Error::input(
+                self.locate(keys),
+                format!("{what} acts on the analytic model only, and this run includes the physics plant"),
+                "set [run] plants = [\"analytic\"], or give the physics plant a force: [disturbance] joint = \"...\"",
+            ));
+        }
+        Ok(())
     }
 
     fn check_weights(&self, w: &[f64], len: usize, key: &str, allow_zero: bool) -> Result<()> {

@@ -197,6 +197,17 @@ pub fn run_loop(
                 return trace;
             }
         }
+        if let Some(dx) = disturbance.and_then(|d| d.jump(k)) {
+            if let Err(why) = plant.jump_state(&dx) {
+                trace.push_sample(t, &x, &cmd, &applied, plant, controller, dk);
+                trace.divergence = Some(Divergence {
+                    time_s: t,
+                    step: k,
+                    reason: why,
+                });
+                return trace;
+            }
+        }
         let poses = if k % opts.record_every == 0 {
             Some(plant.link_poses())
         } else {

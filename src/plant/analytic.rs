@@ -1,12 +1,13 @@
 //! The analytic model as a plant: RK4 at the physics step, poses from the URDF's kinematics.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, VecDeque};
 use std::sync::Arc;
 
 use nalgebra::{DVector, Isometry3};
 
 use super::{Plant, PlantKind};
 use crate::models::{rk4_step_forced, Layout, Model, Quantity};
+use crate::perturbation::Perturbation;
 use crate::robot::RobotDescription;
 
 pub struct AnalyticPlant {
@@ -14,6 +15,11 @@ pub struct AnalyticPlant {
     robot: Arc<RobotDescription>,
     x: DVector<f64>,
     dt_s: f64,
+    /// Steps taken (the time of a perturbation ΔA(t)).
+    steps: u64,
+    perturbation: Option<Perturbation>,
+    /// The last `delay_steps` states for a delayed-state perturbation, oldest first.
+    history: VecDeque<DVector<f64>>,
 }
 
 impl AnalyticPlant {
@@ -28,7 +34,20 @@ impl AnalyticPlant {
             robot,
             x: x0,
             dt_s,
+            steps: 0,
+            perturbation: None,
+            history: VecDeque::new(),
         }
+    }
+
+    /// Adds ΔA(t) and delayed-state terms to the model's field; the initial state is the history
+    /// before t = 0.
+    pub fn with_perturbation(mut self, perturbation: Option<Perturbation>) -> Self {
+        if let Some(p) = &perturbation {
+            self.history = std::iter::repeat_n(self.x.clone(), p.delay_steps).collect();
+        }
+        self.perturbation = perturbation;
+        self
     }
 }
 
@@ -51,8 +70,35 @@ impl Plant for AnalyticPlant {
 
     fn step_forced(&mut self, u: &DVector<f64>, q: &[f64]) -> DVector<f64> {
         let applied = self.model.layout().saturate(u);
-        self.x = rk4_step_forced(self.model.as_ref(), &self.x, &applied, q, self.dt_s);
+        let t = self.steps as f64 * self.dt_s;
+        self.x = match &self.perturbation {
+            None => rk4_step_forced(self.model.as_ref(), &self.x, &applied, q, self.dt_s),
+            Some(p) => {
+                // The delayed state is held over the step.
+                let delayed = self.history.front().unwrap_or(&self.x).clone();
+                let f = |x: &DVector<f64>, t: f64| {
+                    self.model.derivative_forced(x, &applied, q) + p.field(t, x, &delayed)
+                };
+                let h = self.dt_s;
+                let k1 = f(&self.x, t);
+                let k2 = f(&(&self.x + &k1 * (h / 2.0)), t + h / 2.0);
+                let k3 = f(&(&self.x + &k2 * (h / 2.0)), t + h / 2.0);
+                let k4 = f(&(&self.x + &k3 * h), t + h);
+                let next = &self.x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+                if p.delay_steps > 0 {
+                    self.history.pop_front();
+                    self.history.push_back(self.x.clone());
+                }
+                next
+            }
+        };
+        self.steps += 1;
         applied
+    }
+
+    fn jump_state(&mut self, dx: &DVector<f64>) -> Result<(), String> {
+        self.x += dx;
+        Ok(())
     }
 
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {

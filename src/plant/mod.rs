@@ -49,6 +49,16 @@ pub trait Plant: Send {
     /// per [`Layout::joints`] entry) held over it.
     fn step_forced(&mut self, u: &DVector<f64>, q: &[f64]) -> DVector<f64>;
 
+    /// Adds `dx` to the state (a model-only disturbance such as seed 000's E v(k)); plants with no
+    /// such notion refuse with the reason.
+    fn jump_state(&mut self, dx: &DVector<f64>) -> Result<(), String> {
+        let _ = dx;
+        Err(format!(
+            "the {} plant cannot jump its state; state disturbances are for the analytic plant",
+            self.kind().name()
+        ))
+    }
+
     /// World poses of the URDF links, for the 3-D scene.
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)>;
 }

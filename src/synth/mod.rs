@@ -2,6 +2,7 @@
 
 pub mod estimation;
 pub mod feedback;
+pub mod ilmi;
 pub mod lmi;
 pub mod norms;
 pub mod regions;

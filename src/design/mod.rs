@@ -20,6 +20,8 @@ use crate::synth::lmi::LmiError;
 use crate::synth::regions::Region;
 use crate::synth::riccati::{care, dare};
 
+mod ilmi;
+
 /// A matrix as rows of numbers.
 pub type Rows = Vec<Vec<f64>>;
 
@@ -71,6 +73,13 @@ pub struct SystemSection {
     pub d11: Option<Rows>,
     pub d12: Option<Rows>,
     pub c: Option<Rows>,
+    /// ILMI: the delayed-state matrix A_d of x⁺ = A x + A_d (x(k − τ) − x), shared by all rules
+    /// (the paper's σ(k) split: A_d(1,1) = 1 − ρ).
+    pub state_delay: Option<Rows>,
+    /// ILMI: the norm-bounded perturbation ΔA = D Δ Q₁, ΔB = D Δ Q₃ with ‖Δ‖ ≤ 1.
+    pub perturbation_d: Option<Rows>,
+    pub perturbation_q1: Option<Rows>,
+    pub perturbation_q3: Option<Rows>,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -78,6 +87,8 @@ pub struct SystemSection {
 pub struct ModelMatrices {
     pub a: Rows,
     pub b2: Rows,
+    /// The rule's affine term aᵢ (ILMI designs of affine T-S models).
+    pub affine: Option<Vec<f64>>,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
@@ -91,6 +102,7 @@ pub enum Method {
     H2hinf,
     Kalman,
     Observer,
+    Ilmi,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
@@ -124,6 +136,28 @@ pub struct DesignSection {
     pub hinf_weight: Option<f64>,
     pub h2_weight: Option<f64>,
     pub suboptimality: Option<f64>,
+    /// ILMI: the attenuation γ of Σ xᵀS x < γ² Σ vᵀv (eq. (9)) and the weight S's diagonal.
+    pub gamma: Option<f64>,
+    pub s_diag: Option<Vec<f64>>,
+    /// ILMI: or a full symmetric positive definite S.
+    pub s: Option<Rows>,
+    /// ILMI: the state the memberships are on, and the rules that carry their affine term on a
+    /// premise interval (the paper's eqs. (19)–(20)).
+    pub premise: Option<String>,
+    #[serde(default)]
+    pub affine_intervals: Vec<ilmi::AffineInterval>,
+    /// ILMI: which rule pairs can be active together (default: neighbours).
+    #[serde(default)]
+    pub pairs: ilmi::PairsName,
+    pub max_iterations: Option<usize>,
+    /// ILMI: start from these gains (a gains file, relative to the spec) instead of a
+    /// delay-independent PDC design; with `keep_gains` only check them against Theorem 1.
+    pub initial_gains: Option<PathBuf>,
+    #[serde(default)]
+    pub keep_gains: bool,
+    /// ILMI: after the first certified point, keep iterating to lower γ.
+    #[serde(default)]
+    pub minimize_gamma: bool,
 }
 
 #[derive(Clone, Debug, Deserialize, Default)]
@@ -164,6 +198,8 @@ pub struct DesignReport {
     pub feedback: Option<FeedbackDesign>,
     /// The certificate: smallest eigenvalue of each signed LMI, or the Riccati residual.
     pub certificate: String,
+    /// The ILMI record (steps, P, ξ, least γ), for `method = "ilmi"`.
+    pub ilmi: Option<crate::synth::ilmi::IlmiDesign>,
 }
 
 /// A matrix from rows, or None if the rows differ in length.
@@ -236,8 +272,15 @@ impl Spec {
 
     /// The systems of the spec with their shapes checked (each wrong key named).
     pub fn systems(&self) -> Result<Vec<StateSpace>> {
+        Ok(self.systems_affine()?.0)
+    }
+
+    /// The systems and their affine terms aᵢ (a model's f(xᵢ) − Aᵢxᵢ at each operating point,
+    /// discretised like B₂; a matrix model's `affine`, zero if absent).
+    pub fn systems_affine(&self) -> Result<(Vec<StateSpace>, Vec<DVector<f64>>)> {
         let sys = &self.file.system;
         let mut base: Vec<(DMatrix<f64>, DMatrix<f64>)> = Vec::new();
+        let mut affine: Vec<DVector<f64>> = Vec::new();
         // Per-model disturbance channels (from `disturbance_joint`).
         let mut model_b1: Vec<DMatrix<f64>> = Vec::new();
         match (&sys.scenario, sys.models.is_empty()) {
@@ -279,6 +322,24 @@ impl Spec {
                             ),
                         ));
                     }
+                    let offset = match &m.affine {
+                        Some(v) if v.len() == a.nrows() && v.iter().all(|x| x.is_finite()) => {
+                            DVector::from_column_slice(v)
+                        }
+                        Some(v) => {
+                            return Err(Error::input(
+                                self.locate(&["system", "models", &idx, "affine"]),
+                                format!(
+                                    "`affine` has {} entries; A has {} states",
+                                    v.len(),
+                                    a.nrows()
+                                ),
+                                "give one finite number per state",
+                            ))
+                        }
+                        None => DVector::zeros(a.nrows()),
+                    };
+                    affine.push(offset);
                     base.push((a, b));
                 }
             }
@@ -305,9 +366,11 @@ impl Spec {
                         };
                         x[k] = *v;
                     }
-                    let (a, mut b) =
-                        linearize(model.as_ref(), &x, &DVector::zeros(model.input_dim()));
+                    let u0 = DVector::zeros(model.input_dim());
+                    let (a, mut b) = linearize(model.as_ref(), &x, &u0);
                     let m = b.ncols();
+                    // The affine term rides as the last input column, discretised with B₂.
+                    let c = model.derivative(&x, &u0) - &a * &x;
                     if let Some(joint) = &sys.disturbance_joint {
                         let joints = model.layout().joints();
                         let j = joints.iter().position(|n| n == joint).ok_or_else(|| {
@@ -318,7 +381,6 @@ impl Spec {
                             )
                         })?;
                         // ∂f/∂qⱼ by central differences (f is affine in q; h = 1 is exact up to rounding).
-                        let u0 = DVector::zeros(m);
                         let q = |v: f64| {
                             let mut q = vec![0.0; joints.len()];
                             q[j] = v;
@@ -327,6 +389,9 @@ impl Spec {
                         b = b.insert_column(m, 0.0);
                         b.set_column(m, &((q(1.0) - q(-1.0)) / 2.0));
                     }
+                    let last = b.ncols();
+                    b = b.insert_column(last, 0.0);
+                    b.set_column(last, &c);
                     let (ad, bd) = match sys.time {
                         TimeName::Continuous => (a, b),
                         TimeName::Discrete => {
@@ -342,6 +407,7 @@ impl Spec {
                     if sys.disturbance_joint.is_some() {
                         model_b1.push(bd.columns(m, 1).into_owned());
                     }
+                    affine.push(bd.column(last).into_owned());
                     base.push((ad, bd.columns(0, m).into_owned()));
                 }
             }
@@ -407,7 +473,7 @@ impl Spec {
                 format!("D₁₂ must be {nz}×{m} (rows of C₁ × inputs)"),
             ));
         }
-        Ok(base
+        let systems = base
             .into_iter()
             .enumerate()
             .map(|(i, (a, b))| {
@@ -419,7 +485,8 @@ impl Spec {
                     d12.clone(),
                 )
             })
-            .collect())
+            .collect();
+        Ok((systems, affine))
     }
 
     fn weights(
@@ -509,6 +576,7 @@ impl Spec {
             poles: vec![],
             feedback: None,
             certificate: String::new(),
+            ilmi: None,
         };
         match d.method {
             Method::Lqr | Method::LqrLmi => {
@@ -591,6 +659,7 @@ impl Spec {
                 report.gains = design.gains.clone();
                 report.feedback = Some(design);
             }
+            Method::Ilmi => self.solve_ilmi(&mut report)?,
         }
         Ok(report)
     }
@@ -764,7 +833,11 @@ impl DesignReport {
                 _ => "u = -K x".into(),
             },
             gains: self.gains.iter().map(matrix_to_rows).collect(),
-            gamma: self.feedback.as_ref().and_then(|f| f.gamma),
+            gamma: self
+                .feedback
+                .as_ref()
+                .and_then(|f| f.gamma)
+                .or(self.ilmi.as_ref().map(|d| d.gamma_least)),
             h2: self.feedback.as_ref().and_then(|f| f.h2_bound),
         }
     }
