@@ -4,7 +4,6 @@
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
-use loopsim::plant::physics::PhysicsSettings;
 use loopsim::runner::build_plant;
 use loopsim::scenario::Scenario;
 use nalgebra::DVector;
@@ -18,11 +17,7 @@ fn plants(c: &mut Criterion) {
     .unwrap();
     let setup = scenario.build().unwrap();
     let f = &scenario.file;
-    let settings = PhysicsSettings {
-        dt_s: f.physics.dt_s,
-        gravity_m_s2: f.world.gravity_m_s2,
-        solver_iterations: f.physics.solver_iterations,
-    };
+    let settings = f.physics_settings();
     let u = DVector::from_element(1, 1.0);
     let mut group = c.benchmark_group("cart_pendulum_1000_steps");
     group.throughput(Throughput::Elements(STEPS));

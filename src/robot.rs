@@ -153,11 +153,24 @@ impl RobotDescription {
             let kind = joint_kind(joint);
             if kind != JointKind::Fixed {
                 let child = links[joint.child.link.as_str()];
-                if child.inertial.mass.value <= 0.0 {
+                // A massless link is fine when what it carries has mass (a planar base's sliders).
+                let mut carried = 0.0;
+                let mut stack = vec![child.name.as_str()];
+                while let Some(l) = stack.pop() {
+                    carried += links.get(l).map_or(0.0, |k| k.inertial.mass.value);
+                    stack.extend(
+                        self.urdf
+                            .joints
+                            .iter()
+                            .filter(|j| j.parent.link == l)
+                            .map(|j| j.child.link.as_str()),
+                    );
+                }
+                if carried <= 0.0 {
                     return Err(Error::input(
                         self.link_location(&child.name),
                         format!(
-                            "link `{}` moves on joint `{}` but has zero mass: its motion would be undefined",
+                            "link `{}` moves on joint `{}` but it and the links it carries have zero mass: its motion would be undefined",
                             child.name, joint.name
                         ),
                         "give the link an <inertial> with a positive <mass value=...> (kg) and its inertia",

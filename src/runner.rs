@@ -98,12 +98,30 @@ pub fn plant_metrics(t: &Trace) -> String {
         .zip(t.peak_input())
         .map(|(n, v)| format!("{n} {v:.4}"))
         .collect();
-    format!(
+    let mut s = format!(
         "           final: {}\n           peak |input|: {}\n",
         fin.join(", "),
         peak.join(", ")
-    )
+    );
+    if let Some((_, slip)) = t.plant_signals.iter().find(|(n, _)| n == "contact_slip") {
+        let (k, peak) =
+            slip.iter().enumerate().fold(
+                (0, 0.0),
+                |best, (k, v)| if *v > best.1 { (k, *v) } else { best },
+            );
+        let slipping = slip.iter().filter(|v| **v > SLIP_M_S).count();
+        s += &format!(
+            "           contact slip: peak {peak:.3e} m/s (at t = {:.3} s), above {SLIP_M_S} m/s in {:.1} % of samples\n",
+            t.t_s.get(k).copied().unwrap_or(0.0),
+            100.0 * slipping as f64 / slip.len().max(1) as f64
+        );
+    }
+    s
 }
+
+/// Contact speed above which a wheel counts as slipping, m/s (rapier's soft contacts creep at
+/// about 1e-4 m/s while rolling).
+pub const SLIP_M_S: f64 = 1e-3;
 
 /// The physics − analytic differences, as `run` and `inspect` print them.
 pub fn diff_metrics(diffs: &[SeriesDiff]) -> String {
@@ -138,11 +156,7 @@ pub fn run_with_outputs(
         recorder.add_viewer(url, &scenario.name())?;
     }
     let f = &scenario.file;
-    let settings = PhysicsSettings {
-        dt_s: f.physics.dt_s,
-        gravity_m_s2: f.world.gravity_m_s2,
-        solver_iterations: f.physics.solver_iterations,
-    };
+    let settings = f.physics_settings();
     let opts = LoopOptions {
         steps: setup.steps,
         record_every: f.recording.every,

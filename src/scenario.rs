@@ -18,6 +18,7 @@ use crate::control::Controller;
 use crate::disturbance::{Channel, Target};
 use crate::error::{Error, Location, Result};
 use crate::models::cart_pendulum::CartPendulum;
+use crate::models::two_wheel_pendulum::TwoWheelPendulum;
 use crate::models::Model;
 use crate::perturbation::{Perturbation, PerturbationSection};
 use crate::plant::PlantKind;
@@ -49,6 +50,19 @@ pub struct ScenarioFile {
     pub disturbance: Option<crate::disturbance::Signal>,
     /// Model perturbations (ΔA(t), a delayed state) of the analytic plant.
     pub perturbation: Option<crate::perturbation::PerturbationSection>,
+}
+
+impl ScenarioFile {
+    /// The physics plant's settings from `[world]` and `[physics]`.
+    pub fn physics_settings(&self) -> crate::plant::physics::PhysicsSettings {
+        crate::plant::physics::PhysicsSettings {
+            dt_s: self.physics.dt_s,
+            gravity_m_s2: self.world.gravity_m_s2,
+            solver_iterations: self.physics.solver_iterations,
+            floor_friction: self.world.floor_friction,
+            joints: self.physics.joints,
+        }
+    }
 }
 
 /// Expectations on a run's results, checked by `loopsim test` (all optional; per-plant bounds
@@ -92,6 +106,7 @@ fn default_band() -> f64 {
 #[serde(rename_all = "snake_case")]
 pub enum ModelKind {
     CartPendulum,
+    TwoWheelPendulum,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -100,6 +115,9 @@ pub struct ModelSection {
     pub kind: ModelKind,
     /// The URDF, relative to the scenario file.
     pub urdf: PathBuf,
+    /// Two-wheel pendulum: how the motor torque enters the analytic model (`reaction`, what a
+    /// motor between body and wheel does, or the paper's `paper`).
+    pub variant: Option<crate::models::two_wheel_pendulum::Variant>,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -108,6 +126,9 @@ pub struct WorldSection {
     /// Gravitational acceleration along −z, m/s².
     #[serde(default = "default_gravity")]
     pub gravity_m_s2: f64,
+    /// A floor at z = 0 (physics plant) with this Coulomb friction coefficient, also given to
+    /// the robot's colliders; none without it.
+    pub floor_friction: Option<f64>,
 }
 
 fn default_gravity() -> f64 {
@@ -118,6 +139,7 @@ impl Default for WorldSection {
     fn default() -> Self {
         Self {
             gravity_m_s2: default_gravity(),
+            floor_friction: None,
         }
     }
 }
@@ -168,6 +190,10 @@ pub struct PhysicsSection {
     /// rapier's solver iterations per step.
     #[serde(default = "default_iterations")]
     pub solver_iterations: usize,
+    /// `multibody` (reduced coordinates, exact joints) or `impulse` (rigid bodies and impulse
+    /// joints, for robots whose wheels need floor friction).
+    #[serde(default)]
+    pub joints: crate::plant::physics::JointBackend,
 }
 
 fn default_dt() -> f64 {
@@ -183,6 +209,7 @@ impl Default for PhysicsSection {
         Self {
             dt_s: default_dt(),
             solver_iterations: default_iterations(),
+            joints: Default::default(),
         }
     }
 }
@@ -460,7 +487,20 @@ impl Scenario {
                 &robot,
                 self.file.world.gravity_m_s2,
             )?),
+            ModelKind::TwoWheelPendulum => Arc::new(TwoWheelPendulum::from_urdf(
+                &robot,
+                self.file.world.gravity_m_s2,
+                self.file.model.variant.unwrap_or_default(),
+            )?),
         };
+        if self.file.model.variant.is_some() && self.file.model.kind != ModelKind::TwoWheelPendulum
+        {
+            return Err(Error::input(
+                self.locate(&["model", "variant"]),
+                "`variant` applies to the two-wheel pendulum only",
+                "remove it",
+            ));
+        }
         let x0 = self.state_from_names(model.as_ref(), &self.file.initial, &["initial"])?;
         let f = &self.file;
         let controller: Box<dyn Controller> = match &f.controller {

@@ -37,6 +37,8 @@ pub struct Trace {
     pub disturbance: Vec<f64>,
     /// The controller's internal signals per sample (name, values).
     pub signals: Vec<(String, Vec<f64>)>,
+    /// The plant's own measurements per sample (name, values), such as contact slip.
+    pub plant_signals: Vec<(String, Vec<f64>)>,
     /// Physics steps taken.
     pub steps: usize,
 }
@@ -56,10 +58,12 @@ impl Trace {
             divergence: None,
             disturbance: Vec::new(),
             signals: Vec::new(),
+            plant_signals: Vec::new(),
             steps: 0,
         }
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn push(
         &mut self,
         t: f64,
@@ -68,16 +72,10 @@ impl Trace {
         applied: &DVector<f64>,
         poses: Vec<(String, Isometry3<f64>)>,
         signals: Vec<(String, f64)>,
+        plant_signals: Vec<(String, f64)>,
     ) {
-        if self.signals.is_empty() {
-            self.signals = signals
-                .iter()
-                .map(|(n, _)| (n.clone(), Vec::new()))
-                .collect();
-        }
-        for ((_, col), (_, v)) in self.signals.iter_mut().zip(signals) {
-            col.push(v);
-        }
+        append_columns(&mut self.signals, signals);
+        append_columns(&mut self.plant_signals, plant_signals);
         self.t_s.push(t);
         for (col, v) in self.states.iter_mut().zip(x.iter()) {
             col.push(*v);
@@ -106,7 +104,15 @@ impl Trace {
         if let Some(d) = d {
             self.disturbance.push(d);
         }
-        self.push(t, x, cmd, applied, plant.link_poses(), controller.signals());
+        self.push(
+            t,
+            x,
+            cmd,
+            applied,
+            plant.link_poses(),
+            controller.signals(),
+            plant.signals(),
+        );
     }
 
     /// The last recorded state.
@@ -135,6 +141,19 @@ pub struct LoopOptions {
     pub record_every: usize,
     /// Stop when any |state| exceeds this.
     pub state_bound: f64,
+}
+
+/// Appends one sample of named values to named columns (created on the first sample).
+fn append_columns(columns: &mut Vec<(String, Vec<f64>)>, values: Vec<(String, f64)>) {
+    if columns.is_empty() {
+        *columns = values
+            .iter()
+            .map(|(n, _)| (n.clone(), Vec::new()))
+            .collect();
+    }
+    for ((_, col), (_, v)) in columns.iter_mut().zip(values) {
+        col.push(v);
+    }
 }
 
 /// Runs `controller` on `plant` and returns the trace; a divergence ends the run early and is
@@ -208,8 +227,8 @@ pub fn run_loop(
                 return trace;
             }
         }
-        let poses = if k % opts.record_every == 0 {
-            Some(plant.link_poses())
+        let recorded = if k % opts.record_every == 0 {
+            Some((plant.link_poses(), plant.signals()))
         } else {
             None
         };
@@ -218,11 +237,19 @@ pub fn run_loop(
             None => plant.step(&cmd),
         };
         trace.steps += 1;
-        if let Some(poses) = poses {
+        if let Some((poses, plant_signals)) = recorded {
             if let Some(d) = dk {
                 trace.disturbance.push(d);
             }
-            trace.push(t, &x, &cmd, &applied, poses, controller.signals());
+            trace.push(
+                t,
+                &x,
+                &cmd,
+                &applied,
+                poses,
+                controller.signals(),
+                plant_signals,
+            );
         }
     }
     trace

@@ -236,7 +236,7 @@ impl CartPendulum {
             ],
             inputs: vec![InputVar {
                 name: "force".into(),
-                joint: cart_joint.into(),
+                joints: vec![cart_joint.into()],
                 unit: "N",
                 limit: params.force_limit,
             }],

@@ -4,6 +4,7 @@
 //! same state can be set on the physics plant and drawn from the same URDF.
 
 pub mod cart_pendulum;
+pub mod two_wheel_pendulum;
 
 use nalgebra::{DMatrix, DVector};
 
@@ -26,13 +27,14 @@ pub struct StateVar {
     pub unit: &'static str,
 }
 
-/// One entry of a model's input vector: the effort of a URDF joint.
+/// One entry of a model's input vector: the effort of one URDF joint, or the total effort of
+/// several that share it equally (two wheel motors driven by one command).
 #[derive(Clone, Debug, PartialEq)]
 pub struct InputVar {
     pub name: String,
-    pub joint: String,
+    pub joints: Vec<String>,
     pub unit: &'static str,
-    /// Actuator bound |u| ≤ limit from the URDF's `<limit effort>`.
+    /// Actuator bound |u| ≤ limit from the URDF's `<limit effort>` (summed over the joints).
     pub limit: f64,
 }
 

@@ -59,6 +59,11 @@ pub trait Plant: Send {
         ))
     }
 
+    /// The plant's own measurements at the current step (name, value), such as contact slip.
+    fn signals(&self) -> Vec<(String, f64)> {
+        Vec::new()
+    }
+
     /// World poses of the URDF links, for the 3-D scene.
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)>;
 }

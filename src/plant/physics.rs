@@ -27,33 +27,60 @@ pub struct PhysicsSettings {
     pub gravity_m_s2: f64,
     /// rapier's `num_solver_iterations` (constraint substeps; joint limits and contacts).
     pub solver_iterations: usize,
+    /// A floor (top face at z = 0) with this friction coefficient, also set on the robot's
+    /// colliders (rapier averages the two).
+    pub floor_friction: Option<f64>,
+    pub joints: JointBackend,
 }
 
-/// A URDF joint as seen in the multibody.
+/// How rapier simulates the URDF's joints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JointBackend {
+    /// One multibody in reduced coordinates: joints hold exactly (no drift). In rapier 0.36 its
+    /// contacts carry no friction (measured: a wheel on a floor turns at 3–20 % of its rolling
+    /// rate whatever the friction coefficient), so use it for robots that do not roll.
+    #[default]
+    Multibody,
+    /// Rigid bodies held by impulse joints (iterative constraints, small drift): contacts with
+    /// Coulomb friction work, for wheels on a floor.
+    Impulse,
+}
+
+/// A URDF joint as seen in the rapier world.
 #[derive(Clone, Debug)]
 struct MbJoint {
-    link_id: usize,
-    /// Index of the joint's free axis in rapier's joint coordinates (0 = LinX, 3 = AngX).
-    coord: usize,
+    /// Multibody backend: the link id and the index of the joint's free axis in rapier's joint
+    /// coordinates (0 = LinX, 3 = AngX).
+    mb: Option<(usize, usize)>,
     kind: JointKind,
     child: RigidBodyHandle,
     parent: RigidBodyHandle,
     /// The joint axis in the parent link's frame.
     axis_in_parent: Vector3<f64>,
+    /// The joint frame in the parent link's frame (the URDF `<origin>`).
+    origin: Isometry3<f64>,
 }
 
 pub struct PhysicsPlant {
     world: PhysicsWorld,
     layout: Layout,
-    mb_handle: MultibodyJointHandle,
+    robot: Arc<RobotDescription>,
+    /// The multibody (multibody backend).
+    mb_handle: Option<MultibodyJointHandle>,
+    /// Impulse backend: the unwrapped joint coordinate of each state's joint, updated every step
+    /// (a revolute angle read from poses is only known modulo 2π).
+    unwrapped: Vec<f64>,
     /// One entry per layout state.
     state_joints: Vec<MbJoint>,
-    /// One entry per layout input.
-    input_joints: Vec<MbJoint>,
+    /// Per layout input, the joints that share its effort.
+    input_joints: Vec<Vec<MbJoint>>,
     /// One entry per [`Layout::joints`] entry, for external generalized forces.
     force_joints: Vec<MbJoint>,
     links: Vec<(String, RigidBodyHandle)>,
     dt_s: f64,
+    /// The floor's collider, when the scene has one.
+    floor: Option<ColliderHandle>,
 }
 
 /// A joint effort as equal and opposite forces (prismatic) or torques (revolute) on the joint's
@@ -98,12 +125,16 @@ impl PhysicsPlant {
         settings: &PhysicsSettings,
         x0: &DVector<f64>,
     ) -> Result<Self> {
-        let options = UrdfLoaderOptions {
+        let mut options = UrdfLoaderOptions {
             make_roots_fixed: true,
             enable_joint_collisions: false,
             rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
             ..Default::default()
         };
+        if let Some(mu) = settings.floor_friction {
+            options.collider_blueprint =
+                ColliderBuilder::default().density(0.0).friction(mu as Real);
+        }
         let mesh_dir = robot.path.parent().unwrap_or(std::path::Path::new("."));
         let urdf_robot = UrdfRobot::from_robot(&robot.urdf, options, mesh_dir);
         let link_names: Vec<String> = urdf_robot
@@ -121,25 +152,84 @@ impl PhysicsPlant {
         world.gravity = Vector::new(0.0, 0.0, -settings.gravity_m_s2 as Real);
         world.integration_parameters.dt = settings.dt_s as Real;
         world.integration_parameters.num_solver_iterations = settings.solver_iterations.max(1);
-        let handles = urdf_robot.insert_using_multibody_joints(
-            &mut world.bodies,
-            &mut world.colliders,
-            &mut world.multibody_joints,
-            UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
-        );
-        let links: Vec<(String, RigidBodyHandle)> = link_names
-            .into_iter()
-            .zip(handles.links.iter().map(|l| l.body))
+        let floor = settings.floor_friction.map(|mu| {
+            world.colliders.insert(
+                // A 1 km × 20 m slab whose top face is z = 0.
+                ColliderBuilder::cuboid(1000.0, 10.0, 0.5)
+                    .translation(Vector::new(0.0, 0.0, -0.5))
+                    .friction(mu as Real)
+                    .build(),
+            )
+        });
+        // Per URDF joint (loader order): the rapier joint (multibody link id, if any) and bodies.
+        type Entry = (Option<usize>, RigidBodyHandle, RigidBodyHandle);
+        let (link_bodies, entries, mb_root): (
+            Vec<RigidBodyHandle>,
+            Vec<Entry>,
+            Option<MultibodyJointHandle>,
+        ) = match settings.joints {
+            JointBackend::Multibody => {
+                let handles = urdf_robot.insert_using_multibody_joints(
+                    &mut world.bodies,
+                    &mut world.colliders,
+                    &mut world.multibody_joints,
+                    UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
+                );
+                let mut root = None;
+                let entries = handles
+                    .joints
+                    .iter()
+                    .map(|h| {
+                        let link = h.joint.and_then(|j| {
+                            root.get_or_insert(j);
+                            world.multibody_joints.get(j).map(|(_, l)| l)
+                        });
+                        (link, h.link1, h.link2)
+                    })
+                    .collect();
+                (
+                    handles.links.iter().map(|l| l.body).collect(),
+                    entries,
+                    root,
+                )
+            }
+            JointBackend::Impulse => {
+                for joint in &robot.urdf.joints {
+                    let d = robot.dynamics_of(joint);
+                    if d.damping != 0.0 || d.friction != 0.0 {
+                        return Err(Error::input(
+                                robot.joint_location(&joint.name),
+                                format!("joint `{}` has damping or friction, which the impulse-joint backend does not apply", joint.name),
+                                "use [physics] joints = \"multibody\", or remove <dynamics> from the joint",
+                            ));
+                    }
+                }
+                let handles = urdf_robot.insert_using_impulse_joints(
+                    &mut world.bodies,
+                    &mut world.colliders,
+                    &mut world.impulse_joints,
+                );
+                let entries = handles
+                    .joints
+                    .iter()
+                    .map(|h| (None, h.link1, h.link2))
+                    .collect();
+                (
+                    handles.links.iter().map(|l| l.body).collect(),
+                    entries,
+                    None,
+                )
+            }
+        };
+        let links: Vec<(String, RigidBodyHandle)> =
+            link_names.into_iter().zip(link_bodies).collect();
+        let by_name: HashMap<&str, &Entry> = joint_names
+            .iter()
+            .map(String::as_str)
+            .zip(entries.iter())
             .collect();
-        let by_name: HashMap<&str, &rapier3d_urdf::UrdfJointHandle<Option<MultibodyJointHandle>>> =
-            joint_names
-                .iter()
-                .map(String::as_str)
-                .zip(handles.joints.iter())
-                .collect();
-
-        let mut mb_handle = None;
-        let mut lookup = |joint_name: &str| -> Result<MbJoint> {
+        let multibody = settings.joints == JointBackend::Multibody;
+        let lookup = |joint_name: &str| -> Result<MbJoint> {
             let urdf_joint = robot.joint(joint_name).ok_or_else(|| {
                 Error::input(
                     robot.locate("<robot"),
@@ -147,18 +237,16 @@ impl PhysicsPlant {
                     "name the joints as the model expects",
                 )
             })?;
-            let h = by_name
+            let &&(link_id, parent, child) = by_name
                 .get(joint_name)
-                .and_then(|h| h.joint.map(|j| (j, h.link1, h.link2)))
+                .filter(|e| !multibody || e.0.is_some())
                 .ok_or_else(|| {
                     Error::input(
                         robot.joint_location(joint_name),
-                        format!("rapier could not build joint `{joint_name}` as a multibody joint"),
+                        format!("rapier could not build joint `{joint_name}`"),
                         "check that the URDF is a tree (no loops) with one root",
                     )
                 })?;
-            mb_handle.get_or_insert(h.0);
-            let (_, link_id) = world.multibody_joints.get(h.0).expect("inserted joint");
             let kind = joint_kind(urdf_joint);
             let coord = match kind {
                 JointKind::Prismatic => 0,
@@ -171,14 +259,14 @@ impl PhysicsPlant {
                     ))
                 }
             };
-            let axis_in_parent = pose_of(&urdf_joint.origin).rotation * joint_axis(urdf_joint);
+            let origin = pose_of(&urdf_joint.origin);
             Ok(MbJoint {
-                link_id,
-                coord,
+                mb: link_id.map(|l| (l, coord)),
                 kind,
-                child: h.2,
-                parent: h.1,
-                axis_in_parent,
+                child,
+                parent,
+                axis_in_parent: origin.rotation * joint_axis(urdf_joint),
+                origin,
             })
         };
         let state_joints = layout
@@ -189,57 +277,60 @@ impl PhysicsPlant {
         let input_joints = layout
             .inputs
             .iter()
-            .map(|s| lookup(&s.joint))
+            .map(|s| {
+                s.joints
+                    .iter()
+                    .map(|j| lookup(j))
+                    .collect::<Result<Vec<_>>>()
+            })
             .collect::<Result<Vec<_>>>()?;
         let force_joints = layout
             .joints()
             .iter()
             .map(|j| lookup(j))
             .collect::<Result<Vec<_>>>()?;
-        let mb_handle = mb_handle.ok_or_else(|| {
-            Error::input(
+        if multibody && mb_root.is_none() {
+            return Err(Error::input(
                 robot.locate("<robot"),
                 "the URDF has no moving joint",
                 "add a prismatic or revolute joint",
-            )
-        })?;
-
-        let (mb, _) = world
-            .multibody_joints
-            .get_mut(mb_handle)
-            .expect("inserted multibody");
-        // The root settles (fixed) on the first forward kinematics; DoF vectors are final after it.
-        mb.forward_kinematics(&world.bodies, true);
-        mb.damping_mut().fill(0.0);
-        for joint in &robot.urdf.joints {
-            if joint_kind(joint) == JointKind::Fixed {
-                continue;
-            }
-            let Some(Some(h)) = by_name.get(joint.name.as_str()).map(|h| h.joint) else {
-                continue;
-            };
-            let Some((_, link_id)) = world.multibody_joints.get(h) else {
-                continue;
-            };
+            ));
+        }
+        if let Some(mb_handle) = mb_root {
             let (mb, _) = world
                 .multibody_joints
                 .get_mut(mb_handle)
                 .expect("inserted multibody");
-            let dof = mb.link(link_id).expect("link").assembly_id();
-            let d = robot.dynamics_of(joint);
-            mb.damping_mut()[dof] = d.damping as Real;
-            mb.frictions_mut()[dof] = d.friction as Real;
+            // The root settles (fixed) on the first forward kinematics; DoF vectors are final
+            // after it.
+            mb.forward_kinematics(&world.bodies, true);
+            mb.damping_mut().fill(0.0);
+            for joint in &robot.urdf.joints {
+                if joint_kind(joint) == JointKind::Fixed {
+                    continue;
+                }
+                let Some(Some(link_id)) = by_name.get(joint.name.as_str()).map(|e| e.0) else {
+                    continue;
+                };
+                let dof = mb.link(link_id).expect("link").assembly_id();
+                let d = robot.dynamics_of(joint);
+                mb.damping_mut()[dof] = d.damping as Real;
+                mb.frictions_mut()[dof] = d.friction as Real;
+            }
         }
 
         let mut plant = Self {
             world,
             layout: layout.clone(),
-            mb_handle,
+            robot: robot.clone(),
+            mb_handle: mb_root,
+            unwrapped: vec![0.0; state_joints.len()],
             state_joints,
             input_joints,
             force_joints,
             links,
             dt_s: settings.dt_s,
+            floor,
         };
         plant.set_state(x0);
         Ok(plant)
@@ -247,10 +338,17 @@ impl PhysicsPlant {
 
     /// Sets joint coordinates and velocities (the loader resets coordinates to zero).
     pub fn set_state(&mut self, x: &DVector<f64>) {
+        match self.mb_handle {
+            Some(h) => self.set_state_multibody(h, x),
+            None => self.set_state_impulse(x),
+        }
+    }
+
+    fn set_state_multibody(&mut self, handle: MultibodyJointHandle, x: &DVector<f64>) {
         let (mb, _) = self
             .world
             .multibody_joints
-            .get_mut(self.mb_handle)
+            .get_mut(handle)
             .expect("multibody");
         let mut disp: Vec<Real> = vec![0.0; mb.ndofs()];
         for ((var, joint), value) in self
@@ -260,12 +358,13 @@ impl PhysicsPlant {
             .zip(&self.state_joints)
             .zip(x.iter())
         {
-            let (dof, coord) = {
-                let link = mb.link(joint.link_id).expect("link");
-                (link.assembly_id(), link.joint().coords()[joint.coord])
+            let (link_id, coord) = joint.mb.expect("multibody joint");
+            let (dof, current) = {
+                let link = mb.link(link_id).expect("link");
+                (link.assembly_id(), link.joint().coords()[coord])
             };
             match var.quantity {
-                Quantity::Position => disp[dof] = *value as Real - coord,
+                Quantity::Position => disp[dof] = *value as Real - current,
                 Quantity::Velocity => mb.generalized_velocity_mut()[dof] = *value as Real,
             }
         }
@@ -273,6 +372,125 @@ impl PhysicsPlant {
         mb.forward_kinematics(&self.world.bodies, false);
         mb.update_rigid_bodies(&mut self.world.bodies, true);
     }
+
+    /// Impulse backend: places every body by the URDF's forward kinematics at the state's joint
+    /// coordinates (others at 0) and gives it the velocity the joint rates imply, root outwards.
+    fn set_state_impulse(&mut self, x: &DVector<f64>) {
+        let mut q: HashMap<String, f64> = HashMap::new();
+        let mut qd: HashMap<String, f64> = HashMap::new();
+        for (var, v) in self.layout.states.iter().zip(x.iter()) {
+            match var.quantity {
+                Quantity::Position => q.insert(var.joint.clone(), *v),
+                Quantity::Velocity => qd.insert(var.joint.clone(), *v),
+            };
+        }
+        let poses = self.robot.forward_kinematics(&q);
+        let mut vel: HashMap<String, (Vector3<f64>, Vector3<f64>)> = HashMap::new();
+        vel.insert(
+            self.robot.root_link().to_string(),
+            (Vector3::zeros(), Vector3::zeros()),
+        );
+        let mut progress = true;
+        while progress {
+            progress = false;
+            for joint in &self.robot.urdf.joints {
+                let (parent, child) = (&joint.parent.link, &joint.child.link);
+                if vel.contains_key(child) {
+                    continue;
+                }
+                let (Some(&(vp, wp)), Some(pp), Some(pc)) =
+                    (vel.get(parent), poses.get(parent), poses.get(child))
+                else {
+                    continue;
+                };
+                let axis = pp.rotation * pose_of(&joint.origin).rotation * joint_axis(joint);
+                let rate = qd.get(&joint.name).copied().unwrap_or(0.0);
+                let mut v = vp + wp.cross(&(pc.translation.vector - pp.translation.vector));
+                let mut w = wp;
+                match joint_kind(joint) {
+                    JointKind::Prismatic => v += axis * rate,
+                    JointKind::Revolute => w += axis * rate,
+                    _ => {}
+                }
+                vel.insert(child.clone(), (v, w));
+                progress = true;
+            }
+        }
+        for (name, h) in &self.links {
+            let (Some(pose), Some(&(v, w))) = (poses.get(name), vel.get(name)) else {
+                continue;
+            };
+            let body = &mut self.world.bodies[*h];
+            if !body.is_dynamic() {
+                continue;
+            }
+            let local_com = body.mass_properties().local_mprops.local_com;
+            let com = pose
+                * nalgebra::Point3::new(local_com.x as f64, local_com.y as f64, local_com.z as f64);
+            let v_com = v + w.cross(&(com.coords - pose.translation.vector));
+            body.set_position(from_iso(pose), true);
+            body.set_linvel(to_vec(&v_com), true);
+            body.set_angvel(to_vec(&w), true);
+        }
+        for ((var, u), value) in self
+            .layout
+            .states
+            .iter()
+            .zip(self.unwrapped.iter_mut())
+            .zip(x.iter())
+        {
+            if var.quantity == Quantity::Position {
+                *u = *value;
+            }
+        }
+    }
+
+    /// Impulse backend: a joint's coordinate (an angle in (−π, π]) and rate from the poses and
+    /// velocities of its two bodies.
+    fn joint_from_bodies(&self, joint: &MbJoint) -> (f64, f64) {
+        let (bp, bc) = (
+            &self.world.bodies[joint.parent],
+            &self.world.bodies[joint.child],
+        );
+        let frame = to_iso(bp.position()) * joint.origin;
+        let rel = frame.inverse() * to_iso(bc.position());
+        let axis_local = joint.origin.rotation.inverse() * joint.axis_in_parent;
+        let axis = frame.rotation * axis_local;
+        match joint.kind {
+            JointKind::Prismatic => {
+                let at = to_vec(&frame.translation.vector);
+                let dv = bc.velocity_at_point(at) - bp.velocity_at_point(at);
+                (
+                    rel.translation.vector.dot(&axis_local),
+                    axis.dot(&from_vec(dv)),
+                )
+            }
+            _ => {
+                let r = rel.rotation.quaternion();
+                (
+                    2.0 * r.imag().dot(&axis_local).atan2(r.w),
+                    axis.dot(&from_vec(bc.angvel() - bp.angvel())),
+                )
+            }
+        }
+    }
+}
+
+fn to_vec(v: &Vector3<f64>) -> Vector {
+    Vector::new(v.x as Real, v.y as Real, v.z as Real)
+}
+
+fn from_vec(v: Vector) -> Vector3<f64> {
+    Vector3::new(v.x as f64, v.y as f64, v.z as f64)
+}
+
+fn from_iso(p: &Isometry3<f64>) -> Pose {
+    let t = p.translation.vector;
+    let r = p.rotation;
+    Pose::from_parts(
+        to_vec(&t),
+        Rotation::from_xyzw(r.i as Real, r.j as Real, r.k as Real, r.w as Real),
+    )
 }
 
 impl Plant for PhysicsPlant {
@@ -289,23 +507,32 @@ impl Plant for PhysicsPlant {
     }
 
     fn state(&self) -> DVector<f64> {
-        let (mb, _) = self
-            .world
-            .multibody_joints
-            .get(self.mb_handle)
-            .expect("multibody");
+        let mb = self
+            .mb_handle
+            .and_then(|h| self.world.multibody_joints.get(h))
+            .map(|(mb, _)| mb);
         DVector::from_iterator(
             self.layout.states.len(),
             self.layout
                 .states
                 .iter()
                 .zip(&self.state_joints)
-                .map(|(var, joint)| {
-                    let link = mb.link(joint.link_id).expect("link");
-                    match var.quantity {
-                        Quantity::Position => link.joint().coords()[joint.coord] as f64,
-                        Quantity::Velocity => mb.joint_velocity(link)[0] as f64,
+                .zip(&self.unwrapped)
+                .map(|((var, joint), unwrapped)| match (mb, joint.mb) {
+                    (Some(mb), Some((link_id, coord))) => {
+                        let link = mb.link(link_id).expect("link");
+                        match var.quantity {
+                            Quantity::Position => link.joint().coords()[coord] as f64,
+                            Quantity::Velocity => mb.joint_velocity(link)[0] as f64,
+                        }
                     }
+                    _ => match (var.quantity, joint.kind) {
+                        (Quantity::Position, JointKind::Prismatic) => {
+                            self.joint_from_bodies(joint).0
+                        }
+                        (Quantity::Position, _) => *unwrapped,
+                        (Quantity::Velocity, _) => self.joint_from_bodies(joint).1,
+                    },
                 }),
         )
     }
@@ -318,8 +545,10 @@ impl Plant for PhysicsPlant {
                 rb.reset_torques(false);
             }
         }
-        for (joint, effort) in self.input_joints.iter().zip(applied.iter()) {
-            apply_effort(&mut self.world.bodies, joint, *effort);
+        for (joints, effort) in self.input_joints.iter().zip(applied.iter()) {
+            for joint in joints {
+                apply_effort(&mut self.world.bodies, joint, *effort / joints.len() as f64);
+            }
         }
         for (joint, effort) in self.force_joints.iter().zip(q) {
             if *effort != 0.0 {
@@ -327,7 +556,57 @@ impl Plant for PhysicsPlant {
             }
         }
         self.world.step();
+        if self.mb_handle.is_none() {
+            for i in 0..self.state_joints.len() {
+                if self.layout.states[i].quantity == Quantity::Position {
+                    let raw = self.joint_from_bodies(&self.state_joints[i]).0;
+                    let last = self.unwrapped[i];
+                    let turn = std::f64::consts::TAU;
+                    self.unwrapped[i] =
+                        last + (raw - last + turn / 2.0).rem_euclid(turn) - turn / 2.0;
+                }
+            }
+        }
         applied
+    }
+
+    /// With a floor: `contact_slip` (m/s), the largest tangential speed of the robot's surface
+    /// at a floor contact (0 when rolling without slip), and `contacts`, the number of contact
+    /// points within 0.1 mm.
+    fn signals(&self) -> Vec<(String, f64)> {
+        let Some(floor) = self.floor else {
+            return Vec::new();
+        };
+        let (mut slip, mut contacts) = (0.0_f64, 0);
+        for pair in self.world.narrow_phase.contact_pairs_with(floor) {
+            let PairContacts::Rigid(rigid) = &pair.contacts else {
+                continue;
+            };
+            for manifold in &rigid.manifolds {
+                for point in &manifold.points {
+                    if point.dist > 1e-4 {
+                        continue;
+                    }
+                    let (robot, local) = if pair.collider1 == floor {
+                        (pair.collider2, point.local_p2)
+                    } else {
+                        (pair.collider1, point.local_p1)
+                    };
+                    let collider = &self.world.colliders[robot];
+                    let Some(body) = collider.parent() else {
+                        continue;
+                    };
+                    let at = collider.position().transform_point(local);
+                    let v = self.world.bodies[body].velocity_at_point(at);
+                    slip = slip.max(((v.x * v.x + v.y * v.y) as f64).sqrt());
+                    contacts += 1;
+                }
+            }
+        }
+        vec![
+            ("contact_slip".into(), slip),
+            ("contacts".into(), contacts as f64),
+        ]
     }
 
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {

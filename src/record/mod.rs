@@ -5,6 +5,7 @@
 //! - `world/{plant}/{link}`: the link's pose; its shapes under `world/{plant}/{link}/visual_{i}`
 //! - `series/{plant}/state/{name}`, `series/{plant}/input/{name}`, `series/{plant}/command/{name}`
 //! - `series/{plant}/controller/{name}`: controller signals (PDC rule weights h1, h2, …)
+//! - `series/{plant}/plant/{name}`: the plant's own measurements (contact slip)
 //! - `series/{plant}/disturbance`: the disturbance force or torque, when the scenario has one
 //! - `series/diff/state/{name}`: physics − analytic
 //! - `meta/scenario` (the scenario text), `meta/loopsim` (version), `meta/layout` (state and input
@@ -241,12 +242,17 @@ fn log_all(
                 rerun::Scalars::new(trace.disturbance.iter().copied()).columns_of_unit_batches()?,
             )?;
         }
-        for (name, values) in &trace.signals {
-            rec.send_columns(
-                format!("series/{plant}/controller/{name}"),
-                times(),
-                rerun::Scalars::new(values.iter().copied()).columns_of_unit_batches()?,
-            )?;
+        for (group, columns) in [
+            ("controller", &trace.signals),
+            ("plant", &trace.plant_signals),
+        ] {
+            for (name, values) in columns {
+                rec.send_columns(
+                    format!("series/{plant}/{group}/{name}"),
+                    times(),
+                    rerun::Scalars::new(values.iter().copied()).columns_of_unit_batches()?,
+                )?;
+            }
         }
         if let Some(d) = &trace.divergence {
             rec.set_duration_secs(TIMELINE, d.time_s);

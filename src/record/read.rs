@@ -94,6 +94,20 @@ impl RecordingContents {
         toml::from_str(self.texts.get("meta/layout")?).ok()
     }
 
+    /// The scalar series under `series/{plant}/{group}/`, by name.
+    fn group(&self, plant: &str, group: &str) -> Vec<(String, Vec<f64>)> {
+        let prefix = format!("series/{plant}/{group}/");
+        self.scalars
+            .iter()
+            .filter_map(|(k, v)| {
+                Some((
+                    k.strip_prefix(&prefix)?.to_string(),
+                    v.iter().map(|(_, x)| *x).collect(),
+                ))
+            })
+            .collect()
+    }
+
     /// The plants' traces rebuilt from the recorded series (states, applied inputs, commands), so
     /// that metrics can be recomputed from the recording alone.
     pub fn traces(&self) -> Vec<Trace> {
@@ -133,17 +147,8 @@ impl RecordingContents {
                     .get(&format!("series/{name}/disturbance"))
                     .map(|v| v.iter().map(|(_, x)| *x).collect())
                     .unwrap_or_default(),
-                signals: self
-                    .scalars
-                    .iter()
-                    .filter_map(|(k, v)| {
-                        Some((
-                            k.strip_prefix(&format!("series/{name}/controller/"))?
-                                .to_string(),
-                            v.iter().map(|(_, x)| *x).collect(),
-                        ))
-                    })
-                    .collect(),
+                signals: self.group(name, "controller"),
+                plant_signals: self.group(name, "plant"),
                 steps: first.len().saturating_sub(1),
             });
         }
