@@ -19,7 +19,9 @@ pub mod region;
 pub mod robot;
 pub mod runner;
 pub mod scenario;
+pub mod sensing;
 pub mod sim;
+pub mod study;
 pub mod synth;
 pub mod tomlfile;
 

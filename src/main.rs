@@ -89,6 +89,29 @@ enum Command {
         #[arg(long, default_value_t = 1e-3)]
         tol: f64,
     },
+    /// Compare controller scenarios (seed 003): εe, εu and the convergence region per loop delay
+    /// and plant, beside the paper's numbers; writes PREFIX.md and PREFIX.csv with --out.
+    Study {
+        /// Controller scenario files (TOML).
+        scenarios: Vec<PathBuf>,
+        /// The state of the indices and the region.
+        #[arg(long, default_value = "tilt")]
+        state: String,
+        /// Actuator delays to try, in seconds (whole physics steps).
+        #[arg(long, value_delimiter = ',', default_value = "0,0.002,0.005")]
+        delays_s: Vec<f64>,
+        #[arg(long, default_value_t = 0.05)]
+        band: f64,
+        #[arg(long, default_value_t = 0.05)]
+        step: f64,
+        #[arg(long, default_value_t = 1.5)]
+        max: f64,
+        #[arg(long, default_value_t = 2e-3)]
+        tol: f64,
+        /// Also write PREFIX.md and PREFIX.csv.
+        #[arg(long, value_name = "PREFIX")]
+        out: Option<PathBuf>,
+    },
     /// Check a scenario (and its URDF and controller design) without running it.
     Validate {
         /// The scenario file (TOML).
@@ -131,6 +154,58 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
                 eprintln!("error: {e}");
                 eprintln!("  note: the recording keeps everything up to that point");
                 return Ok(ExitCode::from(1));
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Study {
+            scenarios,
+            state,
+            delays_s,
+            band,
+            step,
+            max,
+            tol,
+            out,
+        } => {
+            let loaded = scenarios
+                .iter()
+                .map(|p| Scenario::load(p))
+                .collect::<loopsim::Result<Vec<_>>>()?;
+            let opts = loopsim::study::StudyOptions {
+                state: state.clone(),
+                delays_s,
+                band,
+                step,
+                max,
+                tol,
+            };
+            let rows = loopsim::study::study(&loaded, &opts)?;
+            let md = loopsim::study::markdown(&rows, &state);
+            print!("{md}");
+            let mut gains = String::new();
+            for s in loaded.iter().filter(|s| {
+                matches!(
+                    s.file.controller,
+                    loopsim::scenario::ControllerSection::Lqr { .. }
+                )
+            }) {
+                gains += &loopsim::study::lqr_gain_report(s)?;
+            }
+            print!("{gains}");
+            if let Some(prefix) = out {
+                let with = |ext: &str| {
+                    let mut p = prefix.clone().into_os_string();
+                    p.push(ext);
+                    PathBuf::from(p)
+                };
+                for (path, text) in [
+                    (with(".md"), format!("{md}\n{gains}")),
+                    (with(".csv"), loopsim::study::csv(&rows)),
+                ] {
+                    std::fs::write(&path, text)
+                        .map_err(|e| loopsim::Error::io("cannot write", &path, e))?;
+                    println!("written    {}", path.display());
+                }
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -53,3 +53,19 @@ pub fn attenuation(t: &Trace) -> Option<f64> {
     let dd: f64 = t.disturbance.iter().map(|d| d * d).sum();
     (dd > 0.0).then(|| xx / dd)
 }
+
+/// Seed 003's indices over a run's recorded samples: εe = √mean(e²) of one state about 0 (eq. (22))
+/// and εu = √mean(u²) of the first applied input (eq. (23)).
+pub fn rms_indices(t: &Trace, state: usize) -> (f64, f64) {
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
+    (
+        rms(&t.states[state]),
+        t.inputs.first().map_or(0.0, |u| rms(u)),
+    )
+}
+
+/// RMS of a recorded sensor signal (for example the tilt estimate's error), if the run has it.
+pub fn sensor_rms(t: &Trace, name: &str) -> Option<f64> {
+    let (_, v) = t.sensor_signals.iter().find(|(n, _)| n == name)?;
+    Some((v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt())
+}

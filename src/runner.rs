@@ -10,6 +10,7 @@ use crate::plant::physics::{PhysicsPlant, PhysicsSettings};
 use crate::plant::{Plant, PlantKind};
 use crate::record::Recorder;
 use crate::scenario::{Scenario, Setup};
+use crate::sensing::Sensing;
 use crate::sim::{run_loop, LoopOptions, Trace};
 
 /// What a run produced.
@@ -103,6 +104,9 @@ pub fn plant_metrics(t: &Trace) -> String {
         fin.join(", "),
         peak.join(", ")
     );
+    if let Some(e) = crate::metrics::sensor_rms(t, "estimate_error") {
+        s += &format!("           tilt estimate error: RMS {e:.3e} rad\n");
+    }
     if let Some((_, slip)) = t.plant_signals.iter().find(|(n, _)| n == "contact_slip") {
         let (k, peak) =
             slip.iter().enumerate().fold(
@@ -161,6 +165,8 @@ pub fn run_with_outputs(
         steps: setup.steps,
         record_every: f.recording.every,
         state_bound: f.run.state_bound,
+        sensor_delay_steps: setup.sensor_delay_steps,
+        actuator_delay_steps: setup.actuator_delay_steps,
     };
     let traces = run_plants(&setup, &settings, &opts)?;
     let diffs = match (
@@ -202,6 +208,7 @@ pub fn run_plants(
                         controller.as_mut(),
                         opts,
                         setup.disturbance.as_ref(),
+                        setup.sensing.clone().map(Sensing::new),
                     ))
                 })
             })

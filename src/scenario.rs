@@ -11,8 +11,10 @@ use std::sync::Arc;
 use nalgebra::{DMatrix, DVector};
 use serde::Deserialize;
 
+use crate::control::fuzzy_pd::FuzzyPd;
 use crate::control::lqr::{Lqr, LqrDesign};
 use crate::control::open_loop::ConstantInput;
+use crate::control::pid::Pid;
 use crate::control::state_feedback::StateFeedback;
 use crate::control::Controller;
 use crate::disturbance::{Channel, Target};
@@ -50,6 +52,23 @@ pub struct ScenarioFile {
     pub disturbance: Option<crate::disturbance::Signal>,
     /// Model perturbations (ΔA(t), a delayed state) of the analytic plant.
     pub perturbation: Option<crate::perturbation::PerturbationSection>,
+    /// A simulated IMU and tilt filter between the plant and the controller.
+    pub sensors: Option<crate::sensing::SensorsSection>,
+    /// Delays in the loop, for any plant and controller.
+    #[serde(default, rename = "loop")]
+    pub loop_delays: LoopSection,
+}
+
+/// `[loop]`: a sensor delay (the controller sees the state measured this long ago) and an
+/// actuator delay (its output reaches the plant this much later), in seconds (whole physics
+/// steps) or in controller samples.
+#[derive(Clone, Debug, Deserialize, Default, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LoopSection {
+    pub sensor_delay_s: Option<f64>,
+    pub sensor_delay_samples: Option<usize>,
+    pub actuator_delay_s: Option<f64>,
+    pub actuator_delay_samples: Option<usize>,
 }
 
 impl ScenarioFile {
@@ -196,6 +215,10 @@ pub struct PhysicsSection {
     pub joints: crate::plant::physics::JointBackend,
 }
 
+fn one() -> f64 {
+    1.0
+}
+
 fn default_dt() -> f64 {
     1e-3
 }
@@ -260,6 +283,31 @@ pub enum ControllerSection {
         premise: String,
         memberships: crate::fuzzy::membership::Memberships,
     },
+    /// PID on one state (seed 003 eq. (5)): u = Kp e + Ki ∫e + Kd ė, e = state − setpoint.
+    Pid {
+        period_s: f64,
+        state: String,
+        /// The state that is `state`'s rate (ė from it instead of a difference quotient).
+        rate: Option<String>,
+        #[serde(default)]
+        setpoint: f64,
+        kp: f64,
+        ki: f64,
+        kd: f64,
+        /// Input units per unit of the law (the paper's PID is in % of the motor command).
+        #[serde(default = "one")]
+        output_scale: f64,
+    },
+    /// Fuzzy PD (seed 003): a 3 × 3 rule table on the scaled error and its rate.
+    FuzzyPd {
+        period_s: f64,
+        state: String,
+        rate: String,
+        /// Error, rate and output at full scale (state and input units).
+        error_scale: f64,
+        rate_scale: f64,
+        output_scale: f64,
+    },
     /// A constant input (zeros for a passive release).
     Constant {
         period_s: f64,
@@ -309,6 +357,10 @@ pub struct Setup {
     pub steps: usize,
     pub disturbance: Option<crate::disturbance::Disturbance>,
     pub perturbation: Option<Perturbation>,
+    pub sensing: Option<crate::sensing::SensingSpec>,
+    /// Loop delays in physics steps.
+    pub sensor_delay_steps: usize,
+    pub actuator_delay_steps: usize,
 }
 
 impl Scenario {
@@ -437,6 +489,8 @@ impl Scenario {
             ControllerSection::Lqr { period_s, .. }
             | ControllerSection::StateFeedback { period_s, .. }
             | ControllerSection::Pdc { period_s, .. }
+            | ControllerSection::Pid { period_s, .. }
+            | ControllerSection::FuzzyPd { period_s, .. }
             | ControllerSection::Constant { period_s, .. } => *period_s,
         }
     }
@@ -668,6 +722,78 @@ impl Scenario {
                     period_s: *period_s,
                 })
             }
+            ControllerSection::Pid {
+                period_s,
+                state,
+                rate,
+                setpoint,
+                kp,
+                ki,
+                kd,
+                output_scale,
+            } => {
+                let i = self.state_index(model.as_ref(), state, &["controller", "state"])?;
+                let r = rate
+                    .as_ref()
+                    .map(|r| self.state_index(model.as_ref(), r, &["controller", "rate"]))
+                    .transpose()?;
+                for (v, key) in [
+                    (*kp, "kp"),
+                    (*ki, "ki"),
+                    (*kd, "kd"),
+                    (*setpoint, "setpoint"),
+                    (*output_scale, "output_scale"),
+                ] {
+                    if !v.is_finite() {
+                        return Err(Error::input(
+                            self.locate(&["controller", key]),
+                            format!("controller.{key} = {v} is not finite"),
+                            "give a finite number",
+                        ));
+                    }
+                }
+                Box::new(Pid::new(
+                    *period_s,
+                    i,
+                    r,
+                    *setpoint,
+                    [*kp, *ki, *kd],
+                    *output_scale,
+                    0,
+                    model.input_dim(),
+                ))
+            }
+            ControllerSection::FuzzyPd {
+                period_s,
+                state,
+                rate,
+                error_scale,
+                rate_scale,
+                output_scale,
+            } => {
+                let i = self.state_index(model.as_ref(), state, &["controller", "state"])?;
+                let r = self.state_index(model.as_ref(), rate, &["controller", "rate"])?;
+                for (v, key) in [
+                    (*error_scale, "error_scale"),
+                    (*rate_scale, "rate_scale"),
+                    (*output_scale, "output_scale"),
+                ] {
+                    if !(v.is_finite() && v > 0.0) {
+                        return Err(Error::input(
+                            self.locate(&["controller", key]),
+                            format!("controller.{key} = {v} must be a positive number"),
+                            "the value that maps to full scale (±1) of the rule table",
+                        ));
+                    }
+                }
+                Box::new(FuzzyPd::new(
+                    *period_s,
+                    i,
+                    r,
+                    [*error_scale, *rate_scale, *output_scale],
+                    model.input_dim(),
+                ))
+            }
             ControllerSection::Constant { period_s, u } => {
                 let m = model.input_dim();
                 if u.len() != m {
@@ -760,6 +886,24 @@ impl Scenario {
             None => None,
             Some(p) => Some(self.perturbation(p, model.as_ref(), &plants)?),
         };
+        let sensing = f
+            .sensors
+            .as_ref()
+            .map(|s| self.sensing(s, model.as_ref()))
+            .transpose()?;
+        let period = controller.period_s();
+        let sensor_delay_steps = self.delay_steps(
+            f.loop_delays.sensor_delay_s,
+            f.loop_delays.sensor_delay_samples,
+            "sensor",
+            period,
+        )?;
+        let actuator_delay_steps = self.delay_steps(
+            f.loop_delays.actuator_delay_s,
+            f.loop_delays.actuator_delay_samples,
+            "actuator",
+            period,
+        )?;
         Ok(Setup {
             robot,
             model,
@@ -769,7 +913,110 @@ impl Scenario {
             steps,
             disturbance,
             perturbation,
+            sensing,
+            sensor_delay_steps,
+            actuator_delay_steps,
         })
+    }
+
+    /// Resolves `[sensors]` to state indices and checks its numbers.
+    fn sensing(
+        &self,
+        s: &crate::sensing::SensorsSection,
+        model: &dyn Model,
+    ) -> Result<crate::sensing::SensingSpec> {
+        let i = &s.imu;
+        let at = |k: &'static str| ["sensors", "imu", k];
+        let position = self.state_index(model, &i.position, &at("position"))?;
+        let angle = self.state_index(model, &i.angle, &at("angle"))?;
+        let position_rate =
+            self.state_index(model, &format!("{}_dot", i.position), &at("position"))?;
+        let angle_rate = self.state_index(model, &format!("{}_dot", i.angle), &at("angle"))?;
+        for (v, key) in [
+            (i.gyro_noise_std_rad_s, "gyro_noise_std_rad_s"),
+            (i.accel_noise_std_m_s2, "accel_noise_std_m_s2"),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::input(
+                    self.locate(&at(key)),
+                    format!("{key} = {v} must be finite and non-negative"),
+                    "a standard deviation in the key's unit",
+                ));
+            }
+        }
+        for (v, key) in [
+            (i.height_m, "height_m"),
+            (i.gyro_bias_rad_s, "gyro_bias_rad_s"),
+        ] {
+            if !v.is_finite() {
+                return Err(Error::input(
+                    self.locate(&at(key)),
+                    format!("{key} = {v} is not finite"),
+                    "give a finite number",
+                ));
+            }
+        }
+        if let Some(k) = &s.kalman {
+            if !(k.q_rad2.is_finite()
+                && k.q_rad2 >= 0.0
+                && k.rho_rad2.is_finite()
+                && k.rho_rad2 > 0.0)
+            {
+                return Err(Error::input(
+                    self.locate(&["sensors", "kalman"]),
+                    format!(
+                        "q_rad2 = {} and rho_rad2 = {} must be variances (q ≥ 0, ρ > 0)",
+                        k.q_rad2, k.rho_rad2
+                    ),
+                    "for example q_rad2 = 1e-6, rho_rad2 = 1e-3",
+                ));
+            }
+        }
+        Ok(crate::sensing::SensingSpec {
+            position,
+            angle,
+            position_rate,
+            angle_rate,
+            imu: i.clone(),
+            kalman: s.kalman.clone(),
+            gravity: self.file.world.gravity_m_s2,
+        })
+    }
+
+    /// A `[loop]` delay in physics steps, from seconds or controller samples (not both).
+    fn delay_steps(
+        &self,
+        seconds: Option<f64>,
+        samples: Option<usize>,
+        which: &str,
+        period_s: f64,
+    ) -> Result<usize> {
+        let dt = self.file.physics.dt_s;
+        let key_s = format!("{which}_delay_s");
+        match (seconds, samples) {
+            (Some(_), Some(_)) => Err(Error::input(
+                self.locate(&["loop", &key_s]),
+                format!("both {which}_delay_s and {which}_delay_samples are given"),
+                "give the delay one way",
+            )),
+            (Some(d), None) => {
+                let ratio = d / dt;
+                if d.is_finite()
+                    && d >= 0.0
+                    && (ratio - ratio.round()).abs() < 1e-9 * ratio.max(1.0)
+                {
+                    Ok(ratio.round() as usize)
+                } else {
+                    Err(Error::input(
+                        self.locate(&["loop", &key_s]),
+                        format!("{key_s} = {d} must be a non-negative whole multiple of the physics step {dt} s"),
+                        format!("or give {which}_delay_samples in controller periods"),
+                    ))
+                }
+            }
+            (None, Some(n)) => Ok(n * (period_s / dt).round() as usize),
+            (None, None) => Ok(0),
+        }
     }
 
     /// Resolves `[perturbation]` to state indices and physics steps.
@@ -892,6 +1139,18 @@ impl Scenario {
             ));
         }
         Ok(())
+    }
+
+    /// The index of the state `name`, or an error at `keys` listing the model's states.
+    fn state_index(&self, model: &dyn Model, name: &str, keys: &[&str]) -> Result<usize> {
+        let names = model.layout().state_names();
+        names.iter().position(|n| n == name).ok_or_else(|| {
+            Error::input(
+                self.locate(keys),
+                format!("unknown state `{name}`"),
+                format!("the model's states are: {}", names.join(", ")),
+            )
+        })
     }
 
     fn state_from_names(

@@ -1,11 +1,14 @@
 //! The loop: a plant stepped at its own rate, a controller sampled every `period / dt` steps with
 //! its output held in between (zero-order hold), and the trace of everything that happened.
 
+use std::collections::VecDeque;
+
 use nalgebra::{DVector, Isometry3};
 
 use crate::control::Controller;
 use crate::disturbance::Disturbance;
 use crate::plant::{Plant, PlantKind};
+use crate::sensing::Sensing;
 
 /// Why a run ended early.
 #[derive(Clone, Debug, PartialEq)]
@@ -39,6 +42,8 @@ pub struct Trace {
     pub signals: Vec<(String, Vec<f64>)>,
     /// The plant's own measurements per sample (name, values), such as contact slip.
     pub plant_signals: Vec<(String, Vec<f64>)>,
+    /// Sensor readings and estimates per sample (name, values), with `[sensors]`.
+    pub sensor_signals: Vec<(String, Vec<f64>)>,
     /// Physics steps taken.
     pub steps: usize,
 }
@@ -59,6 +64,7 @@ impl Trace {
             disturbance: Vec::new(),
             signals: Vec::new(),
             plant_signals: Vec::new(),
+            sensor_signals: Vec::new(),
             steps: 0,
         }
     }
@@ -73,9 +79,11 @@ impl Trace {
         poses: Vec<(String, Isometry3<f64>)>,
         signals: Vec<(String, f64)>,
         plant_signals: Vec<(String, f64)>,
+        sensor_signals: Vec<(String, f64)>,
     ) {
         append_columns(&mut self.signals, signals);
         append_columns(&mut self.plant_signals, plant_signals);
+        append_columns(&mut self.sensor_signals, sensor_signals);
         self.t_s.push(t);
         for (col, v) in self.states.iter_mut().zip(x.iter()) {
             col.push(*v);
@@ -99,6 +107,7 @@ impl Trace {
         applied: &DVector<f64>,
         plant: &dyn Plant,
         controller: &dyn Controller,
+        sensing: Option<&Sensing>,
         d: Option<f64>,
     ) {
         if let Some(d) = d {
@@ -112,6 +121,7 @@ impl Trace {
             plant.link_poses(),
             controller.signals(),
             plant.signals(),
+            sensing.map(Sensing::signals).unwrap_or_default(),
         );
     }
 
@@ -141,6 +151,11 @@ pub struct LoopOptions {
     pub record_every: usize,
     /// Stop when any |state| exceeds this.
     pub state_bound: f64,
+    /// The controller sees the state of this many physics steps ago (the initial state before).
+    pub sensor_delay_steps: usize,
+    /// A controller output reaches the plant this many physics steps after it was computed (zero
+    /// input before the first arrives).
+    pub actuator_delay_steps: usize,
 }
 
 /// Appends one sample of named values to named columns (created on the first sample).
@@ -163,6 +178,7 @@ pub fn run_loop(
     controller: &mut dyn Controller,
     opts: &LoopOptions,
     disturbance: Option<&Disturbance>,
+    mut sensing: Option<Sensing>,
 ) -> Trace {
     let n_joints = plant.layout().joint_count();
     let dt = plant.dt_s();
@@ -171,6 +187,10 @@ pub fn run_loop(
     let m = plant.layout().inputs.len();
     let mut cmd = DVector::zeros(m);
     let mut applied = DVector::zeros(m);
+    // What reaches the plant (the command, delayed) and the states not yet seen (sensor delay).
+    let mut acting = DVector::zeros(m);
+    let mut in_flight: VecDeque<(usize, DVector<f64>)> = VecDeque::new();
+    let mut seen: VecDeque<DVector<f64>> = VecDeque::new();
     for k in 0..=opts.steps {
         let t = k as f64 * dt;
         let dk = disturbance.map(|d| d.values.get(k).copied().unwrap_or(0.0));
@@ -189,7 +209,16 @@ pub fn run_loop(
             } else {
                 format!("{} became {}", trace.state_names[i], x[i])
             };
-            trace.push_sample(t, &x, &cmd, &applied, plant, controller, dk);
+            trace.push_sample(
+                t,
+                &x,
+                &cmd,
+                &applied,
+                plant,
+                controller,
+                sensing.as_ref(),
+                dk,
+            );
             trace.divergence = Some(Divergence {
                 time_s: t,
                 step: k,
@@ -198,13 +227,47 @@ pub fn run_loop(
             return trace;
         }
         if k == opts.steps {
-            trace.push_sample(t, &x, &cmd, &applied, plant, controller, dk);
+            trace.push_sample(
+                t,
+                &x,
+                &cmd,
+                &applied,
+                plant,
+                controller,
+                sensing.as_ref(),
+                dk,
+            );
             break;
         }
+        // The state of sensor_delay_steps ago and the one a step before it (for differences).
+        seen.push_back(x.clone());
+        if seen.len() > opts.sensor_delay_steps + 2 {
+            seen.pop_front();
+        }
         if k % hold == 0 {
-            cmd = controller.update(t, &x);
+            let at = seen.len().saturating_sub(opts.sensor_delay_steps + 1);
+            let sensed = &seen[at];
+            let measured = match sensing.as_mut() {
+                Some(s) => s.measure(
+                    sensed,
+                    &seen[at.saturating_sub(1)],
+                    dt,
+                    controller.period_s(),
+                ),
+                None => sensed.clone(),
+            };
+            cmd = controller.update(t, &measured);
             if let Some(i) = cmd.iter().position(|v| !v.is_finite()) {
-                trace.push_sample(t, &x, &cmd, &applied, plant, controller, dk);
+                trace.push_sample(
+                    t,
+                    &x,
+                    &cmd,
+                    &applied,
+                    plant,
+                    controller,
+                    sensing.as_ref(),
+                    dk,
+                );
                 trace.divergence = Some(Divergence {
                     time_s: t,
                     step: k,
@@ -218,7 +281,16 @@ pub fn run_loop(
         }
         if let Some(dx) = disturbance.and_then(|d| d.jump(k)) {
             if let Err(why) = plant.jump_state(&dx) {
-                trace.push_sample(t, &x, &cmd, &applied, plant, controller, dk);
+                trace.push_sample(
+                    t,
+                    &x,
+                    &cmd,
+                    &applied,
+                    plant,
+                    controller,
+                    sensing.as_ref(),
+                    dk,
+                );
                 trace.divergence = Some(Divergence {
                     time_s: t,
                     step: k,
@@ -232,9 +304,15 @@ pub fn run_loop(
         } else {
             None
         };
+        if k % hold == 0 {
+            in_flight.push_back((k + opts.actuator_delay_steps, cmd.clone()));
+        }
+        while in_flight.front().is_some_and(|(at, _)| *at <= k) {
+            acting = in_flight.pop_front().expect("checked").1;
+        }
         applied = match disturbance {
-            Some(d) => plant.step_forced(&cmd, &d.forces(k, n_joints)),
-            None => plant.step(&cmd),
+            Some(d) => plant.step_forced(&acting, &d.forces(k, n_joints)),
+            None => plant.step(&acting),
         };
         trace.steps += 1;
         if let Some((poses, plant_signals)) = recorded {
@@ -249,6 +327,7 @@ pub fn run_loop(
                 poses,
                 controller.signals(),
                 plant_signals,
+                sensing.as_ref().map(Sensing::signals).unwrap_or_default(),
             );
         }
     }

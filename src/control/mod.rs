@@ -1,8 +1,10 @@
 //! Controllers: sampled laws u = κ(t, x) that know nothing of the plant they drive.
 
+pub mod fuzzy_pd;
 pub mod lqr;
 pub mod open_loop;
 pub mod pdc;
+pub mod pid;
 pub mod state_feedback;
 
 use nalgebra::DVector;

@@ -6,6 +6,7 @@
 //! - `series/{plant}/state/{name}`, `series/{plant}/input/{name}`, `series/{plant}/command/{name}`
 //! - `series/{plant}/controller/{name}`: controller signals (PDC rule weights h1, h2, …)
 //! - `series/{plant}/plant/{name}`: the plant's own measurements (contact slip)
+//! - `series/{plant}/sensors/{name}`: sensor readings and the tilt estimate (`[sensors]`)
 //! - `series/{plant}/disturbance`: the disturbance force or torque, when the scenario has one
 //! - `series/diff/state/{name}`: physics − analytic
 //! - `meta/scenario` (the scenario text), `meta/loopsim` (version), `meta/layout` (state and input
@@ -245,6 +246,7 @@ fn log_all(
         for (group, columns) in [
             ("controller", &trace.signals),
             ("plant", &trace.plant_signals),
+            ("sensors", &trace.sensor_signals),
         ] {
             for (name, values) in columns {
                 rec.send_columns(

@@ -149,6 +149,7 @@ impl RecordingContents {
                     .unwrap_or_default(),
                 signals: self.group(name, "controller"),
                 plant_signals: self.group(name, "plant"),
+                sensor_signals: self.group(name, "sensors"),
                 steps: first.len().saturating_sub(1),
             });
         }

@@ -1,0 +1,301 @@
+//! The two-wheel pendulum (seed 003): the analytic twins against REFERENCE §2, which one the rapier
+//! robot (wheels rolling on a floor through contacts) agrees with, wheel slip, the Kalman tilt
+//! estimate, the convergence region against loop delay, the LQR gain against the paper's, and
+//! bit-identical repeated runs.
+
+mod common;
+
+use std::process::Command;
+
+use loopsim::fuzzy::inference::Triangle;
+use loopsim::models::linearize;
+use loopsim::models::two_wheel_pendulum::{TwoWheelPendulum, Variant};
+use loopsim::study::{study, StudyOptions, PAPER_LQR_K};
+use nalgebra::DVector;
+
+/// REFERENCE §2's linearisation (c_n, d_n; its θ is measured from the horizontal, so the entries
+/// that couple x and the tilt change sign against loopsim's tilt from the vertical), to 1e-6.
+#[test]
+fn paper_variant_linearisation_matches_the_reference_formulas() {
+    let model = TwoWheelPendulum::paper(Variant::Paper);
+    let p = &model.params;
+    let (mw, j1, r, m, l, j2, g) = (
+        p.wheel_mass,
+        p.wheel_inertia,
+        p.wheel_radius,
+        p.body_mass,
+        p.body_com,
+        p.body_inertia,
+        p.gravity,
+    );
+    let cn = j1 + mw * r * r + m * r * r;
+    let dn = j1 * j2 + j2 * mw * r * r + j1 * l * l * m + j2 * m * r * r + mw * l * l * m * r * r;
+    let (a, b) = linearize(&model, &DVector::zeros(4), &DVector::zeros(1));
+    let close = |x: f64, want: f64| (x - want).abs() <= 1e-6 * want.abs().max(1.0);
+    assert!(close(a[(2, 1)], -g * l * l * m * m * r * r / dn), "{a}");
+    assert!(close(a[(3, 1)], g * l * m * cn / dn), "{a}");
+    assert!(close(b[(2, 0)], r * (m * l * l + j2) / dn), "{b}");
+    assert!(close(b[(3, 0)], -l * m * r / dn), "{b}");
+    // The motor's reaction on the body only changes the input column.
+    let reaction = TwoWheelPendulum::paper(Variant::Reaction);
+    let (a2, b2) = linearize(&reaction, &DVector::zeros(4), &DVector::zeros(1));
+    assert!((a2 - &a).amax() < 1e-9);
+    assert!(
+        b2[(3, 0)] < b[(3, 0)] && b2[(2, 0)] > b[(2, 0)],
+        "{b2} vs {b}"
+    );
+}
+
+/// Under the 100 Hz LQR from 0.1 rad, the rapier robot (impulse joints, 16 iterations) follows the
+/// twin with the motor's reaction torque: max |Δtilt| = 4.18e-3 rad over 5 s, against 7.98e-3 for
+/// the paper's input map (whose gap opens in the first 20 ms, when the reaction matters most).
+/// The wheels roll: contact slip above 1 mm/s in 0.6 % of samples, peak 2.2 mm/s.
+#[test]
+fn physics_agrees_with_the_reaction_variant_and_the_wheels_roll() {
+    let reaction = common::run_quiet(&common::scenario("two_wheel_lqr.toml", &[]));
+    let paper = common::run_quiet(&common::scenario(
+        "two_wheel_lqr.toml",
+        &[("variant = \"reaction\"", "variant = \"paper\"")],
+    ));
+    let (dr, dp) = (
+        common::max_diff(&reaction, "tilt"),
+        common::max_diff(&paper, "tilt"),
+    );
+    // Threshold from the measured 4.18e-3 with 40 % margin (f32 physics, contact noise).
+    assert!(dr < 6e-3, "reaction variant: {dr}");
+    assert!(dp > 1.5 * dr, "paper variant {dp} vs reaction {dr}");
+    let physics = reaction
+        .traces
+        .iter()
+        .find(|t| t.plant == loopsim::plant::PlantKind::Physics)
+        .unwrap();
+    let (_, slip) = physics
+        .plant_signals
+        .iter()
+        .find(|(n, _)| n == "contact_slip")
+        .unwrap();
+    let slipping = slip.iter().filter(|v| **v > 1e-3).count() as f64 / slip.len() as f64;
+    let peak = slip.iter().copied().fold(0.0, f64::max);
+    assert!(
+        slipping < 0.02 && peak < 1e-2,
+        "slip {slipping}, peak {peak}"
+    );
+}
+
+/// The multibody backend's contacts carry no friction in rapier 0.36: the same robot released
+/// from 0.05 rad falls as if the floor were frictionless (loopsim's reason for the impulse
+/// backend). Measured: slip above 1 mm/s in 98 % of samples, against 0 % with impulse joints.
+#[test]
+fn multibody_contacts_slip_and_impulse_joints_roll() {
+    let passive = |backend: &str| {
+        let run = common::run_quiet(&common::scenario(
+            "two_wheel_lqr.toml",
+            &[
+                ("joints = \"impulse\"", &format!("joints = \"{backend}\"")),
+                ("duration_s = 5.0", "duration_s = 0.05"),
+                ("tilt = 0.1", "tilt = 0.05"),
+                (
+                    "kind = \"lqr\"\nperiod_s = 0.01\nq_diag = [1.0, 190.0, 1.0, 0.7]\nr_diag = [0.1]\ndesign = \"discrete_zoh\"",
+                    "kind = \"constant\"\nperiod_s = 0.01\nu = [0.0]",
+                ),
+            ],
+        ));
+        let t = run
+            .traces
+            .iter()
+            .find(|t| t.plant == loopsim::plant::PlantKind::Physics)
+            .unwrap()
+            .clone();
+        let (_, slip) = t
+            .plant_signals
+            .iter()
+            .find(|(n, _)| n == "contact_slip")
+            .unwrap();
+        slip.iter().filter(|v| **v > 1e-3).count() as f64 / slip.len() as f64
+    };
+    let (multibody, impulse) = (passive("multibody"), passive("impulse"));
+    assert!(
+        multibody > 0.5 && impulse < 0.05,
+        "multibody {multibody}, impulse {impulse}"
+    );
+}
+
+/// The paper's tilt Kalman filter on the simulated IMU (gyro noise 5e-3 rad/s, bias 2e-3 rad/s,
+/// accelerometer noise 0.05 m/s²) under the LQR: RMS estimate error 1.12e-2 rad (physics),
+/// 9.5e-3 (analytic), 16 % and 6 % below the raw accelerometer tilt's (1.34e-2, 1.01e-2), which
+/// the body's own accelerations corrupt.
+#[test]
+fn kalman_estimate_beats_the_accelerometer_tilt() {
+    let run = common::run_quiet(&common::scenario("two_wheel_lqr_kalman.toml", &[]));
+    for t in &run.traces {
+        let get = |name: &str| &t.sensor_signals.iter().find(|(n, _)| n == name).unwrap().1;
+        let (err, est, acc) = (
+            get("estimate_error"),
+            get("tilt_estimate"),
+            get("accel_tilt"),
+        );
+        let rms = |v: &mut dyn Iterator<Item = f64>| {
+            let (s, n) = v.fold((0.0, 0), |(s, n), x| (s + x * x, n + 1));
+            (s / n as f64).sqrt()
+        };
+        let e_kalman = rms(&mut err.iter().copied());
+        let e_acc = rms(&mut acc.iter().zip(est).zip(err).map(|((a, e), r)| a - (e - r)));
+        assert!(e_kalman < 2e-2, "{:?}: {e_kalman}", t.plant);
+        // Measured 1.34e-2 vs 1.12e-2 (physics), 1.01e-2 vs 9.5e-3 (analytic): the filter removes
+        // the noise but not the common error of the start transient, when the body's own
+        // accelerations dominate, nor the gyro bias it integrates.
+        assert!(
+            e_acc > 1.03 * e_kalman,
+            "{:?}: accelerometer {e_acc} vs Kalman {e_kalman}",
+            t.plant
+        );
+    }
+}
+
+/// The convergence region of the PID (searched over the initial tilt) shrinks with the actuator
+/// delay on both plants: 0.298 / 0.292 rad at 0, 0.288 / 0.284 at 2 ms, 0 at 5 ms (the loop is
+/// unstable). The LQR's physics region is not monotone (0.49, 0.87, 0.49 rad at 0, 2, 5 ms: its
+/// boundary is set by the wheels spinning under saturated torque, not by the loop alone).
+#[test]
+fn pid_region_shrinks_with_loop_delay() {
+    let s = common::scenario("two_wheel_pid.toml", &[]);
+    let rows = study(
+        &[s],
+        &StudyOptions {
+            state: "tilt".into(),
+            delays_s: vec![0.0, 0.002, 0.005],
+            band: 0.05,
+            step: 0.05,
+            max: 1.0,
+            tol: 4e-3,
+        },
+    )
+    .unwrap();
+    for plant in ["physics", "analytic"] {
+        let r: Vec<f64> = rows
+            .iter()
+            .filter(|r| r.plant == plant)
+            .map(|r| r.region)
+            .collect();
+        assert_eq!(r.len(), 3);
+        assert!(r[0] > 0.25 && r[0] < 0.35, "{plant}: {r:?}");
+        assert!(r[1] <= r[0] + 4e-3 && r[2] < r[1], "{plant}: {r:?}");
+    }
+}
+
+/// loopsim's continuous LQR for the paper's W and R: K_x = −√(W₁₁/R) = −3.1623 like the paper's
+/// 3.1623, but the other entries differ (K_tilt_dot −3.30 against 0.3223); the paper's gain, sign
+/// matched, leaves this model unstable (eigenvalues 339 ± 166i).
+#[test]
+fn lqr_gain_against_the_papers() {
+    let s = common::scenario("two_wheel_lqr.toml", &[]);
+    let text = loopsim::study::lqr_gain_report(&s).unwrap();
+    let setup = s.build().unwrap();
+    let (a, b) = linearize(setup.model.as_ref(), &DVector::zeros(4), &DVector::zeros(1));
+    let q = nalgebra::DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 190.0, 1.0, 0.7]));
+    let r = nalgebra::DMatrix::from_element(1, 1, 0.1);
+    let k = loopsim::synth::riccati::care(&a, &b, &q, &r).unwrap().k;
+    assert!((k[(0, 0)] + PAPER_LQR_K[0]).abs() < 1e-3, "{k}");
+    assert!((k[(0, 3)].abs() - PAPER_LQR_K[3]).abs() > 1.0, "{k}");
+    let paper = nalgebra::DMatrix::from_row_slice(1, 4, &PAPER_LQR_K) * -1.0;
+    let unstable = (&a - &b * paper)
+        .complex_eigenvalues()
+        .iter()
+        .any(|c| c.re > 100.0);
+    assert!(unstable && text.contains("paper   K"), "{text}");
+}
+
+/// Same scenario, same seeds (IMU noise, physics): two runs give recordings whose every series
+/// is bit-identical (`loopsim compare` with zero tolerance).
+#[test]
+fn repeated_runs_are_bit_identical() {
+    let dir = tempfile::tempdir().unwrap();
+    let bin = env!("CARGO_BIN_EXE_loopsim");
+    let paths: Vec<_> = ["a.rrd", "b.rrd"]
+        .iter()
+        .map(|f| dir.path().join(f))
+        .collect();
+    for p in &paths {
+        let o = Command::new(bin)
+            .args([
+                "run",
+                "scenarios/two_wheel_lqr_kalman.toml",
+                "--out",
+                p.to_str().unwrap(),
+            ])
+            .current_dir(common::repo())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let o = Command::new(bin)
+        .args([
+            "compare",
+            paths[0].to_str().unwrap(),
+            paths[1].to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+}
+
+/// The fuzzy PD's table: zero at rest, odd, full scale at the corners, and a partition of unity
+/// on the input sets.
+#[test]
+fn fuzzy_pd_table_is_odd_and_saturates() {
+    let t = loopsim::control::fuzzy_pd::FuzzyPd::paper_table();
+    assert_eq!(t.infer(0.0, 0.0), 0.0);
+    assert!((t.infer(1.0, 1.0) - 1.0).abs() < 1e-12);
+    assert!((t.infer(-1.0, -1.0) + 1.0).abs() < 1e-12);
+    for (e, de) in [(0.3, 0.1), (0.7, -0.4), (-0.2, 0.9)] {
+        assert!((t.infer(e, de) + t.infer(-e, -de)).abs() < 1e-12);
+    }
+    for z in [-1.0, -0.6, 0.0, 0.25, 1.0] {
+        let sum: f64 = t.input1.iter().map(|s: &Triangle| s.grade(z)).sum();
+        assert!((sum - 1.0).abs() < 1e-12, "{z}: {sum}");
+    }
+}
+
+/// `[loop]` delays on any plant: with a 5 ms actuator delay the plant receives zero for the first
+/// 5 steps and then the commands in order; with a 5 ms sensor delay the LQR's first 6 commands
+/// are equal (they all see the initial state).
+#[test]
+fn loop_delays_hold_back_what_the_plant_gets_and_the_controller_sees() {
+    let base = common::run_quiet(&common::scenario("cart_pendulum_lqr.toml", &[]));
+    let delayed = common::run_quiet(&common::scenario(
+        "cart_pendulum_lqr.toml",
+        &[(
+            "[recording]",
+            "[loop]\nactuator_delay_s = 0.005\n\n[recording]",
+        )],
+    ));
+    for (b, d) in base.traces.iter().zip(&delayed.traces) {
+        assert!(
+            d.inputs[0][..5].iter().all(|u| *u == 0.0),
+            "{:?}",
+            &d.inputs[0][..6]
+        );
+        assert_eq!(d.inputs[0][5], d.commands[0][0]);
+        assert_eq!(b.commands[0][0], d.commands[0][0]);
+    }
+    let sensed = common::run_quiet(&common::scenario(
+        "cart_pendulum_lqr.toml",
+        &[(
+            "[recording]",
+            "[loop]\nsensor_delay_s = 0.005\n\n[recording]",
+        )],
+    ));
+    for t in &sensed.traces {
+        let c = &t.commands[0];
+        assert!(
+            c[..6].iter().all(|u| *u == c[0]) && c[6] != c[0],
+            "{:?}",
+            &c[..7]
+        );
+    }
+}
