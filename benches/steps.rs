@@ -1,4 +1,5 @@
-//! Steps per second of the cart-pendulum plants: rapier physics against the analytic RK4 model.
+//! Steps per second of the cart-pendulum and two-wheel plants: rapier physics against the
+//! analytic RK4 model.
 //! Each iteration advances a freshly built plant by 1000 steps of 1 ms under a constant input.
 
 use std::path::Path;
@@ -10,16 +11,14 @@ use nalgebra::DVector;
 
 const STEPS: u64 = 1000;
 
-fn plants(c: &mut Criterion) {
-    let scenario = Scenario::load(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/cart_pendulum_release.toml"),
-    )
-    .unwrap();
+/// Both plants of `file` (a bundled scenario) under the constant input `u`.
+fn plants_of(c: &mut Criterion, file: &str, group_name: &str, u: f64) {
+    let scenario =
+        Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(file)).unwrap();
     let setup = scenario.build().unwrap();
-    let f = &scenario.file;
-    let settings = f.physics_settings();
-    let u = DVector::from_element(1, 1.0);
-    let mut group = c.benchmark_group("cart_pendulum_1000_steps");
+    let settings = scenario.file.physics_settings();
+    let u = DVector::from_element(1, u);
+    let mut group = c.benchmark_group(group_name);
     group.throughput(Throughput::Elements(STEPS));
     for kind in &setup.plants {
         group.bench_function(kind.name(), |b| {
@@ -36,6 +35,12 @@ fn plants(c: &mut Criterion) {
         });
     }
     group.finish();
+}
+
+fn plants(c: &mut Criterion) {
+    plants_of(c, "cart_pendulum_release.toml", "cart_pendulum_1000_steps", 1.0);
+    // Impulse joints, floor contacts, 16 solver iterations.
+    plants_of(c, "two_wheel_lqr.toml", "two_wheel_1000_steps", 0.01);
 }
 
 criterion_group!(benches, plants);
