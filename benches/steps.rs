@@ -13,8 +13,12 @@ const STEPS: u64 = 1000;
 
 /// Both plants of `file` (a bundled scenario) under the constant input `u`.
 fn plants_of(c: &mut Criterion, file: &str, group_name: &str, u: f64) {
-    let scenario =
-        Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(file)).unwrap();
+    let scenario = Scenario::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios")
+            .join(file),
+    )
+    .unwrap();
     let setup = scenario.build().unwrap();
     let settings = scenario.file.physics_settings();
     let u = DVector::from_element(1, u);
@@ -38,7 +42,12 @@ fn plants_of(c: &mut Criterion, file: &str, group_name: &str, u: f64) {
 }
 
 fn plants(c: &mut Criterion) {
-    plants_of(c, "cart_pendulum_release.toml", "cart_pendulum_1000_steps", 1.0);
+    plants_of(
+        c,
+        "cart_pendulum_release.toml",
+        "cart_pendulum_1000_steps",
+        1.0,
+    );
     // Impulse joints, floor contacts, 16 solver iterations.
     plants_of(c, "two_wheel_lqr.toml", "two_wheel_1000_steps", 0.01);
 }

@@ -403,6 +403,15 @@ impl Scenario {
         };
         positive(f.run.duration_s, &["run", "duration_s"], "the duration (s)")?;
         positive(f.physics.dt_s, &["physics", "dt_s"], "the physics step (s)")?;
+        if let Some(mu) = f.world.floor_friction {
+            if !(mu.is_finite() && mu >= 0.0) {
+                return Err(Error::input(
+                    self.locate(&["world", "floor_friction"]),
+                    format!("world.floor_friction = {mu}: a friction coefficient must be finite and non-negative"),
+                    "rubber on a hard floor is about 1.0",
+                ));
+            }
+        }
         positive(
             f.run.state_bound,
             &["run", "state_bound"],

@@ -118,10 +118,15 @@ impl Sensing {
         let estimate = match &s.kalman {
             None => z,
             Some(k) => {
-                let (xh, sigma) = self.estimate.unwrap_or((z, k.rho_rad2));
-                let (xp, sp) = (xh + h_s * gyro, sigma + k.q_rad2);
-                let g = sp / (sp + k.rho_rad2);
-                let next = (xp + g * (z - xp), (1.0 - g) * sp);
+                // The first sample starts the filter at the accelerometer tilt with variance ρ.
+                let next = match self.estimate {
+                    None => (z, k.rho_rad2),
+                    Some((xh, sigma)) => {
+                        let (xp, sp) = (xh + h_s * gyro, sigma + k.q_rad2);
+                        let g = sp / (sp + k.rho_rad2);
+                        (xp + g * (z - xp), (1.0 - g) * sp)
+                    }
+                };
                 self.estimate = Some(next);
                 next.0
             }

@@ -28,9 +28,10 @@ pub struct Trace {
     pub t_s: Vec<f64>,
     /// states[i][k]: state i at sample k.
     pub states: Vec<Vec<f64>>,
-    /// Controller output before saturation.
+    /// Controller output before saturation, when it was computed.
     pub commands: Vec<Vec<f64>>,
-    /// What the plant applied (after its actuator limits).
+    /// What the plant applied (after its actuator limits and any `[loop]` actuator delay, so
+    /// with a delay it lags `commands`).
     pub inputs: Vec<Vec<f64>>,
     /// Link poses at each recorded sample.
     pub poses: Vec<Vec<(String, Isometry3<f64>)>>,

@@ -121,9 +121,8 @@ fn multibody_contacts_slip_and_impulse_joints_roll() {
 }
 
 /// The paper's tilt Kalman filter on the simulated IMU (gyro noise 5e-3 rad/s, bias 2e-3 rad/s,
-/// accelerometer noise 0.05 m/s²) under the LQR: RMS estimate error 1.12e-2 rad (physics),
-/// 9.5e-3 (analytic), 16 % and 6 % below the raw accelerometer tilt's (1.34e-2, 1.01e-2), which
-/// the body's own accelerations corrupt.
+/// accelerometer noise 0.5 m/s²) under the 1 kHz LQR: RMS estimate error 1.10e-2 rad (physics),
+/// 1.06e-2 (analytic), under a quarter of the raw accelerometer tilt's (5.1e-2).
 #[test]
 fn kalman_estimate_beats_the_accelerometer_tilt() {
     let run = common::run_quiet(&common::scenario("two_wheel_lqr_kalman.toml", &[]));
@@ -140,22 +139,25 @@ fn kalman_estimate_beats_the_accelerometer_tilt() {
         };
         let e_kalman = rms(&mut err.iter().copied());
         let e_acc = rms(&mut acc.iter().zip(est).zip(err).map(|((a, e), r)| a - (e - r)));
-        assert!(e_kalman < 2e-2, "{:?}: {e_kalman}", t.plant);
-        // Measured 1.34e-2 vs 1.12e-2 (physics), 1.01e-2 vs 9.5e-3 (analytic): the filter removes
-        // the noise but not the common error of the start transient, when the body's own
-        // accelerations dominate, nor the gyro bias it integrates.
+        assert!(e_kalman < 1.5e-2, "{:?}: {e_kalman}", t.plant);
+        println!(
+            "{:?}: accelerometer {e_acc:.3e}, Kalman {e_kalman:.3e}",
+            t.plant
+        );
+        // Measured 5.06e-2 vs 1.10e-2 (physics), 5.05e-2 vs 1.06e-2 (analytic): ×4.6; the rest is
+        // the start transient, when the body's own accelerations dominate, and the gyro bias.
         assert!(
-            e_acc > 1.03 * e_kalman,
+            e_acc > 3.0 * e_kalman,
             "{:?}: accelerometer {e_acc} vs Kalman {e_kalman}",
             t.plant
         );
     }
 }
 
-/// The convergence region of the PID (searched over the initial tilt) shrinks with the actuator
-/// delay on both plants: 0.298 / 0.292 rad at 0, 0.288 / 0.284 at 2 ms, 0 at 5 ms (the loop is
-/// unstable). The LQR's physics region is not monotone (0.49, 0.87, 0.49 rad at 0, 2, 5 ms: its
-/// boundary is set by the wheels spinning under saturated torque, not by the loop alone).
+/// The convergence region of the PID at 1 kHz on the Kalman estimate (searched over the initial
+/// tilt up to 1.5 rad) shrinks with the actuator delay on both plants: physics 0.758, 0.684, 0.570
+/// rad and analytic ≥ 1.5 (the scan's end), 0.920, 0.695 at 0, 2, 5 ms. (The fuzzy PD's analytic
+/// region is flat within 3 %, and the LQR loses its region at 2 ms: see the README's table.)
 #[test]
 fn pid_region_shrinks_with_loop_delay() {
     let s = common::scenario("two_wheel_pid.toml", &[]);
@@ -166,7 +168,7 @@ fn pid_region_shrinks_with_loop_delay() {
             delays_s: vec![0.0, 0.002, 0.005],
             band: 0.05,
             step: 0.05,
-            max: 1.0,
+            max: 1.5,
             tol: 4e-3,
         },
     )
@@ -178,8 +180,8 @@ fn pid_region_shrinks_with_loop_delay() {
             .map(|r| r.region)
             .collect();
         assert_eq!(r.len(), 3);
-        assert!(r[0] > 0.25 && r[0] < 0.35, "{plant}: {r:?}");
-        assert!(r[1] <= r[0] + 4e-3 && r[2] < r[1], "{plant}: {r:?}");
+        assert!(r[0] > 0.6 && r[2] > 0.4, "{plant}: {r:?}");
+        assert!(r[1] < r[0] && r[2] < r[1], "{plant}: {r:?}");
     }
 }
 

@@ -128,6 +128,9 @@ impl PhysicsPlant {
         let mut options = UrdfLoaderOptions {
             make_roots_fixed: true,
             enable_joint_collisions: false,
+            // Keep every URDF link a body: joint frames and effort axes are taken from the URDF
+            // `<origin>` of each joint, which merging empty links would re-attach elsewhere.
+            squeeze_empty_fixed_links: false,
             rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
             ..Default::default()
         };
@@ -194,6 +197,19 @@ impl PhysicsPlant {
                 )
             }
             JointBackend::Impulse => {
+                let root = robot.root_link();
+                if let Some(link) = robot
+                    .urdf
+                    .links
+                    .iter()
+                    .find(|l| l.name != root && l.inertial.mass.value <= 0.0)
+                {
+                    return Err(Error::input(
+                        robot.link_location(&link.name),
+                        format!("link `{}` has no mass, which rapier's impulse joints cannot move", link.name),
+                        "give every link but the root a small <inertial> mass, or use [physics] joints = \"multibody\"",
+                    ));
+                }
                 for joint in &robot.urdf.joints {
                     let d = robot.dynamics_of(joint);
                     if d.damping != 0.0 || d.friction != 0.0 {

@@ -288,8 +288,9 @@ fn log_all(
 }
 
 /// The viewer layout every loopsim recording carries: the 3-D scene beside one time-series panel
-/// per state overlaying physics and analytic model, the inputs (commanded and applied), and the
-/// physics − analytic differences.
+/// per state overlaying physics, analytic model and any sensor estimate of it, the inputs
+/// (commanded and applied), the physics − analytic differences, controller signals, and sensor
+/// readings with contact slip.
 pub fn blueprint(layout: &Layout) -> rerun::blueprint::Blueprint {
     use rerun::blueprint::{
         Blueprint, ContainerLike, Grid, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
@@ -302,6 +303,8 @@ pub fn blueprint(layout: &Layout) -> rerun::blueprint::Blueprint {
                 .with_contents([
                     format!("/series/physics/state/{s}"),
                     format!("/series/analytic/state/{s}"),
+                    // A sensor estimate of this state (`[sensors]`), overlaid on the truth.
+                    format!("/series/*/sensors/{s}_estimate"),
                 ])
                 .into()
         })
@@ -314,6 +317,11 @@ pub fn blueprint(layout: &Layout) -> rerun::blueprint::Blueprint {
     panels.push(
         TimeSeriesView::new("controller signals")
             .with_contents(["/series/*/controller/**"])
+            .into(),
+    );
+    panels.push(
+        TimeSeriesView::new("sensors and contacts")
+            .with_contents(["/series/*/sensors/**", "/series/*/plant/**"])
             .into(),
     );
     let inputs = TimeSeriesView::new("inputs (command, applied)")

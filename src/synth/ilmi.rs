@@ -500,11 +500,13 @@ pub fn ilmi(
             slack: tf,
         });
         gains = g;
-        if last_t - tf < STALL * tf.abs().max(pr.margin) {
+        // Below −margin the next P-step certifies these gains: no stall to report.
+        if tf >= -pr.margin && last_t - tf < STALL * tf.abs().max(pr.margin) {
             return Err(fail(
                 format!(
-                    "the slack stalled at {tf:.3e} ≥ 0 (W ⪯ t I needs t < 0); try a larger γ, \
-                     narrower affine intervals, a smaller perturbation or other initial gains"
+                    "the slack stalled at {tf:.3e} (W ⪯ t I needs t < −{:.0e}); try a larger γ, \
+                     narrower affine intervals, a smaller perturbation or other initial gains",
+                    pr.margin
                 ),
                 &steps,
                 &gains,
