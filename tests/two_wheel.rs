@@ -301,3 +301,37 @@ fn loop_delays_hold_back_what_the_plant_gets_and_the_controller_sees() {
         );
     }
 }
+
+/// Bad values in the new sections are located errors naming the key and what to do.
+#[test]
+fn bad_sensor_loop_and_floor_values_are_located_errors() {
+    let cases: [(&str, &str, &str); 5] = [
+        ("rho_rad2 = 2.6e-3", "rho_rad2 = -1.0", "must be variances"),
+        (
+            "[recording]",
+            "[loop]\nactuator_delay_s = 0.001\nactuator_delay_samples = 2\n\n[recording]",
+            "both actuator_delay_s and actuator_delay_samples",
+        ),
+        (
+            "[recording]",
+            "[loop]\nsensor_delay_s = 0.0015\n\n[recording]",
+            "whole multiple of the physics step",
+        ),
+        ("state = \"tilt\"", "state = \"tilted\"", "unknown state `tilted`"),
+        ("floor_friction = 1.0", "floor_friction = -2.0", "finite and non-negative"),
+    ];
+    let path = common::repo().join("scenarios/two_wheel_pid.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    for (from, to, want) in cases {
+        assert!(text.contains(from), "{from}");
+        let err = match loopsim::scenario::Scenario::parse(&path, text.replacen(from, to, 1)) {
+            Ok(s) => s.build().err().expect("accepted a bad value"),
+            Err(e) => e,
+        };
+        let msg = err.to_string();
+        assert!(
+            msg.contains(want) && msg.contains("two_wheel_pid.toml:") && msg.contains("help:"),
+            "{msg}"
+        );
+    }
+}
