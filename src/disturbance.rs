@@ -37,6 +37,41 @@ pub enum Signal {
         amplitude: f64,
         frequency_hz: f64,
     },
+    /// The output d = V w of an exosystem ẇ = W w from w(0) = `w0` (seed 004's disturbance
+    /// model: constants, ramps, sinusoids and their combinations), integrated by RK4 at the
+    /// physics step.
+    Exosystem {
+        joint: String,
+        w: Vec<Vec<f64>>,
+        v: Vec<f64>,
+        w0: Vec<f64>,
+    },
+}
+
+/// An exosystem's W (n × n), V (1 × n) and w(0).
+pub type Exosystem = (nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>, DVector<f64>);
+
+/// W, V and w0 of an exosystem as matrices, or what is wrong with them.
+pub fn exosystem_matrices(w: &[Vec<f64>], v: &[f64], w0: &[f64]) -> Result<Exosystem, String> {
+    let n = w.len();
+    if n == 0 || w.iter().any(|r| r.len() != n) || v.len() != n || w0.len() != n {
+        return Err(format!(
+            "the exosystem needs a square W (here {n} rows), and V and w0 with one entry per row"
+        ));
+    }
+    if w.iter()
+        .flatten()
+        .chain(v)
+        .chain(w0)
+        .any(|x| !x.is_finite())
+    {
+        return Err("W, V and w0 must be finite".into());
+    }
+    Ok((
+        nalgebra::DMatrix::from_fn(n, n, |i, j| w[i][j]),
+        nalgebra::DMatrix::from_row_slice(1, n, v),
+        DVector::from_column_slice(w0),
+    ))
 }
 
 /// Where a disturbance acts.
@@ -63,7 +98,9 @@ impl Signal {
             Signal::White { .. } => {
                 Err("give exactly one of `joint` (a force) and `state` (a state jump E)".into())
             }
-            Signal::Step { joint, .. } | Signal::Sine { joint, .. } => Ok(Target::Joint(joint)),
+            Signal::Step { joint, .. }
+            | Signal::Sine { joint, .. }
+            | Signal::Exosystem { joint, .. } => Ok(Target::Joint(joint)),
         }
     }
 
@@ -96,6 +133,9 @@ impl Signal {
                 if !(ok(*amplitude) && ok(*frequency_hz)) {
                     return Err("amplitude and frequency_hz must be finite".into());
                 }
+            }
+            Signal::Exosystem { w, v, w0, .. } => {
+                exosystem_matrices(w, v, w0)?;
             }
         }
         Ok(())
@@ -169,6 +209,21 @@ impl Disturbance {
                     .collect(),
                 1,
             ),
+            Signal::Exosystem { w, v, w0, .. } => {
+                let (wm, vm, mut state) =
+                    exosystem_matrices(w, v, w0).expect("checked before sampling");
+                let mut out = Vec::with_capacity(steps + 1);
+                for _ in 0..=steps {
+                    out.push((&vm * &state)[0]);
+                    let f = |x: &DVector<f64>| &wm * x;
+                    let k1 = f(&state);
+                    let k2 = f(&(&state + &k1 * (dt_s / 2.0)));
+                    let k3 = f(&(&state + &k2 * (dt_s / 2.0)));
+                    let k4 = f(&(&state + &k3 * dt_s));
+                    state += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt_s / 6.0);
+                }
+                (out, 1)
+            }
         };
         Self {
             channel,

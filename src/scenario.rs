@@ -52,11 +52,26 @@ pub struct ScenarioFile {
     pub disturbance: Option<crate::disturbance::Signal>,
     /// Model perturbations (ΔA(t), a delayed state) of the analytic plant.
     pub perturbation: Option<crate::perturbation::PerturbationSection>,
+    /// A disturbance observer around the controller (seed 004): u = κ(x) − V ŵ.
+    pub disturbance_observer: Option<ObserverSection>,
     /// A simulated IMU and tilt filter between the plant and the controller.
     pub sensors: Option<crate::sensing::SensorsSection>,
     /// Delays in the loop, for any plant and controller.
     #[serde(default, rename = "loop")]
     pub loop_delays: LoopSection,
+}
+
+/// `[disturbance_observer]`: the exosystem ẇ = W w, d₁ = V w that the observer assumes for a
+/// disturbance matched with the (first) input, its initial estimate, and the Kalman weights on
+/// [x; w] and on the measured state.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ObserverSection {
+    pub w: Vec<Vec<f64>>,
+    pub v: Vec<f64>,
+    pub w0_hat: Vec<f64>,
+    pub qw_diag: Vec<f64>,
+    pub rv_diag: Vec<f64>,
 }
 
 /// `[loop]`: a sensor delay (the controller sees the state measured this long ago) and an
@@ -895,6 +910,10 @@ impl Scenario {
             None => None,
             Some(p) => Some(self.perturbation(p, model.as_ref(), &plants)?),
         };
+        let controller = match &f.disturbance_observer {
+            None => controller,
+            Some(o) => self.observer(o, model.as_ref(), controller)?,
+        };
         let sensing = f
             .sensors
             .as_ref()
@@ -926,6 +945,48 @@ impl Scenario {
             sensor_delay_steps,
             actuator_delay_steps,
         })
+    }
+
+    /// Wraps `inner` in the disturbance observer of `[disturbance_observer]`, designed on the
+    /// model's linearisation at the origin.
+    fn observer(
+        &self,
+        o: &ObserverSection,
+        model: &dyn Model,
+        inner: Box<dyn Controller>,
+    ) -> Result<Box<dyn Controller>> {
+        let at = self.locate(&["disturbance_observer"]);
+        let (w, v1, w0) =
+            crate::disturbance::exosystem_matrices(&o.w, &o.v, &o.w0_hat).map_err(|why| {
+                Error::input(at.clone(), why, "W is n×n; v and w0_hat have n entries")
+            })?;
+        let (n, m, nw) = (model.state_dim(), model.input_dim(), w.nrows());
+        let diag = |d: &[f64], len: usize, key: &str| -> Result<DMatrix<f64>> {
+            if d.len() != len || d.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
+                return Err(Error::input(
+                    self.locate(&["disturbance_observer", key]),
+                    format!("{key} needs {len} positive entries"),
+                    format!(
+                        "{key}: one weight per {}",
+                        if key == "qw_diag" {
+                            "state of [x; w]"
+                        } else {
+                            "state"
+                        }
+                    ),
+                ));
+            }
+            Ok(DMatrix::from_diagonal(&DVector::from_column_slice(d)))
+        };
+        let qw = diag(&o.qw_diag, n + nw, "qw_diag")?;
+        let rv = diag(&o.rv_diag, n, "rv_diag")?;
+        // The disturbance acts with the first input.
+        let mut v = DMatrix::zeros(m, nw);
+        v.row_mut(0).copy_from(&v1.row(0));
+        let (a, b) = crate::models::linearize(model, &DVector::zeros(n), &DVector::zeros(m));
+        Ok(Box::new(crate::control::dob::DisturbanceObserver::design(
+            inner, &a, &b, &w, &v, w0, &qw, &rv,
+        )?))
     }
 
     /// Resolves `[sensors]` to state indices and checks its numbers.

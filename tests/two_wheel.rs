@@ -317,8 +317,16 @@ fn bad_sensor_loop_and_floor_values_are_located_errors() {
             "[loop]\nsensor_delay_s = 0.0015\n\n[recording]",
             "whole multiple of the physics step",
         ),
-        ("state = \"tilt\"", "state = \"tilted\"", "unknown state `tilted`"),
-        ("floor_friction = 1.0", "floor_friction = -2.0", "finite and non-negative"),
+        (
+            "state = \"tilt\"",
+            "state = \"tilted\"",
+            "unknown state `tilted`",
+        ),
+        (
+            "floor_friction = 1.0",
+            "floor_friction = -2.0",
+            "finite and non-negative",
+        ),
     ];
     let path = common::repo().join("scenarios/two_wheel_pid.toml");
     let text = std::fs::read_to_string(&path).unwrap();

@@ -1,5 +1,6 @@
 //! Controllers: sampled laws u = κ(t, x) that know nothing of the plant they drive.
 
+pub mod dob;
 pub mod fuzzy_pd;
 pub mod lqr;
 pub mod open_loop;

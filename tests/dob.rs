@@ -1,0 +1,97 @@
+//! Seed 004's disturbance observer on the rapier cart-pendulum: an exosystem push on the cart,
+//! the composite observer's estimate of it, and the regulation with and without the observer.
+
+mod common;
+
+use loopsim::sim::Trace;
+
+fn rms_after(v: &[f64], t: &[f64], from_s: f64) -> f64 {
+    let e: Vec<f64> = v
+        .iter()
+        .zip(t)
+        .filter(|(_, t)| **t >= from_s)
+        .map(|(v, _)| *v)
+        .collect();
+    (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt()
+}
+
+fn state(t: &Trace, name: &str) -> Vec<f64> {
+    t.states[t.state_names.iter().position(|n| n == name).unwrap()].clone()
+}
+
+/// The exosystem's sampled output is the closed form: ẇ₁ = −6 w₂, ẇ₂ = 4 w₁ gives
+/// w₂(t) = w₂(0) cos ωt + (4 w₁(0)/ω) sin ωt with ω = √24, and d = 4 w₂ + w₃.
+#[test]
+fn exosystem_push_matches_its_closed_form() {
+    let run = common::run_quiet(&common::scenario("cart_pendulum_push.toml", &[]));
+    let t = &run.traces[0];
+    let w = 24f64.sqrt();
+    let worst = t
+        .t_s
+        .iter()
+        .zip(&t.disturbance)
+        .map(|(s, d)| (d - (4.0 * ((w * s).cos() + 8.0 / w * (w * s).sin()) + 3.0)).abs())
+        .fold(0.0, f64::max);
+    // RK4 at 1 ms over 10 s: measured 2e-10 N.
+    assert!(worst < 1e-8, "{worst}");
+}
+
+/// Under the push (±7.7 N at 0.78 Hz on a 3 N bias), the LQR alone lets the cart drift to
+/// x = −1.80 m with the pole leaning 0.136 rad; with the observer the final |x| is 1.9e-3 m and
+/// the RMS of x over the last 5 s falls by a factor above 100 on both plants. The estimate d̂₁
+/// tracks the applied force to RMS 0.15 N after 0.5 s (2 % of its amplitude; most of it the
+/// 100 Hz hold of a force that changes by 0.38 N per period).
+#[test]
+fn observer_estimates_the_push_and_cancels_it() {
+    let without = common::run_quiet(&common::scenario("cart_pendulum_push.toml", &[]));
+    let with = common::run_quiet(&common::scenario("cart_pendulum_push_dob.toml", &[]));
+    for (a, b) in without.traces.iter().zip(&with.traces) {
+        assert_eq!(a.plant, b.plant);
+        let (xa, xb) = (
+            rms_after(&state(a, "x"), &a.t_s, 5.0),
+            rms_after(&state(b, "x"), &b.t_s, 5.0),
+        );
+        let (ta, tb) = (
+            rms_after(&state(a, "theta"), &a.t_s, 5.0),
+            rms_after(&state(b, "theta"), &b.t_s, 5.0),
+        );
+        assert!(
+            xb * 100.0 < xa && tb * 10.0 < ta,
+            "{:?}: x {xa} → {xb}, θ {ta} → {tb}",
+            a.plant
+        );
+        let (_, d_hat) = b.signals.iter().find(|(n, _)| n == "d_hat1").unwrap();
+        let err: Vec<f64> = d_hat
+            .iter()
+            .zip(&b.disturbance)
+            .map(|(e, d)| e - d)
+            .collect();
+        let e = rms_after(&err, &b.t_s, 0.5);
+        assert!(e < 0.25, "{:?}: estimate RMS error {e} N", b.plant);
+    }
+}
+
+/// A malformed exosystem is a located error.
+#[test]
+fn a_malformed_exosystem_is_rejected() {
+    let path = common::repo().join("scenarios/cart_pendulum_push_dob.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    for (from, to) in [
+        ("v = [0.0, 4.0, 1.0]\nw0 = ", "v = [0.0, 4.0]\nw0 = "),
+        ("w0_hat = [0.0, 0.0, 0.0]", "w0_hat = [0.0, 0.0]"),
+        (
+            "rv_diag = [1e-6, 1e-6, 1e-6, 1e-6]",
+            "rv_diag = [1e-6, 1e-6, 0.0, 1e-6]",
+        ),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let err = loopsim::scenario::Scenario::parse(&path, text.replacen(from, to, 1))
+            .and_then(|s| s.build().map(|_| ()))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("cart_pendulum_push_dob.toml:") && err.contains("help:"),
+            "{err}"
+        );
+    }
+}
