@@ -46,6 +46,23 @@ pub enum Signal {
         v: Vec<f64>,
         w0: Vec<f64>,
     },
+    /// Seed 004's T-S disturbance model: ẇ = Σⱼ hⱼ Wⱼ w, d = Σⱼ hⱼ Vⱼ w, the weights hⱼ from
+    /// `memberships` on the exosystem state w[`premise`] (0-based).
+    TsExosystem {
+        joint: String,
+        rules: Vec<ExoRule>,
+        premise: usize,
+        memberships: crate::fuzzy::membership::Memberships,
+        w0: Vec<f64>,
+    },
+}
+
+/// One rule of a T-S exosystem.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ExoRule {
+    pub w: Vec<Vec<f64>>,
+    pub v: Vec<f64>,
 }
 
 /// An exosystem's W (n × n), V (1 × n) and w(0).
@@ -100,7 +117,8 @@ impl Signal {
             }
             Signal::Step { joint, .. }
             | Signal::Sine { joint, .. }
-            | Signal::Exosystem { joint, .. } => Ok(Target::Joint(joint)),
+            | Signal::Exosystem { joint, .. }
+            | Signal::TsExosystem { joint, .. } => Ok(Target::Joint(joint)),
         }
     }
 
@@ -136,6 +154,31 @@ impl Signal {
             }
             Signal::Exosystem { w, v, w0, .. } => {
                 exosystem_matrices(w, v, w0)?;
+            }
+            Signal::TsExosystem {
+                rules,
+                premise,
+                memberships,
+                w0,
+                ..
+            } => {
+                if rules.is_empty() || memberships.rules() != rules.len() {
+                    return Err(format!(
+                        "{} rules and {} memberships: give one membership per rule",
+                        rules.len(),
+                        memberships.rules()
+                    ));
+                }
+                memberships.check()?;
+                for r in rules {
+                    exosystem_matrices(&r.w, &r.v, w0)?;
+                }
+                if *premise >= w0.len() {
+                    return Err(format!(
+                        "premise = {premise} is not an index of w (0..{})",
+                        w0.len()
+                    ));
+                }
             }
         }
         Ok(())
@@ -216,6 +259,37 @@ impl Disturbance {
                 for _ in 0..=steps {
                     out.push((&vm * &state)[0]);
                     let f = |x: &DVector<f64>| &wm * x;
+                    let k1 = f(&state);
+                    let k2 = f(&(&state + &k1 * (dt_s / 2.0)));
+                    let k3 = f(&(&state + &k2 * (dt_s / 2.0)));
+                    let k4 = f(&(&state + &k3 * dt_s));
+                    state += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt_s / 6.0);
+                }
+                (out, 1)
+            }
+            Signal::TsExosystem {
+                rules,
+                premise,
+                memberships,
+                w0,
+                ..
+            } => {
+                let mats: Vec<Exosystem> = rules
+                    .iter()
+                    .map(|r| exosystem_matrices(&r.w, &r.v, w0).expect("checked before sampling"))
+                    .collect();
+                let blend = |x: &DVector<f64>| -> (DVector<f64>, f64) {
+                    let h = memberships.weights(x[*premise]);
+                    mats.iter().zip(h).fold(
+                        (DVector::zeros(x.len()), 0.0),
+                        |(dw, d), ((wm, vm, _), h)| (dw + wm * x * h, d + (vm * x)[0] * h),
+                    )
+                };
+                let mut state = DVector::from_column_slice(w0);
+                let mut out = Vec::with_capacity(steps + 1);
+                for _ in 0..=steps {
+                    out.push(blend(&state).1);
+                    let f = |x: &DVector<f64>| blend(x).0;
                     let k1 = f(&state);
                     let k2 = f(&(&state + &k1 * (dt_s / 2.0)));
                     let k3 = f(&(&state + &k2 * (dt_s / 2.0)));

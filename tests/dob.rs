@@ -95,3 +95,69 @@ fn a_malformed_exosystem_is_rejected() {
         );
     }
 }
+
+/// A T-S exosystem whose rules are all the same is that exosystem (the memberships only blend).
+#[test]
+fn a_ts_exosystem_of_equal_rules_is_its_rule() {
+    use loopsim::disturbance::{Disturbance, ExoRule, Signal};
+    use loopsim::fuzzy::membership::Memberships;
+    let w = vec![vec![0.0, -6.0], vec![4.0, 0.0]];
+    let one = Signal::Exosystem {
+        joint: "j".into(),
+        w: w.clone(),
+        v: vec![0.0, 4.0],
+        w0: vec![2.0, 1.0],
+    };
+    let ts = Signal::TsExosystem {
+        joint: "j".into(),
+        rules: vec![
+            ExoRule {
+                w: w.clone(),
+                v: vec![0.0, 4.0],
+            },
+            ExoRule {
+                w,
+                v: vec![0.0, 4.0],
+            },
+        ],
+        premise: 0,
+        memberships: Memberships::Gaussian {
+            centers: vec![1.2, 1.0],
+            sigmas: vec![0.5f64.sqrt(), 1.0],
+        },
+        w0: vec![2.0, 1.0],
+    };
+    let ch = || loopsim::disturbance::Channel::Joint(0);
+    let (a, b) = (
+        Disturbance::sample(&one, ch(), 5000, 1e-3),
+        Disturbance::sample(&ts, ch(), 5000, 1e-3),
+    );
+    let worst = a
+        .values
+        .iter()
+        .zip(&b.values)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-12, "{worst}");
+}
+
+/// Seed 004's two-rule T-S push (W₁ decaying, W₂ oscillating, blended on w₁) against an observer
+/// that models one rule (W₂ and a constant): the Kalman gain's trust in the model is low enough
+/// that the estimate still tracks, to RMS 0.065 N after 0.5 s (push between −5.1 and 4.0 N), and
+/// ∫xᵀx/∫d² is 8.5e-6 against 1.57e-2 for the LQR alone.
+#[test]
+fn one_rule_observer_tracks_the_ts_push() {
+    let run = common::run_quiet(&common::scenario("cart_pendulum_push_ts_dob.toml", &[]));
+    for t in &run.traces {
+        let (_, d_hat) = t.signals.iter().find(|(n, _)| n == "d_hat1").unwrap();
+        let err: Vec<f64> = d_hat
+            .iter()
+            .zip(&t.disturbance)
+            .map(|(e, d)| e - d)
+            .collect();
+        let e = rms_after(&err, &t.t_s, 0.5);
+        assert!(e < 0.12, "{:?}: {e}", t.plant);
+        let a = loopsim::metrics::attenuation(t).unwrap();
+        assert!(a < 1e-4, "{:?}: {a}", t.plant);
+    }
+}
