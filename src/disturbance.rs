@@ -194,6 +194,28 @@ pub enum Channel {
     State(DVector<f64>),
 }
 
+/// The output d of an exosystem ẇ = field(w).0, d = field(w).1 from `w0`, at each of `steps + 1`
+/// physics steps (RK4, the field held between stages).
+fn exosystem_output(
+    field: impl Fn(&DVector<f64>) -> (DVector<f64>, f64),
+    w0: DVector<f64>,
+    steps: usize,
+    dt_s: f64,
+) -> Vec<f64> {
+    let mut state = w0;
+    let mut out = Vec::with_capacity(steps + 1);
+    for _ in 0..=steps {
+        out.push(field(&state).1);
+        let f = |x: &DVector<f64>| field(x).0;
+        let k1 = f(&state);
+        let k2 = f(&(&state + &k1 * (dt_s / 2.0)));
+        let k3 = f(&(&state + &k2 * (dt_s / 2.0)));
+        let k4 = f(&(&state + &k3 * dt_s));
+        state += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt_s / 6.0);
+    }
+    out
+}
+
 /// A disturbance ready to apply: its value at every physics step of a run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Disturbance {
@@ -253,19 +275,12 @@ impl Disturbance {
                 1,
             ),
             Signal::Exosystem { w, v, w0, .. } => {
-                let (wm, vm, mut state) =
+                let (wm, vm, state) =
                     exosystem_matrices(w, v, w0).expect("checked before sampling");
-                let mut out = Vec::with_capacity(steps + 1);
-                for _ in 0..=steps {
-                    out.push((&vm * &state)[0]);
-                    let f = |x: &DVector<f64>| &wm * x;
-                    let k1 = f(&state);
-                    let k2 = f(&(&state + &k1 * (dt_s / 2.0)));
-                    let k3 = f(&(&state + &k2 * (dt_s / 2.0)));
-                    let k4 = f(&(&state + &k3 * dt_s));
-                    state += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt_s / 6.0);
-                }
-                (out, 1)
+                (
+                    exosystem_output(|x| (&wm * x, (&vm * x)[0]), state, steps, dt_s),
+                    1,
+                )
             }
             Signal::TsExosystem {
                 rules,
@@ -285,18 +300,10 @@ impl Disturbance {
                         |(dw, d), ((wm, vm, _), h)| (dw + wm * x * h, d + (vm * x)[0] * h),
                     )
                 };
-                let mut state = DVector::from_column_slice(w0);
-                let mut out = Vec::with_capacity(steps + 1);
-                for _ in 0..=steps {
-                    out.push(blend(&state).1);
-                    let f = |x: &DVector<f64>| blend(x).0;
-                    let k1 = f(&state);
-                    let k2 = f(&(&state + &k1 * (dt_s / 2.0)));
-                    let k3 = f(&(&state + &k2 * (dt_s / 2.0)));
-                    let k4 = f(&(&state + &k3 * dt_s));
-                    state += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt_s / 6.0);
-                }
-                (out, 1)
+                (
+                    exosystem_output(blend, DVector::from_column_slice(w0), steps, dt_s),
+                    1,
+                )
             }
         };
         Self {

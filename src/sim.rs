@@ -126,6 +126,29 @@ impl Trace {
         );
     }
 
+    /// Records the sample at which the run stops, and why.
+    #[allow(clippy::too_many_arguments)]
+    fn stop(
+        &mut self,
+        t: f64,
+        step: usize,
+        reason: String,
+        x: &DVector<f64>,
+        cmd: &DVector<f64>,
+        applied: &DVector<f64>,
+        plant: &dyn Plant,
+        controller: &dyn Controller,
+        sensing: Option<&Sensing>,
+        d: Option<f64>,
+    ) {
+        self.push_sample(t, x, cmd, applied, plant, controller, sensing, d);
+        self.divergence = Some(Divergence {
+            time_s: t,
+            step,
+            reason,
+        });
+    }
+
     /// The last recorded state.
     pub fn final_state(&self) -> Vec<f64> {
         self.states
@@ -210,8 +233,10 @@ pub fn run_loop(
             } else {
                 format!("{} became {}", trace.state_names[i], x[i])
             };
-            trace.push_sample(
+            trace.stop(
                 t,
+                k,
+                why,
                 &x,
                 &cmd,
                 &applied,
@@ -220,11 +245,6 @@ pub fn run_loop(
                 sensing.as_ref(),
                 dk,
             );
-            trace.divergence = Some(Divergence {
-                time_s: t,
-                step: k,
-                reason: why,
-            });
             return trace;
         }
         if k == opts.steps {
@@ -259,8 +279,14 @@ pub fn run_loop(
             };
             cmd = controller.update(t, &measured);
             if let Some(i) = cmd.iter().position(|v| !v.is_finite()) {
-                trace.push_sample(
+                let why = format!(
+                    "the controller produced a non-finite input {} = {}",
+                    trace.input_names[i], cmd[i]
+                );
+                trace.stop(
                     t,
+                    k,
+                    why,
                     &x,
                     &cmd,
                     &applied,
@@ -269,21 +295,15 @@ pub fn run_loop(
                     sensing.as_ref(),
                     dk,
                 );
-                trace.divergence = Some(Divergence {
-                    time_s: t,
-                    step: k,
-                    reason: format!(
-                        "the controller produced a non-finite input {} = {}",
-                        trace.input_names[i], cmd[i]
-                    ),
-                });
                 return trace;
             }
         }
         if let Some(dx) = disturbance.and_then(|d| d.jump(k)) {
             if let Err(why) = plant.jump_state(&dx) {
-                trace.push_sample(
+                trace.stop(
                     t,
+                    k,
+                    why,
                     &x,
                     &cmd,
                     &applied,
@@ -292,11 +312,6 @@ pub fn run_loop(
                     sensing.as_ref(),
                     dk,
                 );
-                trace.divergence = Some(Divergence {
-                    time_s: t,
-                    step: k,
-                    reason: why,
-                });
                 return trace;
             }
         }
