@@ -141,14 +141,17 @@ fn default_band() -> f64 {
 pub enum ModelKind {
     CartPendulum,
     TwoWheelPendulum,
+    TsPlant,
 }
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSection {
     pub kind: ModelKind,
-    /// The URDF, relative to the scenario file.
-    pub urdf: PathBuf,
+    /// The URDF, relative to the scenario file (every kind but `ts_plant`).
+    pub urdf: Option<PathBuf>,
+    /// `ts_plant`: the plant as T-S matrices (no URDF; analytic plant only).
+    pub ts: Option<crate::models::ts_plant::TsPlantSection>,
     /// Two-wheel pendulum: how the motor torque enters the analytic model (`reaction`, what a
     /// motor between body and wheel does, or the paper's `paper`).
     pub variant: Option<crate::models::two_wheel_pendulum::Variant>,
@@ -322,6 +325,16 @@ pub enum ControllerSection {
         error_scale: f64,
         rate_scale: f64,
         output_scale: f64,
+    },
+    /// Seed 004's composite DOB-PI for a `ts_plant`: u = −d̂₁ − Σ ĥ_b K_b [x̂; ∫(y − y_d)], gains
+    /// from the synthesis layer's LMIs with the given decay rates.
+    TsDobPi {
+        period_s: f64,
+        y_d: f64,
+        x0_hat: Vec<f64>,
+        w0_hat: Vec<f64>,
+        controller_decay_per_s: f64,
+        observer_decay_per_s: f64,
     },
     /// A constant input (zeros for a passive release).
     Constant {
@@ -515,19 +528,61 @@ impl Scenario {
             | ControllerSection::Pdc { period_s, .. }
             | ControllerSection::Pid { period_s, .. }
             | ControllerSection::FuzzyPd { period_s, .. }
+            | ControllerSection::TsDobPi { period_s, .. }
             | ControllerSection::Constant { period_s, .. } => *period_s,
         }
     }
 
     /// The URDF path, resolved relative to the scenario file.
-    pub fn urdf_path(&self) -> PathBuf {
-        normalize(
-            &self
-                .path
-                .parent()
-                .unwrap_or(Path::new("."))
-                .join(&self.file.model.urdf),
-        )
+    pub fn urdf_path(&self) -> Option<PathBuf> {
+        self.file
+            .model
+            .urdf
+            .as_ref()
+            .map(|u| normalize(&self.path.parent().unwrap_or(Path::new(".")).join(u)))
+    }
+
+    /// The robot: the URDF, or for a `ts_plant` an empty one (a single `world` link).
+    fn robot(&self) -> Result<RobotDescription> {
+        let m = &self.file.model;
+        match (m.kind, self.urdf_path(), &m.ts) {
+            (ModelKind::TsPlant, None, Some(_)) => RobotDescription::from_source(
+                &self.path,
+                "<robot name=\"ts_plant\"><link name=\"world\"/></robot>".into(),
+            ),
+            (ModelKind::TsPlant, _, _) => Err(Error::input(
+                self.locate(&["model"]),
+                "a ts_plant has its matrices in [model.ts] and no URDF",
+                "remove `urdf` and give [model.ts] (rules, c, memberships, disturbance)",
+            )),
+            (_, Some(_), Some(_)) => Err(Error::input(
+                self.locate(&["model", "ts"]),
+                "[model.ts] applies to kind = \"ts_plant\" only",
+                "remove it",
+            )),
+            (_, None, _) => Err(Error::input(
+                self.locate(&["model"]),
+                "the model needs its URDF",
+                "add urdf = \"../urdf/<robot>.urdf\" (relative to the scenario)",
+            )),
+            (_, Some(urdf_path), None) => RobotDescription::load(&urdf_path).map_err(|e| match e {
+                Error::Io {
+                    action,
+                    path,
+                    source,
+                    ..
+                } => Error::Io {
+                    action,
+                    path,
+                    help: Some(format!(
+                        "the scenario names it at {}; paths are relative to the scenario file",
+                        self.locate(&["model", "urdf"])
+                    )),
+                    source,
+                },
+                other => other,
+            }),
+        }
     }
 
     /// The display name of the scenario.
@@ -541,25 +596,7 @@ impl Scenario {
 
     /// Loads the URDF, builds the model and designs the controller.
     pub fn build(&self) -> Result<Setup> {
-        let urdf_path = self.urdf_path();
-        let robot = RobotDescription::load(&urdf_path).map_err(|e| match e {
-            Error::Io {
-                action,
-                path,
-                source,
-                ..
-            } => Error::Io {
-                action,
-                path,
-                help: Some(format!(
-                    "the scenario names it at {}; paths are relative to the scenario file",
-                    self.locate(&["model", "urdf"])
-                )),
-                source,
-            },
-            other => other,
-        })?;
-        let robot = Arc::new(robot);
+        let robot = Arc::new(self.robot()?);
         let model: Arc<dyn Model> = match self.file.model.kind {
             ModelKind::CartPendulum => Arc::new(CartPendulum::from_urdf(
                 &robot,
@@ -570,6 +607,20 @@ impl Scenario {
                 self.file.world.gravity_m_s2,
                 self.file.model.variant.unwrap_or_default(),
             )?),
+            ModelKind::TsPlant => {
+                let ts = self.file.model.ts.as_ref().expect("checked by robot()");
+                let plant = crate::models::ts_plant::TsPlant::from_section(ts).map_err(|why| {
+                    Error::input(
+                        self.locate(&["model", "ts"]),
+                        why,
+                        "see the README's ts_plant section",
+                    )
+                })?;
+                let plants: Vec<PlantKind> =
+                    self.file.run.plants.iter().map(|p| p.kind()).collect();
+                self.analytic_only(&plants, &["run", "plants"], "a T-S matrix plant")?;
+                Arc::new(plant)
+            }
         };
         if self.file.model.variant.is_some() && self.file.model.kind != ModelKind::TwoWheelPendulum
         {
@@ -579,7 +630,13 @@ impl Scenario {
                 "remove it",
             ));
         }
-        let x0 = self.state_from_names(model.as_ref(), &self.file.initial, &["initial"])?;
+        let mut x0 = self.state_from_names(model.as_ref(), &self.file.initial, &["initial"])?;
+        let defaults = model.default_state();
+        for (i, name) in model.layout().state_names().iter().enumerate() {
+            if !self.file.initial.contains_key(name) {
+                x0[i] = defaults[i];
+            }
+        }
         let f = &self.file;
         let controller: Box<dyn Controller> = match &f.controller {
             ControllerSection::Lqr {
@@ -817,6 +874,64 @@ impl Scenario {
                     [*error_scale, *rate_scale, *output_scale],
                     model.input_dim(),
                 ))
+            }
+            ControllerSection::TsDobPi {
+                period_s,
+                y_d,
+                x0_hat,
+                w0_hat,
+                controller_decay_per_s,
+                observer_decay_per_s,
+            } => {
+                let Some(ts) = f
+                    .model
+                    .ts
+                    .as_ref()
+                    .filter(|_| f.model.kind == ModelKind::TsPlant)
+                else {
+                    return Err(Error::input(
+                        self.locate(&["controller", "kind"]),
+                        "ts_dob_pi needs a ts_plant model (its rules and disturbance model)",
+                        "set [model] kind = \"ts_plant\" with [model.ts]",
+                    ));
+                };
+                let plant = crate::models::ts_plant::TsPlant::from_section(ts)
+                    .expect("built above as the model");
+                let (n, nw) = (plant.n(), plant.nw());
+                if x0_hat.len() != n || w0_hat.len() != nw {
+                    return Err(Error::input(
+                        self.locate(&["controller"]),
+                        format!("x0_hat needs {n} entries and w0_hat {nw}"),
+                        "the observer's initial estimates of x and w",
+                    ));
+                }
+                for (v, key) in [
+                    (*controller_decay_per_s, "controller_decay_per_s"),
+                    (*observer_decay_per_s, "observer_decay_per_s"),
+                ] {
+                    if !(v.is_finite() && v >= 0.0) {
+                        return Err(Error::input(
+                            self.locate(&["controller", key]),
+                            format!("{key} = {v} must be a non-negative decay rate (1/s)"),
+                            "closed-loop eigenvalues are placed left of −decay",
+                        ));
+                    }
+                }
+                let z0 =
+                    DVector::from_iterator(n + nw, x0_hat.iter().chain(w0_hat.iter()).copied());
+                let c = crate::control::ts_dob_pi::TsDobPi::design(
+                    plant,
+                    *period_s,
+                    *y_d,
+                    z0,
+                    *controller_decay_per_s,
+                    *observer_decay_per_s,
+                )
+                .map_err(|e| Error::Design {
+                    message: format!("the DOB-PI LMIs failed: {e}"),
+                    help: Some("lower the decay rates".into()),
+                })?;
+                Box::new(c)
             }
             ControllerSection::Constant { period_s, u } => {
                 let m = model.input_dim();

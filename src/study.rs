@@ -44,6 +44,7 @@ fn kind(c: &ControllerSection) -> &'static str {
         ControllerSection::Pdc { .. } => "pdc",
         ControllerSection::Pid { .. } => "pid",
         ControllerSection::FuzzyPd { .. } => "fuzzy_pd",
+        ControllerSection::TsDobPi { .. } => "ts_dob_pi",
         ControllerSection::Constant { .. } => "constant",
     }
 }

@@ -7,6 +7,7 @@ pub mod open_loop;
 pub mod pdc;
 pub mod pid;
 pub mod state_feedback;
+pub mod ts_dob_pi;
 
 use nalgebra::DVector;
 

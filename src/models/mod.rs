@@ -4,6 +4,7 @@
 //! same state can be set on the physics plant and drawn from the same URDF.
 
 pub mod cart_pendulum;
+pub mod ts_plant;
 pub mod two_wheel_pendulum;
 
 use nalgebra::{DMatrix, DVector};
@@ -102,6 +103,12 @@ pub trait Model: Send + Sync {
     /// The time derivative with external generalized forces `q` (N or N·m, unsaturated) on the
     /// layout's joints, in the order of [`Layout::joints`]: disturbances act through this.
     fn derivative_forced(&self, x: &DVector<f64>, u: &DVector<f64>, q: &[f64]) -> DVector<f64>;
+
+    /// The state a scenario starts from before its `[initial]` values (zeros, unless the model
+    /// has states that must start elsewhere, such as a clock's cosine).
+    fn default_state(&self) -> DVector<f64> {
+        DVector::zeros(self.layout().states.len())
+    }
 
     fn state_dim(&self) -> usize {
         self.layout().states.len()
