@@ -188,6 +188,7 @@ impl Controller for TsDobPi {
         vec![
             ("d_hat1".into(), self.d_hat),
             ("y_hat".into(), (&self.plant.c * self.z.rows(0, n))[0]),
+            ("y_d".into(), self.y_d),
             ("integral".into(), self.integral),
         ]
     }

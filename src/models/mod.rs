@@ -110,6 +110,13 @@ pub trait Model: Send + Sync {
         DVector::zeros(self.layout().states.len())
     }
 
+    /// Quantities of the model worth recording at state `x` (name, value), such as a T-S plant's
+    /// disturbance d₁ and output y.
+    fn signals(&self, x: &DVector<f64>) -> Vec<(String, f64)> {
+        let _ = x;
+        Vec::new()
+    }
+
     fn state_dim(&self) -> usize {
         self.layout().states.len()
     }

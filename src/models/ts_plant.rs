@@ -226,6 +226,13 @@ impl Model for TsPlant {
         x
     }
 
+    /// The output y = C x and the disturbance d₁ (the controller's estimate is its own signal).
+    fn signals(&self, z: &DVector<f64>) -> Vec<(String, f64)> {
+        let (n, nw) = (self.n(), self.nw());
+        let (d1, _) = self.exosystem(&z.rows(n, nw).into_owned());
+        vec![("y".into(), (&self.c * z.rows(0, n))[0]), ("d1".into(), d1)]
+    }
+
     fn derivative_forced(&self, z: &DVector<f64>, u: &DVector<f64>, _q: &[f64]) -> DVector<f64> {
         let (n, nw) = (self.n(), self.nw());
         let x = z.rows(0, n).into_owned();

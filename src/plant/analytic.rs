@@ -101,6 +101,10 @@ impl Plant for AnalyticPlant {
         Ok(())
     }
 
+    fn signals(&self) -> Vec<(String, f64)> {
+        self.model.signals(&self.x)
+    }
+
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {
         let q: HashMap<String, f64> = self
             .model

@@ -320,6 +320,17 @@ pub fn blueprint(layout: &Layout) -> rerun::blueprint::Blueprint {
             .into(),
     );
     panels.push(
+        TimeSeriesView::new("disturbance and its estimate, output and reference")
+            .with_contents([
+                "/series/*/disturbance",
+                "/series/*/plant/d1",
+                "/series/*/controller/d_hat1",
+                "/series/*/plant/y",
+                "/series/*/controller/y_d",
+            ])
+            .into(),
+    );
+    panels.push(
         TimeSeriesView::new("sensors and contacts")
             .with_contents(["/series/*/sensors/**", "/series/*/plant/**"])
             .into(),
