@@ -221,12 +221,7 @@ impl CartPendulum {
 
     /// A model from explicit parameters, mapped to the named URDF joints.
     pub fn new(params: CartPendulumParams, cart_joint: &str, pole_joint: &str) -> Self {
-        let sv = |name: &str, joint: &str, quantity, unit| StateVar {
-            name: name.into(),
-            joint: joint.into(),
-            quantity,
-            unit,
-        };
+        let sv = StateVar::new;
         let layout = Layout {
             states: vec![
                 sv("x", cart_joint, Quantity::Position, "m"),

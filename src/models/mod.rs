@@ -28,6 +28,17 @@ pub struct StateVar {
     pub unit: &'static str,
 }
 
+impl StateVar {
+    pub fn new(name: &str, joint: &str, quantity: Quantity, unit: &'static str) -> Self {
+        Self {
+            name: name.into(),
+            joint: joint.into(),
+            quantity,
+            unit,
+        }
+    }
+}
+
 /// One entry of a model's input vector: the effort of one URDF joint, or the total effort of
 /// several that share it equally (two wheel motors driven by one command).
 #[derive(Clone, Debug, PartialEq)]

@@ -140,12 +140,8 @@ impl TsPlant {
             }
             None => None,
         };
-        let sv = |name: String, unit| StateVar {
-            joint: name.clone(),
-            name,
-            quantity: Quantity::Position,
-            unit,
-        };
+        // No URDF: each state names itself as its joint.
+        let sv = |name: String, unit| StateVar::new(&name, &name, Quantity::Position, unit);
         let mut states: Vec<StateVar> = (1..=n).map(|i| sv(format!("x{i}"), "1")).collect();
         states.extend((1..=nw).map(|i| sv(format!("w{i}"), "1")));
         if uncertainty.is_some() {

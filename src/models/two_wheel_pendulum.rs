@@ -206,12 +206,7 @@ impl TwoWheelPendulum {
     }
 
     pub fn new(params: TwoWheelParams, variant: Variant) -> Self {
-        let sv = |name: &str, joint: &str, quantity, unit| StateVar {
-            name: name.into(),
-            joint: joint.into(),
-            quantity,
-            unit,
-        };
+        let sv = StateVar::new;
         let layout = Layout {
             states: vec![
                 sv("x", "base_x", Quantity::Position, "m"),
