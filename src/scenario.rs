@@ -11,6 +11,7 @@ use std::sync::Arc;
 use nalgebra::{DMatrix, DVector};
 use serde::Deserialize;
 
+use crate::control::dob::Compensation;
 use crate::control::fuzzy_pd::FuzzyPd;
 use crate::control::lqr::{Lqr, LqrDesign};
 use crate::control::open_loop::ConstantInput;
@@ -61,9 +62,10 @@ pub struct ScenarioFile {
     pub loop_delays: LoopSection,
 }
 
-/// `[disturbance_observer]`: the exosystem ẇ = W w, d₁ = V w that the observer assumes for a
-/// disturbance matched with the (first) input, its initial estimate, and the Kalman weights on
-/// [x; w] and on the measured state.
+/// `[disturbance_observer]`: the exosystem ẇ = W w, d₁ = V w that the observer assumes, its
+/// initial estimate, and the Kalman weights on [x; w] and on the measured state. Without `joint`
+/// the disturbance is taken as matched with the (first) input; with it, d₁ is a generalized force
+/// on that joint and the states in `regulated` (one per input) are held at zero.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ObserverSection {
@@ -72,6 +74,8 @@ pub struct ObserverSection {
     pub w0_hat: Vec<f64>,
     pub qw_diag: Vec<f64>,
     pub rv_diag: Vec<f64>,
+    pub joint: Option<String>,
+    pub regulated: Option<Vec<String>>,
 }
 
 /// `[loop]`: a sensor delay (the controller sees the state measured this long ago) and an
@@ -1095,13 +1099,72 @@ impl Scenario {
         };
         let qw = diag(&o.qw_diag, n + nw, "qw_diag")?;
         let rv = diag(&o.rv_diag, n, "rv_diag")?;
-        // The disturbance acts with the first input.
-        let mut v = DMatrix::zeros(m, nw);
-        v.row_mut(0).copy_from(&v1.row(0));
-        let (a, b) = crate::models::linearize(model, &DVector::zeros(n), &DVector::zeros(m));
-        Ok(Box::new(crate::control::dob::DisturbanceObserver::design(
-            inner, &a, &b, &w, &v, w0, &qw, &rv,
-        )?))
+        let (x0, u0) = (DVector::zeros(n), DVector::zeros(m));
+        let (a, b) = crate::models::linearize(model, &x0, &u0);
+        let compensation = match (&o.joint, &o.regulated) {
+            (None, None) => Compensation::Matched,
+            (Some(joint), Some(regulated)) => {
+                let joints = model.layout().joints();
+                let Some(j) = joints.iter().position(|n| n == joint) else {
+                    return Err(Error::input(
+                        self.locate(&["disturbance_observer", "joint"]),
+                        format!("the model has no joint `{joint}`"),
+                        format!(
+                            "the observer's disturbance acts on one of: {}",
+                            joints.join(", ")
+                        ),
+                    ));
+                };
+                // E = ∂f/∂q_j at the origin (the dynamics are affine in the generalized forces).
+                let mut q = vec![0.0; joints.len()];
+                q[j] = 1.0;
+                let e = model.derivative_forced(&x0, &u0, &q) - model.derivative(&x0, &u0);
+                if regulated.len() != m {
+                    return Err(Error::input(
+                        self.locate(&["disturbance_observer", "regulated"]),
+                        format!("{} regulated states for {m} inputs", regulated.len()),
+                        "name one state per input to hold at zero against the disturbance",
+                    ));
+                }
+                let mut c = DMatrix::zeros(m, n);
+                for (row, name) in regulated.iter().enumerate() {
+                    let i =
+                        self.state_index(model, name, &["disturbance_observer", "regulated"])?;
+                    c[(row, i)] = 1.0;
+                }
+                Compensation::Regulated {
+                    e: DMatrix::from_column_slice(n, 1, e.as_slice()),
+                    regulated: c,
+                }
+            }
+            _ => {
+                return Err(Error::input(
+                    at,
+                    "`joint` and `regulated` go together",
+                    "give both (an unmatched disturbance on that joint, the states to hold at \
+                     zero) or neither (a disturbance matched with the first input)",
+                ))
+            }
+        };
+        crate::control::dob::DisturbanceObserver::design(
+            inner,
+            &a,
+            &b,
+            &w,
+            &v1,
+            &compensation,
+            w0,
+            &qw,
+            &rv,
+        )
+        .map(|c| Box::new(c) as Box<dyn Controller>)
+        .map_err(|why| {
+            Error::input(
+                self.locate(&["disturbance_observer"]),
+                format!("cannot design the disturbance observer: {why}"),
+                "check the exosystem, the weights and the regulated states",
+            )
+        })
     }
 
     /// Resolves `[sensors]` to state indices and checks its numbers.

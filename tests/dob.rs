@@ -161,3 +161,84 @@ fn one_rule_observer_tracks_the_ts_push() {
         assert!(a < 1e-4, "{:?}: {a}", t.plant);
     }
 }
+
+/// The two-wheel pendulum pushed at the axle (0.5 N ± 0.19 N at 0.78 Hz on the base's x slider):
+/// the wheel torque cannot cancel a force where it acts, so the observer's estimate goes through
+/// the regulator equations. Measured: the RMS of x over the last 5 s falls from 0.440 to 1.5e-3 m
+/// (physics) and 0.430 to 1.5e-3 m (analytic); d̂₁ tracks the push to RMS 0.029 N (physics, with
+/// its contact wobble) and 0.0043 N (analytic) after 1 s; the mean tilt over the last 5 s is
+/// −0.05023 / −0.05050 rad against the static balance sin θ = −r F / (m g l) = −0.05043 rad of the
+/// 0.5 N constant part (REFERENCE §2's r, m, l, which the URDF carries).
+#[test]
+fn unmatched_push_on_the_two_wheel_pendulum_is_rejected() {
+    let without = common::run_quiet(&common::scenario("two_wheel_push.toml", &[]));
+    let with = common::run_quiet(&common::scenario("two_wheel_push_dob.toml", &[]));
+    let lean = -(0.0331 * 0.5 / (0.39277 * 9.8 * 0.0853f64)).asin();
+    for (a, b) in without.traces.iter().zip(&with.traces) {
+        assert_eq!(a.plant, b.plant);
+        let (xa, xb) = (
+            rms_after(&state(a, "x"), &a.t_s, 5.0),
+            rms_after(&state(b, "x"), &b.t_s, 5.0),
+        );
+        let (_, d_hat) = b.signals.iter().find(|(n, _)| n == "d_hat1").unwrap();
+        let err: Vec<f64> = d_hat
+            .iter()
+            .zip(&b.disturbance)
+            .map(|(e, d)| e - d)
+            .collect();
+        let e = rms_after(&err, &b.t_s, 1.0);
+        let tilt = state(b, "tilt");
+        let late: Vec<f64> = tilt
+            .iter()
+            .zip(&b.t_s)
+            .filter(|(_, t)| **t >= 5.0)
+            .map(|(v, _)| *v)
+            .collect();
+        let mean_tilt = late.iter().sum::<f64>() / late.len() as f64;
+        // Thresholds: ×100 against the measured ×290; 0.06 N against 0.029 N; 2e-3 rad against
+        // the 3e-4 rad that the oscillating part leaves in a 5 s mean.
+        assert!(xb * 100.0 < xa, "{:?}: x {xa} → {xb}", a.plant);
+        assert!(e < 0.06, "{:?}: estimate RMS error {e} N", b.plant);
+        assert!(
+            (mean_tilt - lean).abs() < 2e-3,
+            "{:?}: mean tilt {mean_tilt} against {lean}",
+            b.plant
+        );
+    }
+}
+
+/// An unmatched observer without its regulated states, with an unknown joint, or with a state
+/// count that does not match the inputs is a located error that says what to give.
+#[test]
+fn an_incomplete_unmatched_observer_is_rejected() {
+    let path = common::repo().join("scenarios/two_wheel_push_dob.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    for (from, to, says) in [
+        ("regulated = [\"x\"]\n", "", "go together"),
+        (
+            "joint = \"base_x\"\nregulated",
+            "joint = \"nope\"\nregulated",
+            "no joint `nope`",
+        ),
+        (
+            "regulated = [\"x\"]",
+            "regulated = [\"x\", \"tilt\"]",
+            "2 regulated states for 1 inputs",
+        ),
+        (
+            "regulated = [\"x\"]",
+            "regulated = [\"lean\"]",
+            "unknown state `lean`",
+        ),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let err = loopsim::scenario::Scenario::parse(&path, text.replacen(from, to, 1))
+            .and_then(|s| s.build().map(|_| ()))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("two_wheel_push_dob.toml:") && err.contains("help:") && err.contains(says),
+            "{err}"
+        );
+    }
+}

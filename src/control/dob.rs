@@ -1,7 +1,12 @@
 //! A composite state/disturbance observer around any controller (seed 004's DOB idea): the
-//! disturbance d₁ = V w enters like the input (matched), w follows a known exosystem ẇ = W w, and
-//! the observer estimates z = [x; w] of ẋ = A x + B (u + V w), ẇ = W w from the measured state;
-//! the output is the inner controller's minus the estimate, u = κ(x) − V ŵ.
+//! disturbance d₁ = V w comes from a known exosystem ẇ = W w and enters the plant through E
+//! (E = B for a disturbance matched with the input); the observer estimates z = [x; w] of
+//! ẋ = A x + B u + E V w, ẇ = W w from the measured state.
+//!
+//! Matched: u = κ(x) − V ŵ cancels d₁. Unmatched (a push that the input cannot cancel where it
+//! acts): the inner controller regulates x − X ŵ and U ŵ is added, u = κ(x − X ŵ) + U ŵ, with X, U
+//! from the regulator equations for the chosen regulated states (`synth::regulator`): the plant
+//! leans into the push and the regulated states stay at zero.
 //!
 //! Discrete at the controller period: the augmented model is discretised with ZOH and the
 //! observer gain is the steady-state Kalman gain for weights Q_w (on [x; w]) and R_v (on x).
@@ -9,7 +14,6 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::Controller;
-use crate::error::Result;
 use crate::models::discretize_zoh;
 use crate::synth::estimation::kalman_discrete;
 
@@ -19,8 +23,11 @@ pub struct DisturbanceObserver {
     ad: DMatrix<f64>,
     bd: DMatrix<f64>,
     l: DMatrix<f64>,
-    /// d₁ = V w, one row per input.
+    /// d₁ = V w (one row), recorded as the estimate.
     v: DMatrix<f64>,
+    /// The compensation: the inner controller sees x − X ŵ and U ŵ is added to its output.
+    x_map: DMatrix<f64>,
+    u_map: DMatrix<f64>,
     n: usize,
     w0_hat: DVector<f64>,
     z: Option<DVector<f64>>,
@@ -36,6 +43,8 @@ impl Clone for DisturbanceObserver {
             bd: self.bd.clone(),
             l: self.l.clone(),
             v: self.v.clone(),
+            x_map: self.x_map.clone(),
+            u_map: self.u_map.clone(),
             n: self.n,
             w0_hat: self.w0_hat.clone(),
             z: self.z.clone(),
@@ -45,10 +54,21 @@ impl Clone for DisturbanceObserver {
     }
 }
 
+/// How the estimate is used: cancelled at the input (matched), or through the regulator maps.
+#[derive(Clone, Debug)]
+pub enum Compensation {
+    /// d₁ enters with the first input (E = B e₁): u = κ(x) − V ŵ on that input.
+    Matched,
+    /// d₁ enters through `e` (n × 1); the rows of `regulated` (one per input) are kept at zero.
+    Regulated {
+        e: DMatrix<f64>,
+        regulated: DMatrix<f64>,
+    },
+}
+
 impl DisturbanceObserver {
-    /// Designs the observer for the linear model (A, B) and the exosystem (W, V) with one
-    /// disturbance per input column (`v` is m × n_w); `qw` weighs [x; w], `rv` the state
-    /// measurement.
+    /// Designs the observer for the linear model (A, B), the exosystem (W, V) (`v` is 1 × n_w)
+    /// and the compensation; `qw` weighs [x; w], `rv` the state measurement.
     #[allow(clippy::too_many_arguments)]
     pub fn design(
         inner: Box<dyn Controller>,
@@ -56,14 +76,28 @@ impl DisturbanceObserver {
         b: &DMatrix<f64>,
         w: &DMatrix<f64>,
         v: &DMatrix<f64>,
+        compensation: &Compensation,
         w0_hat: DVector<f64>,
         qw: &DMatrix<f64>,
         rv: &DMatrix<f64>,
-    ) -> Result<Self> {
+    ) -> Result<Self, String> {
         let (n, m, nw) = (a.nrows(), b.ncols(), w.nrows());
+        let (e, x_map, u_map) = match compensation {
+            Compensation::Matched => {
+                let e = b.columns(0, 1).into_owned();
+                let mut u_map = DMatrix::zeros(m, nw);
+                u_map.row_mut(0).copy_from(&(-v).row(0));
+                (e, DMatrix::zeros(n, nw), u_map)
+            }
+            Compensation::Regulated { e, regulated } => {
+                let (x_map, u_map) =
+                    crate::synth::regulator::regulator_equations(a, b, &(e * v), w, regulated)?;
+                (e.clone(), x_map, u_map)
+            }
+        };
         let mut aa = DMatrix::zeros(n + nw, n + nw);
         aa.view_mut((0, 0), (n, n)).copy_from(a);
-        aa.view_mut((0, n), (n, nw)).copy_from(&(b * v));
+        aa.view_mut((0, n), (n, nw)).copy_from(&(&e * v));
         aa.view_mut((n, n), (nw, nw)).copy_from(w);
         let mut ba = DMatrix::zeros(n + nw, m);
         ba.view_mut((0, 0), (n, m)).copy_from(b);
@@ -71,18 +105,22 @@ impl DisturbanceObserver {
         let mut c = DMatrix::zeros(n, n + nw);
         c.view_mut((0, 0), (n, n))
             .copy_from(&DMatrix::identity(n, n));
-        let l = kalman_discrete(&ad, &c, qw, rv)?.l;
+        let l = kalman_discrete(&ad, &c, qw, rv)
+            .map_err(|e| format!("the observer's Kalman gain: {e}"))?
+            .l;
         Ok(Self {
             inner,
             ad,
             bd,
             l,
             v: v.clone(),
+            x_map,
+            u_map,
             n,
             w0_hat,
             z: None,
             last_u: DVector::zeros(m),
-            d_hat: DVector::zeros(m),
+            d_hat: DVector::zeros(1),
         })
     }
 }
@@ -113,8 +151,10 @@ impl Controller for DisturbanceObserver {
         };
         let innovation = x - predicted.rows(0, n);
         let z = &predicted + &self.l * innovation;
-        self.d_hat = &self.v * z.rows(n, z.len() - n);
-        let u = self.inner.update(t_s, x) - &self.d_hat;
+        let w_hat = z.rows(n, z.len() - n);
+        self.d_hat = &self.v * w_hat;
+        let shifted = x - &self.x_map * w_hat;
+        let u = self.inner.update(t_s, &shifted) + &self.u_map * w_hat;
         self.z = Some(z);
         self.last_u = u.clone();
         u

@@ -6,4 +6,5 @@ pub mod ilmi;
 pub mod lmi;
 pub mod norms;
 pub mod regions;
+pub mod regulator;
 pub mod riccati;
