@@ -78,6 +78,17 @@ pub struct ObserverSection {
     pub regulated: Option<Vec<String>>,
 }
 
+/// Theorem 1's scalars (seed 004; the paper gives no values): μ₁, μ₂, μ₃ weigh y_d, d₂ in the
+/// observer and d₂ in the controller; α₁, α₂ and β₁, β₂ bound ΔA, ΔB in the controller and the
+/// observer.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Theorem1Section {
+    pub mu: [f64; 3],
+    pub alpha: [f64; 2],
+    pub beta: [f64; 2],
+}
+
 /// `[loop]`: a sensor delay (the controller sees the state measured this long ago) and an
 /// actuator delay (its output reaches the plant this much later), in seconds (whole physics
 /// steps) or in controller samples.
@@ -330,8 +341,8 @@ pub enum ControllerSection {
         rate_scale: f64,
         output_scale: f64,
     },
-    /// Seed 004's composite DOB-PI for a `ts_plant`: u = −d̂₁ − Σ ĥ_b K_b [x̂; ∫(y − y_d)], gains
-    /// from the synthesis layer's LMIs with the given decay rates.
+    /// Seed 004's composite DOB-PI for a `ts_plant`: u = −d̂₁ + Σ ĥ_b K_b [x̂; ∫(y − y_d)], gains
+    /// from Theorem 1's LMIs with the given decay rates (and its scalars μ, α, β, when given).
     TsDobPi {
         period_s: f64,
         y_d: f64,
@@ -339,6 +350,7 @@ pub enum ControllerSection {
         w0_hat: Vec<f64>,
         controller_decay_per_s: f64,
         observer_decay_per_s: f64,
+        theorem1: Option<Theorem1Section>,
     },
     /// A constant input (zeros for a passive release).
     Constant {
@@ -886,6 +898,7 @@ impl Scenario {
                 w0_hat,
                 controller_decay_per_s,
                 observer_decay_per_s,
+                theorem1,
             } => {
                 let Some(ts) = f
                     .model
@@ -921,6 +934,28 @@ impl Scenario {
                         ));
                     }
                 }
+                let scalars = match theorem1 {
+                    None => None,
+                    Some(t) => {
+                        if t.mu
+                            .iter()
+                            .chain(&t.alpha)
+                            .chain(&t.beta)
+                            .any(|v| !(v.is_finite() && *v > 0.0))
+                        {
+                            return Err(Error::input(
+                                self.locate(&["controller", "theorem1"]),
+                                "μ, α and β must be positive and finite",
+                                "Theorem 1's scalars are weights: mu = [μ₁, μ₂, μ₃], alpha = [α₁, α₂], beta = [β₁, β₂]",
+                            ));
+                        }
+                        Some(crate::synth::dob_pi::Theorem1Scalars {
+                            mu: t.mu,
+                            alpha: t.alpha,
+                            beta: t.beta,
+                        })
+                    }
+                };
                 let z0 =
                     DVector::from_iterator(n + nw, x0_hat.iter().chain(w0_hat.iter()).copied());
                 let c = crate::control::ts_dob_pi::TsDobPi::design(
@@ -928,12 +963,22 @@ impl Scenario {
                     *period_s,
                     *y_d,
                     z0,
+                    scalars.as_ref(),
                     *controller_decay_per_s,
                     *observer_decay_per_s,
                 )
                 .map_err(|e| Error::Design {
-                    message: format!("the DOB-PI LMIs failed: {e}"),
-                    help: Some("lower the decay rates".into()),
+                    message: format!("the DOB-PI LMIs (Theorem 1) failed: {e}"),
+                    help: Some(if scalars.is_some() {
+                        "lower the decay rates (near the feasibility boundary the solver may \
+                         also fail numerically), or enlarge μ (weaker bounds on y_d and d₂) and \
+                         retune α, β"
+                            .into()
+                    } else {
+                        "lower the decay rates (near the feasibility boundary the solver may \
+                         also fail numerically)"
+                            .into()
+                    }),
                 })?;
                 Box::new(c)
             }

@@ -1,30 +1,28 @@
 //! Seed 004's composite controller for a T-S plant with a T-S disturbance model:
-//! u = −d̂₁ − Σ_b ĥ_b K_b [x̂; ∫(y − y_d)], with the observer
-//! x̂̇ = Σ ĥ_a (A_a x̂ + B_a (u + d̂₁)) + L_x (y − C x̂), ŵ̇ = Σ ĝ_j W_j ŵ + L_w (y − C x̂),
+//! u = −d̂₁ + Σ_b ĥ_b K_b [x̂; ∫(y − y_d)] (eq. (17.13)), with the observer (17.11)
+//! x̂̇ = Σ ĥ_a (A_a x̂ + B_a (u + d̂₁)) + L_x (ŷ − y), ŵ̇ = Σ ĝ_j W_j ŵ + L_w (ŷ − y),
 //! d̂₁ = Σ ĝ_j V_j ŵ, the weights ĥ on ŷ = C x̂ and ĝ on ŵ. It reads only y = C x of the state
 //! it is given.
 //!
-//! Gains from the synthesis layer: K_b by PDC stabilisation LMIs of the augmented rules
-//! [[A_a, 0], [C, 0]], [B_a; 0] with a decay rate (Theorem 1's (17.16) without its H∞ terms, whose
-//! scalars μ, α the paper does not give), and one L for every rule pair (a, j) by the dual LMIs on
-//! [[A_a, B_a V_j], [0, W_j]] and [C, 0] with a decay rate ((17.17), nominal).
+//! Gains from Theorem 1's LMIs (`synth::dob_pi`): K_b from (17.16) on the augmented rules, one L
+//! for every rule pair (a, j) from (17.19); with the scalars μ, α, β the plant's norm-bounded
+//! uncertainty, y_d and d₂ enter as printed, without them the nominal LMIs. Decay rates are added.
 
 use nalgebra::{DMatrix, DVector};
 
 use super::Controller;
 use crate::models::ts_plant::TsPlant;
-use crate::synth::feedback::{state_feedback, FeedbackSpec, Scheme, StateSpace, Time};
-use crate::synth::lmi::LmiError;
-use crate::synth::regions::Region;
+use crate::synth::dob_pi::{theorem1, ExoRule, NormBounded, Theorem1Scalars, TsRule};
+use crate::synth::lmi::{LmiError, LmiMargin};
 
 #[derive(Clone, Debug)]
 pub struct TsDobPi {
     pub period_s: f64,
     pub y_d: f64,
     plant: TsPlant,
-    /// u = −K_b [x; ∫e] per plant rule.
+    /// u = … + K_b [x; ∫e] per plant rule (the paper's sign).
     pub gains: Vec<DMatrix<f64>>,
-    /// Observer gain on [x; w].
+    /// Observer gain on [x; w], acting on ŷ − y.
     pub l: DVector<f64>,
     z: DVector<f64>,
     integral: f64,
@@ -35,77 +33,78 @@ pub struct TsDobPi {
     pub certificate: DobDesign,
 }
 
-/// What the design certified: the smallest eigenvalue margins of the two LMI problems.
+/// What the design certified: the smallest eigenvalue margins of the two LMI problems, and
+/// whether Theorem 1's robust terms were in them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DobDesign {
     pub controller_margin: f64,
     pub observer_margin: f64,
+    pub robust: bool,
 }
 
 impl TsDobPi {
-    /// Designs K_b (closed-loop decay `controller_decay`, 1/s) and L (`observer_decay`).
+    /// Designs K_b and L by Theorem 1 (with `robust` scalars: its uncertainty, y_d and d₂ terms)
+    /// and decay rates `controller_decay`, `observer_decay` (1/s).
     pub fn design(
         plant: TsPlant,
         period_s: f64,
         y_d: f64,
         z0: DVector<f64>,
+        robust: Option<&Theorem1Scalars>,
         controller_decay: f64,
         observer_decay: f64,
     ) -> Result<Self, LmiError> {
-        let (n, nw) = (plant.n(), plant.nw());
-        let augmented: Vec<StateSpace> = plant
+        let rules: Vec<TsRule> = plant
             .a
             .iter()
             .zip(&plant.b)
-            .map(|(a, b)| {
-                let mut aa = DMatrix::zeros(n + 1, n + 1);
-                aa.view_mut((0, 0), (n, n)).copy_from(a);
-                aa.view_mut((n, 0), (1, n)).copy_from(&plant.c);
-                let mut bb = DMatrix::zeros(n + 1, 1);
-                bb.view_mut((0, 0), (n, 1)).copy_from(b);
-                StateSpace::new(aa, bb)
+            .map(|(a, b)| TsRule {
+                a: a.clone(),
+                b: DMatrix::from_column_slice(b.len(), 1, b.as_slice()),
             })
             .collect();
-        let mut spec = FeedbackSpec::stabilize(Time::Continuous);
-        spec.scheme = Scheme::Pdc;
-        spec.regions = vec![Region::HalfPlane {
-            max_real: -controller_decay,
-        }];
-        let k = state_feedback(&augmented, &spec)?;
-        let mut duals = Vec::new();
-        for (a, b) in plant.a.iter().zip(&plant.b) {
-            for (w, v) in plant.w.iter().zip(&plant.v) {
-                let mut aa = DMatrix::zeros(n + nw, n + nw);
-                aa.view_mut((0, 0), (n, n)).copy_from(a);
-                aa.view_mut((0, n), (n, nw)).copy_from(&(b * v));
-                aa.view_mut((n, n), (nw, nw)).copy_from(w);
-                let mut c = DMatrix::zeros(1, n + nw);
-                c.view_mut((0, 0), (1, n)).copy_from(&plant.c);
-                duals.push(StateSpace::new(aa.transpose(), c.transpose()));
-            }
-        }
-        let mut ospec = FeedbackSpec::stabilize(Time::Continuous);
-        ospec.scheme = Scheme::Common;
-        ospec.regions = vec![Region::HalfPlane {
-            max_real: -observer_decay,
-        }];
-        let o = state_feedback(&duals, &ospec)?;
-        let margin = |m: &[crate::synth::lmi::LmiMargin]| {
+        let exo: Vec<ExoRule> = plant
+            .w
+            .iter()
+            .zip(&plant.v)
+            .map(|(w, v)| ExoRule {
+                w: w.clone(),
+                v: v.clone(),
+            })
+            .collect();
+        let unc = plant
+            .uncertainty
+            .as_ref()
+            .map(|(h, e1, e2, _)| NormBounded {
+                h: h.clone(),
+                e1: e1.clone(),
+                e2: DMatrix::from_column_slice(e2.len(), 1, e2.as_slice()),
+            });
+        let d = theorem1(
+            &rules,
+            &plant.c,
+            &exo,
+            unc.as_ref(),
+            robust,
+            (controller_decay, observer_decay),
+        )?;
+        let margin = |m: &[LmiMargin]| {
             m.iter()
                 .filter(|m| m.strict)
                 .map(|m| m.min_eigenvalue)
                 .fold(f64::INFINITY, f64::min)
         };
         let certificate = DobDesign {
-            controller_margin: margin(&k.lmi_margins),
-            observer_margin: margin(&o.lmi_margins),
+            controller_margin: margin(&d.controller_margins),
+            observer_margin: margin(&d.observer_margins),
+            robust: robust.is_some(),
         };
         Ok(Self {
             period_s,
             y_d,
             plant,
-            gains: k.gains,
-            l: o.gains[0].transpose().column(0).into_owned(),
+            gains: d.k,
+            l: d.l.column(0).into_owned(),
             z: z0,
             integral: 0.0,
             d_hat: 0.0,
@@ -126,7 +125,7 @@ impl TsDobPi {
         let mut f = DVector::zeros(n + nw);
         f.rows_mut(0, n).copy_from(&(&a * &x + &b * (u + d1)));
         f.rows_mut(n, nw).copy_from(&dw);
-        f + &self.l * (y - y_hat)
+        f + &self.l * (y_hat - y)
     }
 }
 
@@ -137,10 +136,15 @@ impl Controller for TsDobPi {
 
     fn describe(&self) -> String {
         format!(
-            "T-S DOB-PI to y_d = {}, {} rule gains, observer L = [{}]; LMI margins {:.2e} (gains), {:.2e} (observer)",
+            "T-S DOB-PI to y_d = {}, {} rule gains, observer L = [{}]; {} LMI margins {:.2e} (gains), {:.2e} (observer)",
             self.y_d,
             self.gains.len(),
             self.l.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(", "),
+            if self.certificate.robust {
+                "Theorem 1 (robust terms)"
+            } else {
+                "nominal"
+            },
             self.certificate.controller_margin,
             self.certificate.observer_margin
         )
@@ -173,7 +177,7 @@ impl Controller for TsDobPi {
             .gains
             .iter()
             .zip(h)
-            .map(|(k, h)| -(k * &xi)[0] * h)
+            .map(|(k, h)| (k * &xi)[0] * h)
             .sum();
         self.last_u = pi - d1;
         DVector::from_element(1, self.last_u)
