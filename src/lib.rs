@@ -3,6 +3,7 @@
 //!
 //! Flow: scenario → plant (physics | analytic) ↔ controller → metrics → recording.
 
+pub mod actuator;
 pub mod control;
 pub mod design;
 pub mod disturbance;

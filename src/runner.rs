@@ -226,14 +226,26 @@ pub fn build_plant(
     setup: &Setup,
     settings: &PhysicsSettings,
 ) -> Result<Box<dyn Plant>> {
-    Ok(match kind {
-        PlantKind::Physics => Box::new(PhysicsPlant::new(
+    Ok(match (kind, &setup.actuated) {
+        (PlantKind::Physics, Some(act)) => {
+            let (x0, i0) = act.split(&setup.x0);
+            let inner = PhysicsPlant::new(&setup.robot, act.inner.layout(), settings, &x0)?;
+            Box::new(
+                crate::plant::actuated::ActuatedPhysics::new(inner, act.clone(), i0).map_err(
+                    |why| Error::Design {
+                        message: format!("cannot put the motor on the physics plant: {why}"),
+                        help: Some("set [physics] joints = \"multibody\"".into()),
+                    },
+                )?,
+            )
+        }
+        (PlantKind::Physics, None) => Box::new(PhysicsPlant::new(
             &setup.robot,
             setup.model.layout(),
             settings,
             &setup.x0,
         )?),
-        PlantKind::Analytic => Box::new(
+        (PlantKind::Analytic, _) => Box::new(
             AnalyticPlant::new(
                 setup.model.clone(),
                 setup.robot.clone(),

@@ -60,6 +60,8 @@ pub struct ScenarioFile {
     /// Delays in the loop, for any plant and controller.
     #[serde(default, rename = "loop")]
     pub loop_delays: LoopSection,
+    /// An IPMSM driving one joint (seed 002): its input becomes the voltages v_d, v_q.
+    pub actuator: Option<crate::actuator::ipmsm::IpmsmSection>,
 }
 
 /// `[disturbance_observer]`: the exosystem ẇ = W w, d₁ = V w that the observer assumes, its
@@ -157,6 +159,8 @@ pub enum ModelKind {
     CartPendulum,
     TwoWheelPendulum,
     TsPlant,
+    /// One revolute joint carrying a rigid load (`src/models/rotor.rs`).
+    Rotor,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -170,6 +174,9 @@ pub struct ModelSection {
     /// Two-wheel pendulum: how the motor torque enters the analytic model (`reaction`, what a
     /// motor between body and wheel does, or the paper's `paper`).
     pub variant: Option<crate::models::two_wheel_pendulum::Variant>,
+    /// Rotor: how the analytic model sees the load's weight (`gravity`, or seed 002's `lumped`
+    /// constant load torque).
+    pub load: Option<crate::models::rotor::Load>,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -395,6 +402,8 @@ pub struct Scenario {
 pub struct Setup {
     pub robot: Arc<RobotDescription>,
     pub model: Arc<dyn Model>,
+    /// With `[actuator]`: the model with the motor (also in `model`), for the physics plant.
+    pub actuated: Option<Arc<crate::models::actuated::ActuatedModel>>,
     pub x0: DVector<f64>,
     pub controller: Box<dyn Controller>,
     pub plants: Vec<PlantKind>,
@@ -623,6 +632,11 @@ impl Scenario {
                 self.file.world.gravity_m_s2,
                 self.file.model.variant.unwrap_or_default(),
             )?),
+            ModelKind::Rotor => Arc::new(crate::models::rotor::Rotor::from_urdf(
+                &robot,
+                self.file.world.gravity_m_s2,
+                self.file.model.load.unwrap_or_default(),
+            )?),
             ModelKind::TsPlant => {
                 let ts = self.file.model.ts.as_ref().expect("checked by robot()");
                 let plant = crate::models::ts_plant::TsPlant::from_section(ts).map_err(|why| {
@@ -636,6 +650,36 @@ impl Scenario {
                     self.file.run.plants.iter().map(|p| p.kind()).collect();
                 self.analytic_only(&plants, &["run", "plants"], "a T-S matrix plant")?;
                 Arc::new(plant)
+            }
+        };
+        if self.file.model.load.is_some() && self.file.model.kind != ModelKind::Rotor {
+            return Err(Error::input(
+                self.locate(&["model", "load"]),
+                "`load` applies to the rotor model only",
+                "remove it",
+            ));
+        }
+        let (model, actuated) = match &self.file.actuator {
+            None => (model, None),
+            Some(a) => {
+                let motor =
+                    crate::actuator::ipmsm::Ipmsm::from_section(a).map_err(|(key, why)| {
+                        Error::input(
+                            self.locate(&["actuator", key]),
+                            why,
+                            "the motor's parameters in SI units (Ω, H, Wb, kg·m², N·m·s/rad, V, A)",
+                        )
+                    })?;
+                let act = crate::models::actuated::ActuatedModel::new(model, motor, &a.joint)
+                    .map_err(|why| {
+                        Error::input(
+                            self.locate(&["actuator", "joint"]),
+                            why,
+                            "the motor drives a revolute joint that one model input drives alone",
+                        )
+                    })?;
+                let act = Arc::new(act);
+                (act.clone() as Arc<dyn Model>, Some(act))
             }
         };
         if self.file.model.variant.is_some() && self.file.model.kind != ModelKind::TwoWheelPendulum
@@ -1099,6 +1143,7 @@ impl Scenario {
         Ok(Setup {
             robot,
             model,
+            actuated,
             x0,
             controller,
             plants,

@@ -3,7 +3,9 @@
 //! A model is a vector field ẋ = f(x, u) plus the map from its state to URDF joints, so that the
 //! same state can be set on the physics plant and drawn from the same URDF.
 
+pub mod actuated;
 pub mod cart_pendulum;
+pub mod rotor;
 pub mod ts_plant;
 pub mod two_wheel_pendulum;
 
@@ -14,6 +16,8 @@ use nalgebra::{DMatrix, DVector};
 pub enum Quantity {
     Position,
     Velocity,
+    /// A state with no joint coordinate (an actuator's currents).
+    Internal,
 }
 
 /// One entry of a model's state vector.
@@ -114,6 +118,13 @@ pub trait Model: Send + Sync {
     /// The time derivative with external generalized forces `q` (N or N·m, unsaturated) on the
     /// layout's joints, in the order of [`Layout::joints`]: disturbances act through this.
     fn derivative_forced(&self, x: &DVector<f64>, u: &DVector<f64>, q: &[f64]) -> DVector<f64>;
+
+    /// The input a plant applies over a step of `dt_s` from state `x` for the command `u`: the
+    /// actuator limits (by default each input clamped to its bound).
+    fn limit_input(&self, x: &DVector<f64>, u: &DVector<f64>, dt_s: f64) -> DVector<f64> {
+        let _ = (x, dt_s);
+        self.layout().saturate(u)
+    }
 
     /// The state a scenario starts from before its `[initial]` values (zeros, unless the model
     /// has states that must start elsewhere, such as a clock's cosine).

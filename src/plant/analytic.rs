@@ -69,7 +69,7 @@ impl Plant for AnalyticPlant {
     }
 
     fn step_forced(&mut self, u: &DVector<f64>, q: &[f64]) -> DVector<f64> {
-        let applied = self.model.layout().saturate(u);
+        let applied = self.model.limit_input(&self.x, u, self.dt_s);
         let t = self.steps as f64 * self.dt_s;
         self.x = match &self.perturbation {
             None => rk4_step_forced(self.model.as_ref(), &self.x, &applied, q, self.dt_s),

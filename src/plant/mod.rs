@@ -1,6 +1,7 @@
 //! Plants: what a controller drives. The rapier physics and the analytic models implement the
 //! same interface, so that a controller never knows which one it drives.
 
+pub mod actuated;
 pub mod analytic;
 pub mod physics;
 

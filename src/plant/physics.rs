@@ -125,6 +125,19 @@ impl PhysicsPlant {
         settings: &PhysicsSettings,
         x0: &DVector<f64>,
     ) -> Result<Self> {
+        if let Some(s) = layout
+            .states
+            .iter()
+            .find(|s| s.quantity == Quantity::Internal)
+        {
+            return Err(Error::Design {
+                message: format!(
+                    "state `{}` is not a joint coordinate: the physics plant holds joints only",
+                    s.name
+                ),
+                help: Some("actuator states are integrated by the actuated plant around it".into()),
+            });
+        }
         let mut options = UrdfLoaderOptions {
             make_roots_fixed: true,
             enable_joint_collisions: false,
@@ -352,6 +365,26 @@ impl PhysicsPlant {
         Ok(plant)
     }
 
+    /// Adds a reflected rotor inertia (kg·m²) to the degree of freedom of the layout joint with
+    /// index `joint` (multibody backend only: rigid bodies have no per-joint inertia).
+    pub fn add_armature(&mut self, joint: usize, kg_m2: f64) -> std::result::Result<(), String> {
+        let Some((mb, _)) = self
+            .mb_handle
+            .and_then(|h| self.world.multibody_joints.get_mut(h))
+        else {
+            return Err(
+                "a rotor inertia needs the multibody backend (`[physics] joints = \"multibody\"`)"
+                    .into(),
+            );
+        };
+        let (link_id, _) = self.force_joints[joint]
+            .mb
+            .expect("multibody joints carry their link");
+        let dof = mb.link(link_id).expect("link").assembly_id();
+        mb.armature_mut()[dof] += kg_m2 as Real;
+        Ok(())
+    }
+
     /// Sets joint coordinates and velocities (the loader resets coordinates to zero).
     pub fn set_state(&mut self, x: &DVector<f64>) {
         match self.mb_handle {
@@ -382,6 +415,8 @@ impl PhysicsPlant {
             match var.quantity {
                 Quantity::Position => disp[dof] = *value as Real - current,
                 Quantity::Velocity => mb.generalized_velocity_mut()[dof] = *value as Real,
+                // Refused by `new`: the physics holds joint coordinates only.
+                Quantity::Internal => {}
             }
         }
         mb.apply_displacements(&disp);
@@ -398,6 +433,7 @@ impl PhysicsPlant {
             match var.quantity {
                 Quantity::Position => q.insert(var.joint.clone(), *v),
                 Quantity::Velocity => qd.insert(var.joint.clone(), *v),
+                Quantity::Internal => None,
             };
         }
         let poses = self.robot.forward_kinematics(&q);
@@ -540,6 +576,7 @@ impl Plant for PhysicsPlant {
                         match var.quantity {
                             Quantity::Position => link.joint().coords()[coord] as f64,
                             Quantity::Velocity => mb.joint_velocity(link)[0] as f64,
+                            Quantity::Internal => 0.0,
                         }
                     }
                     _ => match (var.quantity, joint.kind) {
@@ -548,6 +585,7 @@ impl Plant for PhysicsPlant {
                         }
                         (Quantity::Position, _) => *unwrapped,
                         (Quantity::Velocity, _) => self.joint_from_bodies(joint).1,
+                        (Quantity::Internal, _) => 0.0,
                     },
                 }),
         )
