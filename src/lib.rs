@@ -7,6 +7,7 @@ pub mod actuator;
 pub mod control;
 pub mod design;
 pub mod disturbance;
+pub mod drive_study;
 pub mod error;
 pub mod expect;
 pub mod fuzzy;

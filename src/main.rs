@@ -112,6 +112,24 @@ enum Command {
         #[arg(long, value_name = "PREFIX")]
         out: Option<PathBuf>,
     },
+    /// Compare drive scenarios (seed 002): E_max, E_p-p and T_s per plant with R_s and B_m scaled
+    /// in the plant, beside the paper's Table 2, the closed-loop poles of every rule at every
+    /// corner and the local matrices; writes PREFIX.md and PREFIX.csv with --out.
+    Drive {
+        /// Drive scenario files (TOML) with an [actuator] and a drive controller.
+        scenarios: Vec<PathBuf>,
+        /// Scales of R_s and B_m (every pair is run).
+        #[arg(long, value_delimiter = ',', default_value = "0.5,1,1.5")]
+        scales: Vec<f64>,
+        /// The load window of E_max and E_p-p, s.
+        #[arg(long, default_value_t = 0.6)]
+        window_start_s: f64,
+        #[arg(long, default_value_t = 1.2)]
+        window_end_s: f64,
+        /// Also write PREFIX.md and PREFIX.csv.
+        #[arg(long, value_name = "PREFIX")]
+        out: Option<PathBuf>,
+    },
     /// Check a scenario (and its URDF and controller design) without running it.
     Validate {
         /// The scenario file (TOML).
@@ -201,6 +219,63 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
                 for (path, text) in [
                     (with(".md"), format!("{md}\n{gains}")),
                     (with(".csv"), loopsim::study::csv(&rows)),
+                ] {
+                    std::fs::write(&path, text)
+                        .map_err(|e| loopsim::Error::io("cannot write", &path, e))?;
+                    println!("written    {}", path.display());
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Drive {
+            scenarios,
+            scales,
+            window_start_s,
+            window_end_s,
+            out,
+        } => {
+            if scales.iter().any(|v| !(v.is_finite() && *v > 0.0))
+                || window_start_s >= window_end_s
+                || window_start_s.is_nan()
+            {
+                return Err(loopsim::Error::Design {
+                    message: "--scales must be positive and the window must have start < end"
+                        .into(),
+                    help: Some(
+                        "for example --scales 0.5,1,1.5 --window-start-s 0.6 --window-end-s 1.2"
+                            .into(),
+                    ),
+                });
+            }
+            let loaded = scenarios
+                .iter()
+                .map(|p| Scenario::load(p))
+                .collect::<loopsim::Result<Vec<_>>>()?;
+            let window = loopsim::drive_study::Window {
+                start_s: window_start_s,
+                end_s: window_end_s,
+            };
+            let study = loopsim::drive_study::drive_study(&loaded, &scales, window)?;
+            let rows = study.rows;
+            let mut md = loopsim::drive_study::markdown(&rows);
+            md.push('\n');
+            for (line, _) in &study.poles {
+                md += line;
+            }
+            if let Some(m) = &study.motor {
+                md.push('\n');
+                md += &loopsim::drive_study::local_matrices_report(m);
+            }
+            print!("{md}");
+            if let Some(prefix) = out {
+                let with = |ext: &str| {
+                    let mut p = prefix.clone().into_os_string();
+                    p.push(ext);
+                    PathBuf::from(p)
+                };
+                for (path, text) in [
+                    (with(".md"), md.clone()),
+                    (with(".csv"), loopsim::drive_study::csv(&rows)),
                 ] {
                     std::fs::write(&path, text)
                         .map_err(|e| loopsim::Error::io("cannot write", &path, e))?;

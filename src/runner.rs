@@ -161,13 +161,7 @@ pub fn run_with_outputs(
     }
     let f = &scenario.file;
     let settings = f.physics_settings();
-    let opts = LoopOptions {
-        steps: setup.steps,
-        record_every: f.recording.every,
-        state_bound: f.run.state_bound,
-        sensor_delay_steps: setup.sensor_delay_steps,
-        actuator_delay_steps: setup.actuator_delay_steps,
-    };
+    let opts = setup.loop_options(f);
     let traces = run_plants(&setup, &settings, &opts)?;
     let diffs = match (
         traces.iter().find(|t| t.plant == PlantKind::Physics),

@@ -62,6 +62,17 @@ pub struct ScenarioFile {
     pub loop_delays: LoopSection,
     /// An IPMSM driving one joint (seed 002): its input becomes the voltages v_d, v_q.
     pub actuator: Option<crate::actuator::ipmsm::IpmsmSection>,
+    /// Measurement noise on what the controller sees.
+    pub noise: Option<NoiseSection>,
+}
+
+/// `[noise]`: white Gaussian measurement noise per named state (standard deviation in the
+/// state's unit), seeded so that runs are bit-identical.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseSection {
+    pub std: BTreeMap<String, f64>,
+    pub seed: u64,
 }
 
 /// `[disturbance_observer]`: the exosystem ẇ = W w, d₁ = V w that the observer assumes, its
@@ -147,6 +158,18 @@ pub struct ExpectSection {
     /// Whether the run may stop early (default: a divergence fails the test).
     #[serde(default)]
     pub allow_divergence: bool,
+}
+
+fn default_drive_decay() -> f64 {
+    25.0
+}
+
+fn default_drive_sector() -> f64 {
+    60.0
+}
+
+fn default_one() -> f64 {
+    1.0
 }
 
 fn default_band() -> f64 {
@@ -359,6 +382,37 @@ pub enum ControllerSection {
         observer_decay_per_s: f64,
         theorem1: Option<Theorem1Section>,
     },
+    /// Seed 002's T-S PDC H2/H∞ position servo for an IPMSM-driven joint (needs `[actuator]`):
+    /// four rules on ω and i_q, per-rule gains from the multi-objective LMIs with poles in
+    /// {Re s < −min_decay} ∩ {|arg(−s)| < sector_half_angle_deg}.
+    DrivePdc {
+        period_s: f64,
+        reference: crate::control::reference::Reference,
+        /// Premise ranges [lo, hi] of ω (rad/s) and i_q (A).
+        omega_range_rad_s: [f64; 2],
+        iq_range_a: [f64; 2],
+        #[serde(default = "default_drive_decay")]
+        min_decay_per_s: f64,
+        #[serde(default = "default_drive_sector")]
+        sector_half_angle_deg: f64,
+        #[serde(default = "default_one")]
+        hinf_weight: f64,
+        #[serde(default = "default_one")]
+        h2_weight: f64,
+        /// Relative variations of R_s and B_m the gains must cover (0.5 for ±50 %).
+        #[serde(default)]
+        rs_variation: f64,
+        #[serde(default)]
+        bm_variation: f64,
+    },
+    /// The feedback-linearisation baseline for an IPMSM-driven joint (needs `[actuator]`).
+    DriveFl {
+        period_s: f64,
+        reference: crate::control::reference::Reference,
+        /// The four position-error poles at −pole (1/s) and the d-current pole at −d_pole.
+        pole_per_s: f64,
+        d_pole_per_s: f64,
+    },
     /// A constant input (zeros for a passive release).
     Constant {
         period_s: f64,
@@ -414,6 +468,24 @@ pub struct Setup {
     /// Loop delays in physics steps.
     pub sensor_delay_steps: usize,
     pub actuator_delay_steps: usize,
+    /// Measurement noise (state index, standard deviation) and its seed.
+    pub noise: Vec<(usize, f64)>,
+    pub noise_seed: u64,
+}
+
+impl Setup {
+    /// The loop options of a scenario run with this setup.
+    pub fn loop_options(&self, f: &ScenarioFile) -> crate::sim::LoopOptions {
+        crate::sim::LoopOptions {
+            steps: self.steps,
+            record_every: f.recording.every,
+            state_bound: f.run.state_bound,
+            sensor_delay_steps: self.sensor_delay_steps,
+            actuator_delay_steps: self.actuator_delay_steps,
+            noise: self.noise.clone(),
+            noise_seed: self.noise_seed,
+        }
+    }
 }
 
 impl Scenario {
@@ -554,6 +626,8 @@ impl Scenario {
             | ControllerSection::Pid { period_s, .. }
             | ControllerSection::FuzzyPd { period_s, .. }
             | ControllerSection::TsDobPi { period_s, .. }
+            | ControllerSection::DrivePdc { period_s, .. }
+            | ControllerSection::DriveFl { period_s, .. }
             | ControllerSection::Constant { period_s, .. } => *period_s,
         }
     }
@@ -1026,6 +1100,121 @@ impl Scenario {
                 })?;
                 Box::new(c)
             }
+            ControllerSection::DrivePdc {
+                period_s,
+                reference,
+                omega_range_rad_s,
+                iq_range_a,
+                min_decay_per_s,
+                sector_half_angle_deg,
+                hinf_weight,
+                h2_weight,
+                rs_variation,
+                bm_variation,
+            } => {
+                let (act, mech, idx) = self.drive(actuated.as_deref(), reference)?;
+                for (v, key) in [
+                    (*rs_variation, "rs_variation"),
+                    (*bm_variation, "bm_variation"),
+                ] {
+                    if !(0.0..1.0).contains(&v) {
+                        return Err(Error::input(
+                            self.locate(&["controller", key]),
+                            format!("{key} = {v} is not in [0, 1)"),
+                            "a relative variation: 0.5 for ±50 %",
+                        ));
+                    }
+                }
+                let premises = crate::models::ipmsm_ts::Premises {
+                    omega: *omega_range_rad_s,
+                    iq: *iq_range_a,
+                };
+                for (r, key) in [
+                    (omega_range_rad_s, "omega_range_rad_s"),
+                    (iq_range_a, "iq_range_a"),
+                ] {
+                    if !(r[0].is_finite() && r[1].is_finite() && r[0] < r[1]) {
+                        return Err(Error::input(
+                            self.locate(&["controller", key]),
+                            format!("{key} = {r:?} is not an interval"),
+                            "give [lo, hi] with lo < hi",
+                        ));
+                    }
+                }
+                for (v, key) in [
+                    (*min_decay_per_s, "min_decay_per_s"),
+                    (*hinf_weight, "hinf_weight"),
+                    (*h2_weight, "h2_weight"),
+                ] {
+                    if !(v.is_finite() && v >= 0.0) {
+                        return Err(Error::input(
+                            self.locate(&["controller", key]),
+                            format!("{key} = {v} must be finite and non-negative"),
+                            "a decay rate in 1/s; weights of the H∞ and H2 terms",
+                        ));
+                    }
+                }
+                if !(*sector_half_angle_deg > 0.0 && *sector_half_angle_deg < 90.0) {
+                    return Err(Error::input(
+                        self.locate(&["controller", "sector_half_angle_deg"]),
+                        format!("sector_half_angle_deg = {sector_half_angle_deg} is not in (0, 90)"),
+                        "the sector |arg(−s)| < angle about the negative real axis (60° for the paper's 2π/3)",
+                    ));
+                }
+                let spec = crate::models::ipmsm_ts::DriveDesignSpec {
+                    premises,
+                    min_decay_per_s: *min_decay_per_s,
+                    sector_half_angle_rad: sector_half_angle_deg.to_radians(),
+                    hinf_weight: (*hinf_weight > 0.0).then_some(*hinf_weight),
+                    h2_weight: (*h2_weight > 0.0).then_some(*h2_weight),
+                    rs_variation: *rs_variation,
+                    bm_variation: *bm_variation,
+                };
+                let design =
+                    crate::models::ipmsm_ts::design_pdc(&act.motor, mech, &spec).map_err(|e| {
+                        Error::Design {
+                        message: format!("the drive's H2/H∞ PDC LMIs failed: {e}"),
+                        help: Some(
+                            "lower min_decay_per_s, widen the sector or narrow the premise ranges"
+                                .into(),
+                        ),
+                    }
+                    })?;
+                Box::new(crate::control::drive::DrivePdc::new(
+                    *period_s,
+                    act.motor.i_max,
+                    design.gains,
+                    premises,
+                    reference.clone(),
+                    idx,
+                ))
+            }
+            ControllerSection::DriveFl {
+                period_s,
+                reference,
+                pole_per_s,
+                d_pole_per_s,
+            } => {
+                let (act, mech, idx) = self.drive(actuated.as_deref(), reference)?;
+                for (v, key) in [(*pole_per_s, "pole_per_s"), (*d_pole_per_s, "d_pole_per_s")] {
+                    if !(v.is_finite() && v > 0.0) {
+                        return Err(Error::input(
+                            self.locate(&["controller", key]),
+                            format!("{key} = {v} must be a positive rate (1/s)"),
+                            "the closed-loop pole sits at −rate",
+                        ));
+                    }
+                }
+                Box::new(crate::control::drive::DriveFl::new(
+                    *period_s,
+                    &act.motor,
+                    mech,
+                    *pole_per_s,
+                    *d_pole_per_s,
+                    reference.clone(),
+                    idx,
+                ))
+            }
             ControllerSection::Constant { period_s, u } => {
                 let m = model.input_dim();
                 if u.len() != m {
@@ -1140,7 +1329,23 @@ impl Scenario {
             "actuator",
             period,
         )?;
+        let mut noise = Vec::new();
+        if let Some(n) = &f.noise {
+            for (name, std) in &n.std {
+                let i = self.state_index(model.as_ref(), name, &["noise", "std"])?;
+                if !(std.is_finite() && *std >= 0.0) {
+                    return Err(Error::input(
+                        self.locate(&["noise", "std"]),
+                        format!("the noise on `{name}` has standard deviation {std}"),
+                        "a finite, non-negative standard deviation in the state's unit",
+                    ));
+                }
+                noise.push((i, *std));
+            }
+        }
         Ok(Setup {
+            noise,
+            noise_seed: f.noise.as_ref().map_or(0, |n| n.seed),
             robot,
             model,
             actuated,
@@ -1154,6 +1359,52 @@ impl Scenario {
             sensor_delay_steps,
             actuator_delay_steps,
         })
+    }
+
+    /// What a drive controller needs: the actuated model, the mechanics the design assumes (the
+    /// inner model's inertia and friction at rest plus the rotor's) and the state/input indices.
+    fn drive<'a>(
+        &self,
+        act: Option<&'a crate::models::actuated::ActuatedModel>,
+        reference: &crate::control::reference::Reference,
+    ) -> Result<(
+        &'a crate::models::actuated::ActuatedModel,
+        crate::models::ipmsm_ts::Mechanics,
+        crate::control::drive::DriveIndices,
+    )> {
+        let Some(act) = act else {
+            return Err(Error::input(
+                self.locate(&["controller", "kind"]),
+                "a drive controller needs a motor: the scenario has no [actuator]",
+                "add an [actuator] (an IPMSM on the joint to control)",
+            ));
+        };
+        reference.check().map_err(|why| {
+            Error::input(
+                self.locate(&["controller", "reference"]),
+                why,
+                "reference = { kind = \"step\", value = 3.1416, start_s = 0.0 } or { kind = \"square\", value, period_s }",
+            )
+        })?;
+        let l = act.layout();
+        let find = |n: &str| l.states.iter().position(|s| s.name == n);
+        let theta = l
+            .states
+            .iter()
+            .position(|s| {
+                s.joint == l.states[act.velocity].joint
+                    && s.quantity == crate::models::Quantity::Position
+            })
+            .expect("the actuated joint has a position state");
+        let idx = crate::control::drive::DriveIndices {
+            theta,
+            omega: act.velocity,
+            id: find("i_d").expect("the actuated model adds i_d"),
+            iq: find("i_q").expect("the actuated model adds i_q"),
+            vd: act.input,
+            inputs: l.inputs.len(),
+        };
+        Ok((act, crate::models::ipmsm_ts::mechanics_of(act), idx))
     }
 
     /// Wraps `inner` in the disturbance observer of `[disturbance_observer]`, designed on the

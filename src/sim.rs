@@ -4,6 +4,9 @@
 use std::collections::VecDeque;
 
 use nalgebra::{DVector, Isometry3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 
 use crate::control::Controller;
 use crate::disturbance::Disturbance;
@@ -180,6 +183,11 @@ pub struct LoopOptions {
     /// A controller output reaches the plant this many physics steps after it was computed (zero
     /// input before the first arrives).
     pub actuator_delay_steps: usize,
+    /// Measurement noise: white Gaussian noise of this standard deviation on these state entries
+    /// of what the controller sees (after any `[sensors]`), drawn from a generator seeded with
+    /// `noise_seed` at the start of every run.
+    pub noise: Vec<(usize, f64)>,
+    pub noise_seed: u64,
 }
 
 /// Appends one sample of named values to named columns (created on the first sample).
@@ -205,6 +213,7 @@ pub fn run_loop(
     mut sensing: Option<Sensing>,
 ) -> Trace {
     let n_joints = plant.layout().joint_count();
+    let mut noise_rng = ChaCha8Rng::seed_from_u64(opts.noise_seed);
     let dt = plant.dt_s();
     let hold = (controller.period_s() / dt).round().max(1.0) as usize;
     let mut trace = Trace::new(plant);
@@ -268,7 +277,7 @@ pub fn run_loop(
         if k % hold == 0 {
             let at = seen.len().saturating_sub(opts.sensor_delay_steps + 1);
             let sensed = &seen[at];
-            let measured = match sensing.as_mut() {
+            let mut measured = match sensing.as_mut() {
                 Some(s) => s.measure(
                     sensed,
                     &seen[at.saturating_sub(1)],
@@ -277,6 +286,10 @@ pub fn run_loop(
                 ),
                 None => sensed.clone(),
             };
+            for &(i, std) in &opts.noise {
+                let z: f64 = StandardNormal.sample(&mut noise_rng);
+                measured[i] += std * z;
+            }
             cmd = controller.update(t, &measured);
             if let Some(i) = cmd.iter().position(|v| !v.is_finite()) {
                 let why = format!(

@@ -37,7 +37,7 @@ pub fn paper_indices(controller: &str) -> Option<(f64, f64)> {
     }
 }
 
-fn kind(c: &ControllerSection) -> &'static str {
+pub(crate) fn kind(c: &ControllerSection) -> &'static str {
     match c {
         ControllerSection::Lqr { .. } => "lqr",
         ControllerSection::StateFeedback { .. } => "state_feedback",
@@ -45,6 +45,8 @@ fn kind(c: &ControllerSection) -> &'static str {
         ControllerSection::Pid { .. } => "pid",
         ControllerSection::FuzzyPd { .. } => "fuzzy_pd",
         ControllerSection::TsDobPi { .. } => "ts_dob_pi",
+        ControllerSection::DrivePdc { .. } => "drive_pdc",
+        ControllerSection::DriveFl { .. } => "drive_fl",
         ControllerSection::Constant { .. } => "constant",
     }
 }

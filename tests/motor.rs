@@ -98,3 +98,110 @@ fn the_angle_dependent_load_explains_physics_against_the_lumped_model() {
     // the step: 1.4e-2 at 1 ms, 3.4e-3 at 0.25 ms), 5.85 rad with the constant load torque.
     assert!(g < 2e-2 && l > 1.0, "with the weight {g}, lumped {l}");
 }
+
+fn load(name: &str) -> loopsim::scenario::Scenario {
+    common::scenario(name, &[])
+}
+
+/// Seed 002's Table 2 and its robustness claim, on the pure-inertia rig with the 1 N·m load step
+/// at 0.6 s and measurement noise (`loopsim drive`): the T-S PDC H2/H∞ servo (designed over R_s,
+/// B_m ± 50 %) against feedback linearisation, at the nine (R_s, B_m) corners of ±50 %, on both
+/// plants. Measured at the nominal motor (physics / analytic): PDC E_max 0.878 / 0.880°, E_p-p
+/// 0.894 / 0.895°, T_s 0.194 / 0.194 s; FL 3.595 / 3.597°, 3.678 / 3.681°, 0.402 / 0.401 s (paper:
+/// PDC 0.20°, 0.75°, 0.28 s; FL 1.1°, 4.2°, 0.4 s). Over the corners the PDC's E_max stays within
+/// 0.737–1.029° and T_s within 0.185–0.198 s; every closed-loop pole of every rule at every corner
+/// is in the region (largest real part −25.28).
+#[test]
+fn table2_and_the_parameter_corners() {
+    use loopsim::drive_study::{drive_study, Window};
+    let window = Window {
+        start_s: 0.6,
+        end_s: 1.2,
+    };
+    let scales = [0.5, 1.0, 1.5];
+    let study = drive_study(
+        &[
+            load("motor_inertia_step_pdc.toml"),
+            load("motor_inertia_step_fl.toml"),
+        ],
+        &scales,
+        window,
+    )
+    .unwrap();
+    assert_eq!(study.poles.len(), 1);
+    assert!(study.poles[0].1, "{}", study.poles[0].0);
+    let pick = |c: &str, plant: &str, rs: f64, bm: f64| {
+        study
+            .rows
+            .iter()
+            .find(|r| r.controller == c && r.plant == plant && r.rs_scale == rs && r.bm_scale == bm)
+            .unwrap()
+            .clone()
+    };
+    for plant in ["physics", "analytic"] {
+        let (p, f) = (
+            pick("drive_pdc", plant, 1.0, 1.0),
+            pick("drive_fl", plant, 1.0, 1.0),
+        );
+        // The paper's ranking holds: the PDC rejects the load with a quarter of FL's peak error
+        // and settles in half the time (bounds: measured ratios 4.1 and 2.07, with margin).
+        assert!(p.e_max_deg * 3.0 < f.e_max_deg, "{plant}: {p:?} {f:?}");
+        assert!(p.settling_s * 1.6 < f.settling_s, "{plant}: {p:?} {f:?}");
+        for r in study
+            .rows
+            .iter()
+            .filter(|r| r.controller == "drive_pdc" && r.plant == plant)
+        {
+            // Measured worst corner 1.029° and 0.198 s.
+            assert!(r.e_max_deg < 1.3 && r.settling_s < 0.25, "{r:?}");
+        }
+    }
+    // Physics and analytic agree on the rig (no weight): measured |Δ E_max| ≤ 0.003°.
+    for r in study.rows.iter().filter(|r| r.plant == "physics") {
+        let a = pick(r.controller, "analytic", r.rs_scale, r.bm_scale);
+        assert!((r.e_max_deg - a.e_max_deg).abs() < 0.02, "{r:?} {a:?}");
+    }
+}
+
+/// Designed on the nominal motor alone (no R_s, B_m vertices), the gains leave the region at the
+/// ±50 % corners: measured largest real part −19.37 against the bound −25. The polytope design of
+/// the bundled scenario is what keeps them inside.
+#[test]
+fn a_nominal_design_leaves_the_region_at_the_corners() {
+    let s = common::scenario(
+        "motor_inertia_step_pdc.toml",
+        &[
+            ("rs_variation = 0.5", "rs_variation = 0.0"),
+            ("bm_variation = 0.5", "bm_variation = 0.0"),
+        ],
+    );
+    let setup = s.build().unwrap();
+    let (nominal, ok) = loopsim::drive_study::pole_report(&s, &setup, &[1.0]).unwrap();
+    assert!(ok, "{nominal}");
+    let (corners, ok) = loopsim::drive_study::pole_report(&s, &setup, &[0.5, 1.0, 1.5]).unwrap();
+    assert!(!ok, "{corners}");
+}
+
+/// On the lever rig the physics ends holding the weight at the other horizontal, where its torque
+/// has the opposite sign, and the lumped twin still pushes against +1 N·m: i_q settles at
+/// −1.0755 A (physics) and +1.0755 A (analytic), ±τ/k_t with τ = 1.000 N·m the weight's torque at
+/// the horizontal and k_t = (3/2)·P₀·ψ_f = 0.93 N·m/A.
+#[test]
+fn the_lever_load_changes_sign_where_the_lumped_load_does_not() {
+    let run = common::run_quiet(&load("motor_arm_step_fl.toml"));
+    let kt = 1.5 * 2.0 * 0.31;
+    let tau = 9.81 * (1.0 * 0.0971 + 0.1 * 0.04855);
+    for t in &run.traces {
+        let iq = *col(t, "i_q").last().unwrap();
+        let expect = match t.plant {
+            loopsim::plant::PlantKind::Physics => -tau / kt,
+            loopsim::plant::PlantKind::Analytic => tau / kt,
+        };
+        // Measured −1.07548 / +1.07546 against ∓1.07548.
+        assert!(
+            (iq - expect).abs() < 1e-3,
+            "{:?}: i_q {iq} against {expect}",
+            t.plant
+        );
+    }
+}

@@ -1,11 +1,13 @@
 //! Controllers: sampled laws u = κ(t, x) that know nothing of the plant they drive.
 
 pub mod dob;
+pub mod drive;
 pub mod fuzzy_pd;
 pub mod lqr;
 pub mod open_loop;
 pub mod pdc;
 pub mod pid;
+pub mod reference;
 pub mod state_feedback;
 pub mod ts_dob_pi;
 
@@ -24,6 +26,12 @@ pub trait Controller: Send + Sync {
 
     /// A fresh copy, so that each plant runs its own closed loop.
     fn clone_box(&self) -> Box<dyn Controller>;
+
+    /// Per-rule state-feedback gains u = −Kᵢ z, for controllers that have them (for reports
+    /// that check closed-loop poles).
+    fn rule_gains(&self) -> Option<Vec<nalgebra::DMatrix<f64>>> {
+        None
+    }
 
     /// Internal signals of the last update worth recording (for example PDC rule weights),
     /// as (name, value); the names must not change during a run.

@@ -5,6 +5,7 @@
 
 pub mod actuated;
 pub mod cart_pendulum;
+pub mod ipmsm_ts;
 pub mod rotor;
 pub mod ts_plant;
 pub mod two_wheel_pendulum;

@@ -30,6 +30,10 @@ pub struct StateSpace {
     pub c1: DMatrix<f64>,
     pub d11: DMatrix<f64>,
     pub d12: DMatrix<f64>,
+    /// A separate H2 output z₂ = C₂ x + D₂₂ u (no feedthrough from w); with no rows the H2
+    /// objective uses C₁, D₁₂ (seed 002 weighs the tracking errors for H∞ and [θ, i_d, u] for H2).
+    pub c2: DMatrix<f64>,
+    pub d22: DMatrix<f64>,
 }
 
 impl StateSpace {
@@ -43,6 +47,24 @@ impl StateSpace {
             c1: DMatrix::zeros(0, n),
             d11: DMatrix::zeros(0, 0),
             d12: DMatrix::zeros(0, m),
+            c2: DMatrix::zeros(0, n),
+            d22: DMatrix::zeros(0, m),
+        }
+    }
+
+    /// Gives the H2 objective its own output z₂ = C₂ x + D₂₂ u.
+    pub fn with_h2_output(mut self, c2: DMatrix<f64>, d22: DMatrix<f64>) -> Self {
+        self.c2 = c2;
+        self.d22 = d22;
+        self
+    }
+
+    /// The output the H2 objective weighs: (C₂, D₂₂), or (C₁, D₁₂) when C₂ has no rows.
+    pub fn h2_output(&self) -> (&DMatrix<f64>, &DMatrix<f64>) {
+        if self.c2.nrows() > 0 {
+            (&self.c2, &self.d22)
+        } else {
+            (&self.c1, &self.d12)
         }
     }
 
@@ -94,6 +116,14 @@ impl StateSpace {
                 (self.c1.nrows(), self.b1.ncols())
             ));
         }
+        if self.c2.ncols() != n || self.d22.shape() != (self.c2.nrows(), self.b2.ncols()) {
+            return bad(format!(
+                "C₂ is {:?} and D₂₂ {:?}; they need {n} and {} columns and as many rows",
+                self.c2.shape(),
+                self.d22.shape(),
+                self.b2.ncols()
+            ));
+        }
         if self.d12.shape() != (self.c1.nrows(), self.b2.ncols()) {
             return bad(format!(
                 "D₁₂ is {:?}; C₁ and B₂ need {:?}",
@@ -126,6 +156,10 @@ pub enum Scheme {
     /// One gain per T-S rule, blended by the memberships (parallel distributed compensation):
     /// Θᵢᵢ ≺ 0 and Θᵢⱼ + Θⱼᵢ ⪯ 0 for i < j.
     Pdc,
+    /// PDC over T-S rules whose matrices are uncertain in a polytope: the systems are rule-major
+    /// (system r·vertices + v is rule r at vertex v), one gain per rule, and the PDC conditions
+    /// hold at every vertex (seed 002's affine parameter-dependent rules).
+    PdcPolytope { vertices: usize },
 }
 
 /// What the design must achieve.
@@ -243,14 +277,19 @@ fn state_feedback_scaled(
     };
     for (i, s) in systems.iter().enumerate() {
         s.check(&format!("system {}", i + 1))?;
-        if (s.n(), s.b2.ncols(), s.b1.ncols(), s.c1.nrows())
-            != (
-                first.n(),
-                first.b2.ncols(),
-                first.b1.ncols(),
-                first.c1.nrows(),
-            )
-        {
+        if (
+            s.n(),
+            s.b2.ncols(),
+            s.b1.ncols(),
+            s.c1.nrows(),
+            s.c2.nrows(),
+        ) != (
+            first.n(),
+            first.b2.ncols(),
+            first.b1.ncols(),
+            first.c1.nrows(),
+            first.c2.nrows(),
+        ) {
             return Err(LmiError::Malformed {
                 name: format!("system {}", i + 1),
                 why: "its dimensions differ from system 1".into(),
@@ -265,23 +304,38 @@ fn state_feedback_scaled(
             why: "H∞/H2 need a disturbance input B₁ and a performance output C₁".into(),
         });
     }
-    if spec.h2_weight.is_some() && systems.iter().any(|s| s.d11.amax() != 0.0) {
+    if spec.h2_weight.is_some()
+        && systems
+            .iter()
+            .any(|s| s.c2.nrows() == 0 && s.d11.amax() != 0.0)
+    {
         return Err(LmiError::Malformed {
             name: "H2".into(),
             why: "the H2 norm is finite only with D₁₁ = 0".into(),
         });
     }
     let mut p = Problem::new();
-    let n_gains = if spec.scheme == Scheme::Pdc {
-        systems.len()
-    } else {
-        1
+    let n_gains = match spec.scheme {
+        Scheme::Common => 1,
+        Scheme::Pdc => systems.len(),
+        Scheme::PdcPolytope { vertices } => {
+            if vertices == 0 || !systems.len().is_multiple_of(vertices) {
+                return Err(LmiError::Malformed {
+                    name: "systems".into(),
+                    why: format!(
+                        "{} systems are not a whole number of rules × {vertices} vertices",
+                        systems.len()
+                    ),
+                });
+            }
+            systems.len() / vertices
+        }
     };
     let vars = Vars {
         x: p.sym(n),
         y: (0..n_gains).map(|_| p.full(m, n)).collect(),
         g: spec.hinf_weight.map(|_| p.scalar()),
-        z: spec.h2_weight.map(|_| p.sym(first.c1.nrows())),
+        z: spec.h2_weight.map(|_| p.sym(first.h2_output().0.nrows())),
     };
     let eps = spec.margin;
     p.positive("X ≻ 0", vars.x.into(), eps);
@@ -293,23 +347,37 @@ fn state_feedback_scaled(
     let pairs: Vec<(usize, usize)> = match spec.scheme {
         Scheme::Common => (0..systems.len()).map(|i| (i, 0)).collect(),
         Scheme::Pdc => (0..systems.len()).map(|i| (i, i)).collect(),
+        Scheme::PdcPolytope { vertices } => (0..systems.len()).map(|i| (i, i / vertices)).collect(),
     };
     for &(i, j) in &pairs {
         for (name, b) in blocks(&systems[i], vars.y[j]) {
             p.negative(&format!("{name} (system {})", i + 1), b, eps);
         }
     }
-    if spec.scheme == Scheme::Pdc {
-        for i in 0..systems.len() {
-            for j in i + 1..systems.len() {
-                let bij = blocks(&systems[i], vars.y[j]);
-                let bji = blocks(&systems[j], vars.y[i]);
-                for ((name, a), (_, b)) in bij.into_iter().zip(bji) {
-                    p.negative(
-                        &format!("{name} (pair {}, {})", i + 1, j + 1),
-                        a.add(&b),
-                        0.0,
-                    );
+    // PDC cross conditions: rules i < j, at each vertex (one vertex for plain PDC).
+    let cross = match spec.scheme {
+        Scheme::Common => None,
+        Scheme::Pdc => Some((systems.len(), 1)),
+        Scheme::PdcPolytope { vertices } => Some((n_gains, vertices)),
+    };
+    if let Some((rules, vertices)) = cross {
+        for v in 0..vertices {
+            for i in 0..rules {
+                for j in i + 1..rules {
+                    let bij = blocks(&systems[i * vertices + v], vars.y[j]);
+                    let bji = blocks(&systems[j * vertices + v], vars.y[i]);
+                    for ((name, a), (_, b)) in bij.into_iter().zip(bji) {
+                        let at = if vertices > 1 {
+                            format!(", vertex {}", v + 1)
+                        } else {
+                            String::new()
+                        };
+                        p.negative(
+                            &format!("{name} (pair {}, {}{at})", i + 1, j + 1),
+                            a.add(&b),
+                            0.0,
+                        );
+                    }
                 }
             }
         }
@@ -393,8 +461,9 @@ fn state_feedback_scaled(
         }
         if spec.h2_weight.is_some() {
             h2_achieved = Some(worst(&|s| {
-                let (a, b, c, _) = s.closed_loop(&gains[0]);
-                h2_norm(&a, &b, &c, spec.time)
+                let (a, b, _, _) = s.closed_loop(&gains[0]);
+                let (c2, d22) = s.h2_output();
+                h2_norm(&a, &b, &(c2 - d22 * &gains[0]), spec.time)
             })?);
         }
     }
@@ -501,9 +570,11 @@ fn constraint_blocks(
             .scale(-1.0),
         };
         out.push(("H2 Gramian".into(), gram));
-        // −[[Z, C₁X + D₁₂Y], [·, X]] ≺ 0: trace Z bounds ‖T‖₂²
+        // −[[Z, C₂X + D₂₂Y], [·, X]] ≺ 0: trace Z bounds ‖T‖₂²
+        let (c2, d22) = sys.h2_output();
+        let c2cl = x.lmul(c2).add(&y.lmul(d22));
         let cost =
-            Expr::sym_block(&[vec![Some(z.into()), Some(ccl)], vec![Some(x.clone())]]).scale(-1.0);
+            Expr::sym_block(&[vec![Some(z.into()), Some(c2cl)], vec![Some(x.clone())]]).scale(-1.0);
         out.push(("H2 cost".into(), cost));
     }
     out
