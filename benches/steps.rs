@@ -1,17 +1,18 @@
-//! Steps per second of the cart-pendulum and two-wheel plants: rapier physics against the
-//! analytic RK4 model.
+//! Steps per second of the cart-pendulum, two-wheel and motor-drive plants: rapier physics
+//! against the analytic RK4 model.
 //! Each iteration advances a freshly built plant by 1000 steps of 1 ms under a constant input.
 
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+use loopsim::models::Model;
 use loopsim::runner::build_plant;
 use loopsim::scenario::Scenario;
 use nalgebra::DVector;
 
 const STEPS: u64 = 1000;
 
-/// Both plants of `file` (a bundled scenario) under the constant input `u`.
+/// Both plants of `file` (a bundled scenario) under the constant input `u` (every input).
 fn plants_of(c: &mut Criterion, file: &str, group_name: &str, u: f64) {
     let scenario = Scenario::load(
         &Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -21,7 +22,7 @@ fn plants_of(c: &mut Criterion, file: &str, group_name: &str, u: f64) {
     .unwrap();
     let setup = scenario.build().unwrap();
     let settings = scenario.file.physics_settings();
-    let u = DVector::from_element(1, u);
+    let u = DVector::from_element(setup.model.input_dim(), u);
     let mut group = c.benchmark_group(group_name);
     group.throughput(Throughput::Elements(STEPS));
     for kind in &setup.plants {
@@ -50,6 +51,8 @@ fn plants(c: &mut Criterion) {
     );
     // Impulse joints, floor contacts, 16 solver iterations.
     plants_of(c, "two_wheel_lqr.toml", "two_wheel_1000_steps", 0.01);
+    // The IPMSM on the lever rig: currents and inverter beside the multibody step (0.5 ms).
+    plants_of(c, "motor_arm_open_loop.toml", "motor_arm_1000_steps", 12.0);
 }
 
 criterion_group!(benches, plants);

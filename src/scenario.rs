@@ -744,6 +744,18 @@ impl Scenario {
                             "the motor's parameters in SI units (Ω, H, Wb, kg·m², N·m·s/rad, V, A)",
                         )
                     })?;
+                if robot.joint(&a.joint).is_some_and(|j| {
+                    crate::robot::joint_kind(j) != crate::robot::JointKind::Revolute
+                }) {
+                    return Err(Error::input(
+                        self.locate(&["actuator", "joint"]),
+                        format!(
+                            "joint `{}` is not revolute: the IPMSM turns a shaft",
+                            a.joint
+                        ),
+                        "put the motor on a revolute or continuous joint",
+                    ));
+                }
                 let act = crate::models::actuated::ActuatedModel::new(model, motor, &a.joint)
                     .map_err(|why| {
                         Error::input(

@@ -205,3 +205,59 @@ fn the_lever_load_changes_sign_where_the_lumped_load_does_not() {
         );
     }
 }
+
+/// Bad motor input is a located error that says what to do: a non-positive resistance, a joint
+/// that is not revolute, a URDF effort limit that would clip the motor, an unknown key, a drive
+/// controller without a motor.
+#[test]
+fn bad_actuator_input_is_a_located_error() {
+    let path = common::repo().join("scenarios/motor_arm_open_loop.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    for (from, to, says) in [
+        (
+            "rs_ohm = 1.9",
+            "rs_ohm = -1.9",
+            "rs_ohm = -1.9 must be positive",
+        ),
+        (
+            "joint = \"shaft\"",
+            "joint = \"lever_mount\"",
+            "is not revolute",
+        ),
+        (
+            "current_max_a = 12.0",
+            "current_max_a = 30.0",
+            "would clip the motor's torque",
+        ),
+        (
+            "[actuator]",
+            "[actuator]\nturns = 2",
+            "unknown field `turns`",
+        ),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let err = loopsim::scenario::Scenario::parse(&path, text.replacen(from, to, 1))
+            .and_then(|s| s.build().map(|_| ()))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("motor_arm_open_loop.toml:")
+                && err.contains("help:")
+                && err.contains(says),
+            "{err}"
+        );
+    }
+    let fl = common::repo().join("scenarios/motor_inertia_step_fl.toml");
+    let text = std::fs::read_to_string(&fl).unwrap();
+    let start = text.find("[actuator]").unwrap();
+    let end = text.find("[world]").unwrap();
+    let without = format!("{}{}", &text[..start], &text[end..]);
+    let err = loopsim::scenario::Scenario::parse(&fl, without)
+        .and_then(|s| s.build().map(|_| ()))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("needs a motor") && err.contains("help:"),
+        "{err}"
+    );
+}
