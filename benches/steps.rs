@@ -5,7 +5,6 @@
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
-use loopsim::models::Model;
 use loopsim::runner::build_plant;
 use loopsim::scenario::Scenario;
 use nalgebra::DVector;
