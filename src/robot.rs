@@ -304,3 +304,92 @@ fn joint_motion(joint: &urdf_rs::Joint, q: f64) -> Isometry3<f64> {
         _ => Isometry3::identity(),
     }
 }
+
+/// A loop-closing revolute joint (the `<loop_closure>` URDF extension): a point of `parent` and a
+/// point of `child`, each in its link's frame, held together, turning about `axis` (parent frame).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopClosure {
+    pub name: String,
+    pub parent: String,
+    pub parent_xyz: Vector3<f64>,
+    pub child: String,
+    pub child_xyz: Vector3<f64>,
+    pub axis: Vector3<f64>,
+}
+
+impl RobotDescription {
+    /// The `<loop_closure>` elements of the URDF (none for a tree), checked against its links.
+    pub fn loop_closures(&self) -> Result<Vec<LoopClosure>> {
+        let root: xml::Element = self.source.parse().map_err(|e| {
+            Error::input(
+                self.locate("<robot"),
+                format!("cannot read the URDF's XML: {e}"),
+                "fix the XML",
+            )
+        })?;
+        let mut out = Vec::new();
+        for e in root.get_children("loop_closure", None) {
+            let name = e.get_attribute("name", None).unwrap_or("").to_string();
+            let at = self.locate(&format!("<loop_closure name=\"{name}\""));
+            let bad = |why: String| {
+                Error::input(
+                    at.clone(),
+                    why,
+                    "<loop_closure name=\"…\" type=\"revolute\"><parent link=\"…\" xyz=\"x y z\"/><child link=\"…\" xyz=\"x y z\"/><axis xyz=\"0 0 1\"/></loop_closure>",
+                )
+            };
+            if e.get_attribute("type", None) != Some("revolute") {
+                return Err(bad(format!(
+                    "loop closure `{name}` must have type=\"revolute\""
+                )));
+            }
+            let vec3 = |child: &str, attr: &str| -> Result<Vector3<f64>> {
+                let s = e
+                    .get_child(child, None)
+                    .and_then(|c| c.get_attribute(attr, None))
+                    .ok_or_else(|| {
+                        bad(format!("loop closure `{name}` has no <{child} {attr}=…>"))
+                    })?;
+                let v: Vec<f64> = s
+                    .split_whitespace()
+                    .map(str::parse)
+                    .collect::<std::result::Result<_, _>>()
+                    .map_err(|_| {
+                        bad(format!("loop closure `{name}`: `{s}` is not three numbers"))
+                    })?;
+                match v[..] {
+                    [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Vector3::new(x, y, z)),
+                    _ => Err(bad(format!(
+                        "loop closure `{name}`: `{s}` is not three numbers"
+                    ))),
+                }
+            };
+            let link = |child: &str| -> Result<String> {
+                let l = e
+                    .get_child(child, None)
+                    .and_then(|c| c.get_attribute("link", None))
+                    .ok_or_else(|| bad(format!("loop closure `{name}` has no <{child} link=…>")))?;
+                if self.link(l).is_none() {
+                    return Err(bad(format!(
+                        "loop closure `{name}` names the unknown link `{l}`"
+                    )));
+                }
+                Ok(l.to_string())
+            };
+            let axis = vec3("axis", "xyz")?;
+            if axis.norm() == 0.0 {
+                return Err(bad(format!("loop closure `{name}` has a zero axis")));
+            }
+            let closure = LoopClosure {
+                name: name.clone(),
+                parent: link("parent")?,
+                parent_xyz: vec3("parent", "xyz")?,
+                child: link("child")?,
+                child_xyz: vec3("child", "xyz")?,
+                axis: axis.normalize(),
+            };
+            out.push(closure);
+        }
+        Ok(out)
+    }
+}

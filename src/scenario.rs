@@ -102,6 +102,19 @@ pub struct Theorem1Section {
     pub beta: [f64; 2],
 }
 
+/// The 3-RRR model of a scenario (for controllers that plan with its kinematics), if it is one.
+fn model_three_rrr(
+    f: &ScenarioFile,
+    robot: &RobotDescription,
+) -> Result<Option<crate::models::three_rrr::ThreeRrr>> {
+    match (f.model.kind, f.model.platform_pose) {
+        (ModelKind::ThreeRrr, Some(pose)) => Ok(Some(
+            crate::models::three_rrr::ThreeRrr::from_urdf(robot, pose, f.model.baumgarte_per_s)?,
+        )),
+        _ => Ok(None),
+    }
+}
+
 /// `[loop]`: a sensor delay (the controller sees the state measured this long ago) and an
 /// actuator delay (its output reaches the plant this much later), in seconds (whole physics
 /// steps) or in controller samples.
@@ -184,6 +197,8 @@ pub enum ModelKind {
     TsPlant,
     /// One revolute joint carrying a rigid load (`src/models/rotor.rs`).
     Rotor,
+    /// Seed 001's 3-RRR parallel robot, closed chains (`src/models/three_rrr.rs`).
+    ThreeRrr,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -200,6 +215,11 @@ pub struct ModelSection {
     /// Rotor: how the analytic model sees the load's weight (`gravity`, or seed 002's `lumped`
     /// constant load torque).
     pub load: Option<crate::models::rotor::Load>,
+    /// 3-RRR: the platform pose [x_p (m), y_p (m), φ (rad)] it starts from, and the Baumgarte
+    /// rate of its constraint stabilisation (1/s).
+    pub platform_pose: Option<[f64; 3]>,
+    #[serde(default)]
+    pub baumgarte_per_s: f64,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -404,6 +424,17 @@ pub enum ControllerSection {
         rs_variation: f64,
         #[serde(default)]
         bm_variation: f64,
+    },
+    /// Independent-joint PID tracking of the 3-RRR's platform ellipse mapped to joint space by
+    /// the model's inverse kinematics (seed 001's PID).
+    JointPid {
+        period_s: f64,
+        /// The joint position states (their rates are `<name>_dot`), one per input in order.
+        states: Vec<String>,
+        kp: Vec<f64>,
+        ki: Vec<f64>,
+        kd: Vec<f64>,
+        ellipse: crate::models::three_rrr::Ellipse,
     },
     /// The feedback-linearisation baseline for an IPMSM-driven joint (needs `[actuator]`).
     DriveFl {
@@ -628,6 +659,7 @@ impl Scenario {
             | ControllerSection::TsDobPi { period_s, .. }
             | ControllerSection::DrivePdc { period_s, .. }
             | ControllerSection::DriveFl { period_s, .. }
+            | ControllerSection::JointPid { period_s, .. }
             | ControllerSection::Constant { period_s, .. } => *period_s,
         }
     }
@@ -706,6 +738,35 @@ impl Scenario {
                 self.file.world.gravity_m_s2,
                 self.file.model.variant.unwrap_or_default(),
             )?),
+            ModelKind::ThreeRrr => {
+                let Some(pose) = self.file.model.platform_pose else {
+                    return Err(Error::input(
+                        self.locate(&["model"]),
+                        "the 3-RRR model needs its starting platform pose",
+                        "platform_pose = [0.31, 0.1789, 1.4811] (x_p m, y_p m, φ rad: the paper's home)",
+                    ));
+                };
+                let b = self.file.model.baumgarte_per_s;
+                if !(b.is_finite() && b >= 0.0) {
+                    return Err(Error::input(
+                        self.locate(&["model", "baumgarte_per_s"]),
+                        format!("baumgarte_per_s = {b} must be a non-negative rate"),
+                        "0 for none; about 10 1/s for long runs",
+                    ));
+                }
+                let plants: Vec<PlantKind> =
+                    self.file.run.plants.iter().map(|p| p.kind()).collect();
+                if plants.contains(&PlantKind::Physics) {
+                    return Err(Error::input(
+                        self.locate(&["run", "plants"]),
+                        "the 3-RRR runs on its analytic model only for now: its loop closures are not in the rapier plant yet",
+                        "set [run] plants = [\"analytic\"]",
+                    ));
+                }
+                Arc::new(crate::models::three_rrr::ThreeRrr::from_urdf(
+                    &robot, pose, b,
+                )?)
+            }
             ModelKind::Rotor => Arc::new(crate::models::rotor::Rotor::from_urdf(
                 &robot,
                 self.file.world.gravity_m_s2,
@@ -726,6 +787,13 @@ impl Scenario {
                 Arc::new(plant)
             }
         };
+        if self.file.model.platform_pose.is_some() && self.file.model.kind != ModelKind::ThreeRrr {
+            return Err(Error::input(
+                self.locate(&["model", "platform_pose"]),
+                "`platform_pose` applies to the 3-RRR model only",
+                "remove it",
+            ));
+        }
         if self.file.model.load.is_some() && self.file.model.kind != ModelKind::Rotor {
             return Err(Error::input(
                 self.locate(&["model", "load"]),
@@ -1225,6 +1293,79 @@ impl Scenario {
                     *d_pole_per_s,
                     reference.clone(),
                     idx,
+                ))
+            }
+            ControllerSection::JointPid {
+                period_s,
+                states,
+                kp,
+                ki,
+                kd,
+                ellipse,
+            } => {
+                let Some(robot3) = model_three_rrr(&self.file, &robot)? else {
+                    return Err(Error::input(
+                        self.locate(&["controller", "kind"]),
+                        "joint_pid tracks the 3-RRR's platform ellipse and needs that model",
+                        "set [model] kind = \"three_rrr\"",
+                    ));
+                };
+                let m = model.input_dim();
+                if states.len() != m
+                    || [kp, ki, kd]
+                        .iter()
+                        .any(|g| g.len() != m || g.iter().any(|v| !v.is_finite()))
+                {
+                    return Err(Error::input(
+                        self.locate(&["controller"]),
+                        format!(
+                            "joint_pid needs {m} states and {m} finite gains in each of kp, ki, kd"
+                        ),
+                        "one entry per input, in input order",
+                    ));
+                }
+                let at = ["controller", "states"];
+                let positions = states
+                    .iter()
+                    .map(|n| self.state_index(model.as_ref(), n, &at))
+                    .collect::<Result<Vec<_>>>()?;
+                let rates = states
+                    .iter()
+                    .map(|n| self.state_index(model.as_ref(), &format!("{n}_dot"), &at))
+                    .collect::<Result<Vec<_>>>()?;
+                if !(ellipse.period_s > 0.0 && ellipse.period_s.is_finite()) {
+                    return Err(Error::input(
+                        self.locate(&["controller", "ellipse"]),
+                        "the ellipse needs a positive period_s",
+                        "period_s = 8.0 (the paper's)",
+                    ));
+                }
+                for k in 0..=360 {
+                    let (pose, rate) = ellipse.at(ellipse.period_s * k as f64 / 360.0);
+                    if robot3.joint_reference(pose, rate).is_none() {
+                        return Err(Error::input(
+                            self.locate(&["controller", "ellipse"]),
+                            format!("the ellipse leaves the workspace (or meets a singularity) at {pose:?}"),
+                            "shrink the amplitudes or move the centre",
+                        ));
+                    }
+                }
+                let e = *ellipse;
+                let traj: crate::control::joint_pid::JointTrajectory = Arc::new(move |t| {
+                    let (pose, rate) = e.at(t);
+                    let (q, qd) = robot3
+                        .joint_reference(pose, rate)
+                        .expect("checked along the whole ellipse");
+                    (q.to_vec(), qd.to_vec())
+                });
+                Box::new(crate::control::joint_pid::JointPid::new(
+                    *period_s,
+                    positions,
+                    rates,
+                    (0..m).collect(),
+                    m,
+                    [kp.clone(), ki.clone(), kd.clone()],
+                    traj,
                 ))
             }
             ControllerSection::Constant { period_s, u } => {

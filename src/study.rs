@@ -47,6 +47,7 @@ pub(crate) fn kind(c: &ControllerSection) -> &'static str {
         ControllerSection::TsDobPi { .. } => "ts_dob_pi",
         ControllerSection::DrivePdc { .. } => "drive_pdc",
         ControllerSection::DriveFl { .. } => "drive_fl",
+        ControllerSection::JointPid { .. } => "joint_pid",
         ControllerSection::Constant { .. } => "constant",
     }
 }

@@ -3,6 +3,7 @@
 pub mod dob;
 pub mod drive;
 pub mod fuzzy_pd;
+pub mod joint_pid;
 pub mod lqr;
 pub mod open_loop;
 pub mod pdc;

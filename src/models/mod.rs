@@ -7,6 +7,7 @@ pub mod actuated;
 pub mod cart_pendulum;
 pub mod ipmsm_ts;
 pub mod rotor;
+pub mod three_rrr;
 pub mod ts_plant;
 pub mod two_wheel_pendulum;
 
@@ -131,6 +132,17 @@ pub trait Model: Send + Sync {
     /// has states that must start elsewhere, such as a clock's cosine).
     fn default_state(&self) -> DVector<f64> {
         DVector::zeros(self.layout().states.len())
+    }
+
+    /// The URDF joint positions at state `x`, for drawing (by default the position states).
+    fn joint_positions(&self, x: &DVector<f64>) -> std::collections::HashMap<String, f64> {
+        self.layout()
+            .states
+            .iter()
+            .zip(x.iter())
+            .filter(|(s, _)| s.quantity == Quantity::Position)
+            .map(|(s, v)| (s.joint.clone(), *v))
+            .collect()
     }
 
     /// Quantities of the model worth recording at state `x` (name, value), such as a T-S plant's

@@ -1,12 +1,12 @@
 //! The analytic model as a plant: RK4 at the physics step, poses from the URDF's kinematics.
 
-use std::collections::{HashMap, VecDeque};
+use std::collections::VecDeque;
 use std::sync::Arc;
 
 use nalgebra::{DVector, Isometry3};
 
 use super::{Plant, PlantKind};
-use crate::models::{rk4_step_forced, Layout, Model, Quantity};
+use crate::models::{rk4_step_forced, Layout, Model};
 use crate::perturbation::Perturbation;
 use crate::robot::RobotDescription;
 
@@ -106,15 +106,7 @@ impl Plant for AnalyticPlant {
     }
 
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {
-        let q: HashMap<String, f64> = self
-            .model
-            .layout()
-            .states
-            .iter()
-            .zip(self.x.iter())
-            .filter(|(s, _)| s.quantity == Quantity::Position)
-            .map(|(s, v)| (s.joint.clone(), *v))
-            .collect();
+        let q = self.model.joint_positions(&self.x);
         let mut poses: Vec<_> = self.robot.forward_kinematics(&q).into_iter().collect();
         poses.sort_by(|a, b| a.0.cmp(&b.0));
         poses

@@ -1,0 +1,79 @@
+//! Seed 001's 3-RRR parallel robot on its constrained analytic model: ellipse tracking with the
+//! paper's PID under the 4 N·m bound, the peak and L2 errors per joint against the paper's.
+
+mod common;
+
+/// Peak |q̃ᵢ| over the run and over 2.5–8 s, the L2 norm sqrt(1/(T − t₀) ∫ q̃ᵢ² dt) over 2.5–8 s,
+/// and the peak |τᵢ|, per joint, from the controller's recorded errors.
+fn errors(t: &loopsim::sim::Trace) -> [(f64, f64, f64, f64); 3] {
+    let mut out = [(0.0, 0.0, 0.0, 0.0); 3];
+    for (j, o) in out.iter_mut().enumerate() {
+        let (_, e) = t
+            .signals
+            .iter()
+            .find(|(n, _)| *n == format!("error{}", j + 1))
+            .unwrap();
+        let peak = e.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let window: Vec<f64> = e
+            .iter()
+            .zip(&t.t_s)
+            .filter(|(_, s)| **s >= 2.5)
+            .map(|(v, _)| *v)
+            .collect();
+        let l2 = (window.iter().map(|v| v * v).sum::<f64>() / window.len() as f64).sqrt();
+        let late = window.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let tau = t.inputs[j].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        *o = (peak, late, l2, tau);
+    }
+    out
+}
+
+/// The paper's PID on the constrained model (8 s, 1 ms, RK4). Measured per joint: peak |q̃| over
+/// the run 0.352, 0.120, 0.301 rad (the start 0.08 m off the ellipse dominates joints 1 and 3);
+/// over 2.5–8 s the L2 norms are 0.1437, 0.0135, 0.0049 rad; the 4 N·m bound is reached on joints 2
+/// and 3 (3.12 N·m on joint 1); the closure residual stays below 2.1e-11 m. The paper's peaks are
+/// 0.2, 0.18, 0.0055 rad: joint 1 tracks worse here, joint 3's printed peak is far below even this
+/// model's steady-state error.
+#[test]
+fn pid_tracks_the_ellipse() {
+    let run = common::run_quiet(&common::scenario("three_rrr_pid.toml", &[]));
+    let t = &run.traces[0];
+    let e = errors(t);
+    let measured = [(0.352, 0.1437), (0.120, 0.0135), (0.301, 0.0049)];
+    for (j, ((peak, _, l2, tau), (mp, ml))) in e.iter().zip(measured).enumerate() {
+        // 10 % about the measured values: a change of model or integrator shows, noise does not
+        // exist here (deterministic run).
+        assert!(
+            (peak / mp - 1.0).abs() < 0.1,
+            "joint {}: peak {peak}",
+            j + 1
+        );
+        assert!((l2 / ml - 1.0).abs() < 0.1, "joint {}: L2 {l2}", j + 1);
+        assert!(*tau <= 4.0 + 1e-12, "joint {}: torque {tau}", j + 1);
+    }
+    let (_, r) = t
+        .plant_signals
+        .iter()
+        .find(|(n, _)| n == "constraint_residual")
+        .unwrap();
+    let worst = r.iter().fold(0.0_f64, |m, v| m.max(*v));
+    assert!(worst < 1e-8, "closure residual {worst} m");
+}
+
+/// The 3-RRR's physics plant is refused with the reason (its loop closures are not in rapier yet).
+#[test]
+fn the_three_rrr_physics_plant_is_refused_clearly() {
+    let path = common::repo().join("scenarios/three_rrr_pid.toml");
+    let text = std::fs::read_to_string(&path).unwrap().replace(
+        "plants = [\"analytic\"]",
+        "plants = [\"physics\", \"analytic\"]",
+    );
+    let err = loopsim::scenario::Scenario::parse(&path, text)
+        .and_then(|s| s.build().map(|_| ()))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("loop closures") && err.contains("help:"),
+        "{err}"
+    );
+}
