@@ -220,6 +220,27 @@ pub fn build_plant(
     setup: &Setup,
     settings: &PhysicsSettings,
 ) -> Result<Box<dyn Plant>> {
+    if let (PlantKind::Physics, Some(m)) = (kind, &setup.three_rrr) {
+        let layout = crate::plant::closed_chain::joint_layout(m);
+        let sub = nalgebra::DVector::from_iterator(
+            layout.states.len(),
+            crate::models::Model::layout(m.as_ref())
+                .states
+                .iter()
+                .zip(setup.x0.iter())
+                .filter(|(s, _)| s.quantity != crate::models::Quantity::Internal)
+                .map(|(_, v)| *v),
+        );
+        let inner = PhysicsPlant::new(&setup.robot, &layout, settings, &sub)?;
+        return Ok(Box::new(
+            crate::plant::closed_chain::ThreeRrrPhysics::new(inner, m.clone(), &setup.x0).map_err(
+                |why| Error::Design {
+                    message: format!("cannot build the closed chains in rapier: {why}"),
+                    help: Some("set [physics] joints = \"multibody\"".into()),
+                },
+            )?,
+        ));
+    }
     Ok(match (kind, &setup.actuated) {
         (PlantKind::Physics, Some(act)) => {
             let (x0, i0) = act.split(&setup.x0);

@@ -489,6 +489,8 @@ pub struct Setup {
     pub model: Arc<dyn Model>,
     /// With `[actuator]`: the model with the motor (also in `model`), for the physics plant.
     pub actuated: Option<Arc<crate::models::actuated::ActuatedModel>>,
+    /// The 3-RRR model (also in `model`), for its closed-chain physics plant.
+    pub three_rrr: Option<Arc<crate::models::three_rrr::ThreeRrr>>,
     pub x0: DVector<f64>,
     pub controller: Box<dyn Controller>,
     pub plants: Vec<PlantKind>,
@@ -728,6 +730,7 @@ impl Scenario {
     /// Loads the URDF, builds the model and designs the controller.
     pub fn build(&self) -> Result<Setup> {
         let robot = Arc::new(self.robot()?);
+        let mut three_rrr = None;
         let model: Arc<dyn Model> = match self.file.model.kind {
             ModelKind::CartPendulum => Arc::new(CartPendulum::from_urdf(
                 &robot,
@@ -754,18 +757,11 @@ impl Scenario {
                         "0 for none; about 10 1/s for long runs",
                     ));
                 }
-                let plants: Vec<PlantKind> =
-                    self.file.run.plants.iter().map(|p| p.kind()).collect();
-                if plants.contains(&PlantKind::Physics) {
-                    return Err(Error::input(
-                        self.locate(&["run", "plants"]),
-                        "the 3-RRR runs on its analytic model only for now: its loop closures are not in the rapier plant yet",
-                        "set [run] plants = [\"analytic\"]",
-                    ));
-                }
-                Arc::new(crate::models::three_rrr::ThreeRrr::from_urdf(
+                let m = Arc::new(crate::models::three_rrr::ThreeRrr::from_urdf(
                     &robot, pose, b,
-                )?)
+                )?);
+                three_rrr = Some(m.clone());
+                m
             }
             ModelKind::Rotor => Arc::new(crate::models::rotor::Rotor::from_urdf(
                 &robot,
@@ -1502,6 +1498,7 @@ impl Scenario {
             robot,
             model,
             actuated,
+            three_rrr,
             x0,
             controller,
             plants,

@@ -37,7 +37,11 @@ fn errors(t: &loopsim::sim::Trace) -> [(f64, f64, f64, f64); 3] {
 #[test]
 fn pid_tracks_the_ellipse() {
     let run = common::run_quiet(&common::scenario("three_rrr_pid.toml", &[]));
-    let t = &run.traces[0];
+    let t = run
+        .traces
+        .iter()
+        .find(|t| t.plant == loopsim::plant::PlantKind::Analytic)
+        .unwrap();
     let e = errors(t);
     let measured = [(0.352, 0.1437), (0.120, 0.0135), (0.301, 0.0049)];
     for (j, ((peak, _, l2, tau), (mp, ml))) in e.iter().zip(measured).enumerate() {
@@ -60,20 +64,29 @@ fn pid_tracks_the_ellipse() {
     assert!(worst < 1e-8, "closure residual {worst} m");
 }
 
-/// The 3-RRR's physics plant is refused with the reason (its loop closures are not in rapier yet).
+/// Physics against the constrained model under the same PID (8 s, 1 ms): rapier's multibody
+/// legs with the platform closed by impulse joints. Measured with 16 solver iterations: largest
+/// loop-closure drift 4.8e-7 m (f32 rapier; 6.5e-7 with 4 iterations, 5.3e-7 at 0.5 ms), max
+/// |Δq| physics − analytic 1.1e-4, 3.2e-5, 8.0e-4 rad (4.2e-4, 7.3e-5, 3.0e-3 with 4 iterations;
+/// 4.3e-5, 4.9e-5, 3.3e-4 at 0.5 ms).
 #[test]
-fn the_three_rrr_physics_plant_is_refused_clearly() {
-    let path = common::repo().join("scenarios/three_rrr_pid.toml");
-    let text = std::fs::read_to_string(&path).unwrap().replace(
-        "plants = [\"analytic\"]",
-        "plants = [\"physics\", \"analytic\"]",
-    );
-    let err = loopsim::scenario::Scenario::parse(&path, text)
-        .and_then(|s| s.build().map(|_| ()))
-        .unwrap_err()
-        .to_string();
-    assert!(
-        err.contains("loop closures") && err.contains("help:"),
-        "{err}"
-    );
+fn physics_closes_the_loops_and_agrees_with_the_model() {
+    let run = common::run_quiet(&common::scenario("three_rrr_pid.toml", &[]));
+    let p = run
+        .traces
+        .iter()
+        .find(|t| t.plant == loopsim::plant::PlantKind::Physics)
+        .unwrap();
+    let (_, d) = p
+        .plant_signals
+        .iter()
+        .find(|(n, _)| n == "closure_drift")
+        .unwrap();
+    let drift = d.iter().fold(0.0_f64, |m, v| m.max(*v));
+    // The target is 1e-5 m; measured 4.8e-7.
+    assert!(drift < 1e-5, "closure drift {drift} m");
+    for (name, bound) in [("q1", 5e-4), ("q2", 2e-4), ("q3", 3e-3)] {
+        let dq = common::max_diff(&run, name);
+        assert!(dq < bound, "{name}: {dq}");
+    }
 }

@@ -40,6 +40,8 @@ pub struct ThreeRrr {
     pub baumgarte: f64,
     /// The platform pose [x_p, y_p, φ] the model starts from (its default state).
     pub home: [f64; 3],
+    /// The platform's centre of mass in its link frame (the URDF's inertial origin), m.
+    pub platform_centre: nalgebra::Vector3<f64>,
     layout: Layout,
 }
 
@@ -159,6 +161,7 @@ impl ThreeRrr {
             platform_inertia: ip,
             baumgarte,
             home,
+            platform_centre: nalgebra::Vector3::new(pc[0], pc[1], pc[2]),
             layout: Layout { states, inputs },
         };
         if model.inverse_kinematics(home).is_none() {

@@ -3,6 +3,7 @@
 
 pub mod actuated;
 pub mod analytic;
+pub mod closed_chain;
 pub mod physics;
 
 use nalgebra::{DVector, Isometry3};

@@ -78,6 +78,10 @@ pub struct PhysicsPlant {
     /// One entry per [`Layout::joints`] entry, for external generalized forces.
     force_joints: Vec<MbJoint>,
     links: Vec<(String, RigidBodyHandle)>,
+    /// Every moving URDF joint by name (for setting passive joints of closed chains).
+    all_joints: HashMap<String, MbJoint>,
+    /// The URDF's `<loop_closure>` joints: (parent body, anchor in it, child body, anchor in it).
+    closures: Vec<(RigidBodyHandle, Vector3<f64>, RigidBodyHandle, Vector3<f64>)>,
     dt_s: f64,
     /// The floor's collider, when the scene has one.
     floor: Option<ColliderHandle>,
@@ -318,6 +322,34 @@ impl PhysicsPlant {
             .iter()
             .map(|j| lookup(j))
             .collect::<Result<Vec<_>>>()?;
+        let all_joints = robot
+            .urdf
+            .joints
+            .iter()
+            .filter(|j| joint_kind(j) != JointKind::Fixed)
+            .map(|j| Ok((j.name.clone(), lookup(&j.name)?)))
+            .collect::<Result<HashMap<_, _>>>()?;
+        // Loop closures as impulse joints between the two links (the tree stays as loaded).
+        let body_of = |name: &str| links.iter().find(|(n, _)| n == name).map(|(_, h)| *h);
+        let mut closures = Vec::new();
+        for c in robot.loop_closures()? {
+            let (Some(a), Some(b)) = (body_of(&c.parent), body_of(&c.child)) else {
+                return Err(Error::input(
+                    robot.locate(&format!("<loop_closure name=\"{}\"", c.name)),
+                    format!(
+                        "loop closure `{}` joins a link rapier did not build",
+                        c.name
+                    ),
+                    "close the loop between two links that carry mass",
+                ));
+            };
+            let v = |x: &Vector3<f64>| Vector::new(x.x as Real, x.y as Real, x.z as Real);
+            let joint = RevoluteJointBuilder::new(v(&c.axis))
+                .local_anchor1(v(&c.parent_xyz))
+                .local_anchor2(v(&c.child_xyz));
+            world.impulse_joints.insert(a, b, joint, true);
+            closures.push((a, c.parent_xyz, b, c.child_xyz));
+        }
         if multibody && mb_root.is_none() {
             return Err(Error::input(
                 robot.locate("<robot"),
@@ -358,6 +390,8 @@ impl PhysicsPlant {
             input_joints,
             force_joints,
             links,
+            all_joints,
+            closures,
             dt_s: settings.dt_s,
             floor,
         };
@@ -383,6 +417,61 @@ impl PhysicsPlant {
         let dof = mb.link(link_id).expect("link").assembly_id();
         mb.armature_mut()[dof] += kg_m2 as Real;
         Ok(())
+    }
+
+    /// Sets the coordinates and rates of named joints (multibody backend), such as the passive
+    /// joints of a closed chain; others keep theirs.
+    pub fn set_joint_coordinates(
+        &mut self,
+        joints: &[(String, f64, f64)],
+    ) -> std::result::Result<(), String> {
+        let Some(handle) = self.mb_handle else {
+            return Err("closed chains need the multibody backend".into());
+        };
+        let (mb, _) = self
+            .world
+            .multibody_joints
+            .get_mut(handle)
+            .expect("multibody");
+        let mut disp: Vec<Real> = vec![0.0; mb.ndofs()];
+        for (name, q, qd) in joints {
+            let joint = self
+                .all_joints
+                .get(name)
+                .ok_or_else(|| format!("no moving joint `{name}`"))?;
+            let (link_id, coord) = joint.mb.expect("multibody joint");
+            let link = mb.link(link_id).expect("link");
+            let (dof, current) = (link.assembly_id(), link.joint().coords()[coord]);
+            disp[dof] = *q as Real - current;
+            mb.generalized_velocity_mut()[dof] = *qd as Real;
+        }
+        mb.apply_displacements(&disp);
+        mb.forward_kinematics(&self.world.bodies, false);
+        mb.update_rigid_bodies(&mut self.world.bodies, true);
+        Ok(())
+    }
+
+    /// A link's world pose, centre-of-mass velocity and angular velocity.
+    pub fn body_state(&self, link: &str) -> Option<(Isometry3<f64>, Vector3<f64>, Vector3<f64>)> {
+        let (_, h) = self.links.iter().find(|(n, _)| n == link)?;
+        let b = &self.world.bodies[*h];
+        Some((
+            to_iso(b.position()),
+            from_vec(b.linvel()),
+            from_vec(b.angvel()),
+        ))
+    }
+
+    /// The largest distance (m) between the two sides of a loop closure.
+    pub fn closure_drift(&self) -> f64 {
+        self.closures
+            .iter()
+            .map(|(a, pa, b, pb)| {
+                let wa = to_iso(self.world.bodies[*a].position()) * nalgebra::Point3::from(*pa);
+                let wb = to_iso(self.world.bodies[*b].position()) * nalgebra::Point3::from(*pb);
+                (wa - wb).norm()
+            })
+            .fold(0.0, f64::max)
     }
 
     /// Sets joint coordinates and velocities (the loader resets coordinates to zero).
@@ -624,12 +713,17 @@ impl Plant for PhysicsPlant {
         applied
     }
 
-    /// With a floor: `contact_slip` (m/s), the largest tangential speed of the robot's surface
+    /// With loop closures: `closure_drift` (m), the largest gap between the two sides of a
+    /// closure. With a floor: `contact_slip` (m/s), the largest tangential speed of the robot's surface
     /// at a floor contact (0 when rolling without slip), and `contacts`, the number of contact
     /// points within 0.1 mm.
     fn signals(&self) -> Vec<(String, f64)> {
+        let mut out = Vec::new();
+        if !self.closures.is_empty() {
+            out.push(("closure_drift".into(), self.closure_drift()));
+        }
         let Some(floor) = self.floor else {
-            return Vec::new();
+            return out;
         };
         let (mut slip, mut contacts) = (0.0_f64, 0);
         for pair in self.world.narrow_phase.contact_pairs_with(floor) {
@@ -657,10 +751,9 @@ impl Plant for PhysicsPlant {
                 }
             }
         }
-        vec![
-            ("contact_slip".into(), slip),
-            ("contacts".into(), contacts as f64),
-        ]
+        out.push(("contact_slip".into(), slip));
+        out.push(("contacts".into(), contacts as f64));
+        out
     }
 
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {
