@@ -102,6 +102,16 @@ pub struct Theorem1Section {
     pub beta: [f64; 2],
 }
 
+/// `fuzzy = { error_centers_rad = [S, M, B], kp = [[small, medium, big], …], kd = […] }`: the FPD's
+/// triangular sets on |e| and per-joint output singletons.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FuzzySchedule {
+    pub error_centers_rad: [f64; 3],
+    pub kp: Vec<[f64; 3]>,
+    pub kd: Vec<[f64; 3]>,
+}
+
 /// The 3-RRR model of a scenario (for controllers that plan with its kinematics), if it is one.
 fn model_three_rrr(
     f: &ScenarioFile,
@@ -431,10 +441,15 @@ pub enum ControllerSection {
         period_s: f64,
         /// The joint position states (their rates are `<name>_dot`), one per input in order.
         states: Vec<String>,
+        /// Proportional and derivative gains (none with `fuzzy`), integral gains.
+        #[serde(default)]
         kp: Vec<f64>,
         ki: Vec<f64>,
+        #[serde(default)]
         kd: Vec<f64>,
         ellipse: crate::models::three_rrr::Ellipse,
+        /// Seed 001's FPD: Kp, Kd from fuzzy rules on |e| (replaces kp, kd).
+        fuzzy: Option<FuzzySchedule>,
     },
     /// The feedback-linearisation baseline for an IPMSM-driven joint (needs `[actuator]`).
     DriveFl {
@@ -1298,6 +1313,7 @@ impl Scenario {
                 ki,
                 kd,
                 ellipse,
+                fuzzy,
             } => {
                 let Some(robot3) = model_three_rrr(&self.file, &robot)? else {
                     return Err(Error::input(
@@ -1307,15 +1323,15 @@ impl Scenario {
                     ));
                 };
                 let m = model.input_dim();
-                if states.len() != m
-                    || [kp, ki, kd]
-                        .iter()
-                        .any(|g| g.len() != m || g.iter().any(|v| !v.is_finite()))
-                {
+                let n_pd = if fuzzy.is_some() { 0 } else { m };
+                let sized =
+                    |g: &Vec<f64>, n: usize| g.len() == n && g.iter().all(|v| v.is_finite());
+                if states.len() != m || !sized(ki, m) || !sized(kp, n_pd) || !sized(kd, n_pd) {
                     return Err(Error::input(
                         self.locate(&["controller"]),
                         format!(
-                            "joint_pid needs {m} states and {m} finite gains in each of kp, ki, kd"
+                            "joint_pid needs {m} states, {m} finite ki and {n_pd} finite kp and kd{}",
+                            if fuzzy.is_some() { " (the fuzzy schedule gives Kp and Kd)" } else { "" }
                         ),
                         "one entry per input, in input order",
                     ));
@@ -1346,6 +1362,30 @@ impl Scenario {
                         ));
                     }
                 }
+                let fuzzy = match fuzzy {
+                    None => None,
+                    Some(f) => {
+                        let sets = crate::fuzzy::membership::Memberships::Triangular {
+                            centers: f.error_centers_rad.to_vec(),
+                        };
+                        let ok = sets.check().is_ok()
+                            && f.kp.len() == m
+                            && f.kd.len() == m
+                            && f.kp.iter().chain(&f.kd).flatten().all(|v| v.is_finite());
+                        if !ok {
+                            return Err(Error::input(
+                                self.locate(&["controller", "fuzzy"]),
+                                format!("the FPD schedule needs three increasing error centres and {m} rows of three finite singletons in kp and kd"),
+                                "error_centers_rad = [0.0, 0.05, 0.1], kp = [[9.5, 90.0, 200.0], …] (small, medium, big)",
+                            ));
+                        }
+                        Some(crate::control::joint_pid::FuzzyGains {
+                            error_sets: sets,
+                            kp: f.kp.clone(),
+                            kd: f.kd.clone(),
+                        })
+                    }
+                };
                 let e = *ellipse;
                 let traj: crate::control::joint_pid::JointTrajectory = Arc::new(move |t| {
                     let (pose, rate) = e.at(t);
@@ -1360,8 +1400,21 @@ impl Scenario {
                     rates,
                     (0..m).collect(),
                     m,
-                    [kp.clone(), ki.clone(), kd.clone()],
+                    [
+                        if kp.is_empty() {
+                            vec![0.0; m]
+                        } else {
+                            kp.clone()
+                        },
+                        ki.clone(),
+                        if kd.is_empty() {
+                            vec![0.0; m]
+                        } else {
+                            kd.clone()
+                        },
+                    ],
                     traj,
+                    fuzzy,
                 ))
             }
             ControllerSection::Constant { period_s, u } => {

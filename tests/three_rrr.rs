@@ -29,11 +29,10 @@ fn errors(t: &loopsim::sim::Trace) -> [(f64, f64, f64, f64); 3] {
 }
 
 /// The paper's PID on the constrained model (8 s, 1 ms, RK4). Measured per joint: peak |q̃| over
-/// the run 0.352, 0.120, 0.301 rad (the start 0.08 m off the ellipse dominates joints 1 and 3);
-/// over 2.5–8 s the L2 norms are 0.1437, 0.0135, 0.0049 rad; the 4 N·m bound is reached on joints 2
-/// and 3 (3.12 N·m on joint 1); the closure residual stays below 2.1e-11 m. The paper's peaks are
-/// 0.2, 0.18, 0.0055 rad: joint 1 tracks worse here, joint 3's printed peak is far below even this
-/// model's steady-state error.
+/// the run 0.352, 0.120, 0.301 rad (the start 0.08 m off the ellipse: the error at t = 0); over
+/// 2.5–8 s the peaks are 0.192, 0.0167, 0.0304 rad and the L2 norms 0.1437, 0.0135, 0.0049 rad;
+/// the 4 N·m bound is reached on joints 2 and 3 (3.12 N·m on joint 1); the closure residual stays
+/// below 2.1e-11 m. The paper's peaks are 0.2, 0.18, 0.0055 rad.
 #[test]
 fn pid_tracks_the_ellipse() {
     let run = common::run_quiet(&common::scenario("three_rrr_pid.toml", &[]));
@@ -88,5 +87,45 @@ fn physics_closes_the_loops_and_agrees_with_the_model() {
     for (name, bound) in [("q1", 5e-4), ("q2", 2e-4), ("q3", 3e-3)] {
         let dq = common::max_diff(&run, name);
         assert!(dq < bound, "{name}: {dq}");
+    }
+}
+
+/// The FPD (paper's output singletons, loopsim's input sets 0 / 0.05 / 0.1 rad) on both plants.
+/// The peak over the whole run is the initial offset (0.352, 0.123, 0.301 rad, as for the PID);
+/// over 2.5–8 s, measured on the model: peak 5.15e-4, 4.46e-4, 5.74e-4 rad, L2 3.62e-4, 3.13e-4,
+/// 3.32e-4 rad (physics within 3 % of these) — against the PID's 0.192, 0.0167, 0.0304 rad peaks
+/// over the same window. The paper's FPD peaks (0.06, 0.02, 0.0053 rad) are larger: its input sets
+/// are not given, and these give the high gains (200 N·m/rad) from small errors on.
+#[test]
+fn fpd_tracks_the_ellipse_closer_than_the_pid() {
+    let fpd = common::run_quiet(&common::scenario("three_rrr_fpd.toml", &[]));
+    let pid = common::run_quiet(&common::scenario("three_rrr_pid.toml", &[]));
+    for (f, p) in fpd.traces.iter().zip(&pid.traces) {
+        let (ef, ep) = (errors(f), errors(p));
+        let measured = [(5.15e-4, 3.62e-4), (4.46e-4, 3.13e-4), (5.74e-4, 3.32e-4)];
+        for j in 0..3 {
+            let ((_, late, l2, tau), (ml, m2)) = (ef[j], measured[j]);
+            // 10 % about the model's numbers covers the physics (within 3 %).
+            assert!(
+                (late / ml - 1.0).abs() < 0.1,
+                "{:?} joint {}: late peak {late}",
+                f.plant,
+                j + 1
+            );
+            assert!(
+                (l2 / m2 - 1.0).abs() < 0.1,
+                "{:?} joint {}: L2 {l2}",
+                f.plant,
+                j + 1
+            );
+            assert!(tau <= 4.0 + 1e-12);
+            assert!(
+                late * 10.0 < ep[j].1,
+                "{:?} joint {}: FPD {late} against PID {}",
+                f.plant,
+                j + 1,
+                ep[j].1
+            );
+        }
     }
 }

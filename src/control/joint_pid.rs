@@ -1,6 +1,9 @@
 //! Independent-joint PID tracking of a joint-space trajectory: uᵢ = Kpᵢ eᵢ + Kiᵢ ∫eᵢ + Kdᵢ ėᵢ with
 //! e = q_d − q, ė = q̇_d − q̇ (seed 001's PID, its Table 4 gains). The trajectory is a function of
 //! time given at design time (for the 3-RRR, the ellipse through the model's inverse kinematics).
+//!
+//! With a fuzzy schedule it is seed 001's FPD (Salas et al.): Kpᵢ and Kdᵢ from the rules
+//! S(|eᵢ|) → B, M(|eᵢ|) → M, B(|eᵢ|) → S with singleton outputs, k = Σ μ k_out / Σ μ.
 
 use std::sync::Arc;
 
@@ -10,6 +13,25 @@ use super::Controller;
 
 /// q_d(t) and q̇_d(t), one entry per controlled joint.
 pub type JointTrajectory = Arc<dyn Fn(f64) -> (Vec<f64>, Vec<f64>) + Send + Sync>;
+
+/// The FPD's gain schedule: triangular sets S, M, B on |e| (rad, saturated outside) and per joint
+/// the output singletons (small, medium, big) of Kp and Kd.
+#[derive(Clone, Debug)]
+pub struct FuzzyGains {
+    pub error_sets: crate::fuzzy::membership::Memberships,
+    pub kp: Vec<[f64; 3]>,
+    pub kd: Vec<[f64; 3]>,
+}
+
+impl FuzzyGains {
+    /// (Kp, Kd) of joint j at error magnitude |e|: S → big, M → medium, B → small.
+    pub fn gains(&self, j: usize, e: f64) -> (f64, f64) {
+        let mu = self.error_sets.weights(e.abs());
+        let total: f64 = mu.iter().sum();
+        let pick = |k: &[f64; 3]| (mu[0] * k[2] + mu[1] * k[1] + mu[2] * k[0]) / total;
+        (pick(&self.kp[j]), pick(&self.kd[j]))
+    }
+}
 
 #[derive(Clone)]
 pub struct JointPid {
@@ -23,8 +45,10 @@ pub struct JointPid {
     pub ki: Vec<f64>,
     pub kd: Vec<f64>,
     pub trajectory: JointTrajectory,
+    /// The FPD schedule (replaces kp, kd), if any.
+    pub fuzzy: Option<FuzzyGains>,
     integral: Vec<f64>,
-    last: Vec<(f64, f64)>,
+    last: Vec<(f64, f64, f64, f64)>,
 }
 
 impl JointPid {
@@ -37,6 +61,7 @@ impl JointPid {
         n_inputs: usize,
         gains: [Vec<f64>; 3],
         trajectory: JointTrajectory,
+        fuzzy: Option<FuzzyGains>,
     ) -> Self {
         let n = positions.len();
         let [kp, ki, kd] = gains;
@@ -50,8 +75,9 @@ impl JointPid {
             ki,
             kd,
             trajectory,
+            fuzzy,
             integral: vec![0.0; n],
-            last: vec![(0.0, 0.0); n],
+            last: vec![(0.0, 0.0, 0.0, 0.0); n],
         }
     }
 }
@@ -62,10 +88,16 @@ impl Controller for JointPid {
     }
 
     fn describe(&self) -> String {
-        format!(
-            "joint PID, Kp = {:?}, Ki = {:?}, Kd = {:?}",
-            self.kp, self.ki, self.kd
-        )
+        match &self.fuzzy {
+            None => format!(
+                "joint PID, Kp = {:?}, Ki = {:?}, Kd = {:?}",
+                self.kp, self.ki, self.kd
+            ),
+            Some(f) => format!(
+                "fuzzy-tuned PD (FPD), Kp singletons {:?}, Kd singletons {:?}, Ki = {:?}",
+                f.kp, f.kd, self.ki
+            ),
+        }
     }
 
     fn update(&mut self, t_s: f64, x: &DVector<f64>) -> DVector<f64> {
@@ -74,9 +106,13 @@ impl Controller for JointPid {
         for j in 0..self.positions.len() {
             let e = qd[j] - x[self.positions[j]];
             let de = qd_dot[j] - x[self.rates[j]];
-            u[self.inputs[j]] = self.kp[j] * e + self.ki[j] * self.integral[j] + self.kd[j] * de;
+            let (kp, kd) = match &self.fuzzy {
+                Some(f) => f.gains(j, e),
+                None => (self.kp[j], self.kd[j]),
+            };
+            u[self.inputs[j]] = kp * e + self.ki[j] * self.integral[j] + kd * de;
             self.integral[j] += e * self.period_s;
-            self.last[j] = (qd[j], e);
+            self.last[j] = (qd[j], e, kp, kd);
         }
         u
     }
@@ -87,9 +123,13 @@ impl Controller for JointPid {
 
     fn signals(&self) -> Vec<(String, f64)> {
         let mut s = Vec::new();
-        for (j, (qd, e)) in self.last.iter().enumerate() {
+        for (j, (qd, e, kp, kd)) in self.last.iter().enumerate() {
             s.push((format!("q_d{}", j + 1), *qd));
             s.push((format!("error{}", j + 1), *e));
+            if self.fuzzy.is_some() {
+                s.push((format!("kp{}", j + 1), *kp));
+                s.push((format!("kd{}", j + 1), *kd));
+            }
         }
         s
     }
