@@ -26,5 +26,6 @@ pub mod sim;
 pub mod study;
 pub mod synth;
 pub mod tomlfile;
+pub mod tracking_study;
 
 pub use error::{Error, Result};

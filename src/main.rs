@@ -130,6 +130,19 @@ enum Command {
         #[arg(long, value_name = "PREFIX")]
         out: Option<PathBuf>,
     },
+    /// Compare 3-RRR tracking scenarios (seed 001): peak and L2 errors per joint, peak torque and
+    /// loop-closure drift per plant, beside the paper's peaks, and the smallest reciprocal
+    /// condition number along the ellipse; writes PREFIX.md and PREFIX.csv with --out.
+    Tracking {
+        /// Tracking scenario files (TOML, kind = "joint_pid").
+        scenarios: Vec<PathBuf>,
+        /// Start of the steady window of the L2 norm and the late peak, s.
+        #[arg(long, default_value_t = 2.5)]
+        window_start_s: f64,
+        /// Also write PREFIX.md and PREFIX.csv.
+        #[arg(long, value_name = "PREFIX")]
+        out: Option<PathBuf>,
+    },
     /// Check a scenario (and its URDF and controller design) without running it.
     Validate {
         /// The scenario file (TOML).
@@ -276,6 +289,41 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
                 for (path, text) in [
                     (with(".md"), md.clone()),
                     (with(".csv"), loopsim::drive_study::csv(&rows)),
+                ] {
+                    std::fs::write(&path, text)
+                        .map_err(|e| loopsim::Error::io("cannot write", &path, e))?;
+                    println!("written    {}", path.display());
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Tracking {
+            scenarios,
+            window_start_s,
+            out,
+        } => {
+            let loaded = scenarios
+                .iter()
+                .map(|p| Scenario::load(p))
+                .collect::<loopsim::Result<Vec<_>>>()?;
+            let rows = loopsim::tracking_study::tracking_study(&loaded, window_start_s)?;
+            let mut md = loopsim::tracking_study::markdown(&rows, window_start_s);
+            md.push('\n');
+            if let Some(s) = loaded.first() {
+                if let Some(line) = loopsim::tracking_study::condition_report(s)? {
+                    md += &line;
+                }
+            }
+            print!("{md}");
+            if let Some(prefix) = out {
+                let with = |ext: &str| {
+                    let mut p = prefix.clone().into_os_string();
+                    p.push(ext);
+                    PathBuf::from(p)
+                };
+                for (path, text) in [
+                    (with(".md"), md.clone()),
+                    (with(".csv"), loopsim::tracking_study::csv(&rows)),
                 ] {
                     std::fs::write(&path, text)
                         .map_err(|e| loopsim::Error::io("cannot write", &path, e))?;

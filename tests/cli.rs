@@ -128,7 +128,13 @@ fn validate_accepts_the_bundled_scenarios() {
 
 #[test]
 fn help_is_available_on_every_command() {
-    for args in [&["--help"][..], &["run", "--help"], &["validate", "--help"]] {
+    for args in [
+        &["--help"][..],
+        &["run", "--help"],
+        &["validate", "--help"],
+        &["drive", "--help"],
+        &["tracking", "--help"],
+    ] {
         let o = loopsim(args, &common::repo());
         assert!(o.status.success());
         assert!(text(&o).0.contains("Usage"));
@@ -272,4 +278,60 @@ fn unwritable_recording_path_is_an_input_error() {
             && stderr.contains("help:"),
         "{stderr}"
     );
+}
+
+/// `loopsim tracking` and `loopsim drive` print their tables with the paper's numbers beside and
+/// write them as markdown and CSV (one CSV row per joint / per plant and corner).
+#[test]
+fn tracking_and_drive_tables_are_printed_and_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let prefix = dir.path().join("t");
+    let o = loopsim(
+        &[
+            "tracking",
+            "scenarios/three_rrr_fpd.toml",
+            "--out",
+            prefix.to_str().unwrap(),
+        ],
+        &common::repo(),
+    );
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        stdout.contains("| three_rrr_fpd | fpd | physics |")
+            && stdout.contains("0.06, 0.02, 0.0053"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("reciprocal condition number") && stdout.contains("(paper 0.1117)"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(dir.path().join("t.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 2 * 3, "{csv}");
+    assert!(dir.path().join("t.md").exists());
+    let prefix = dir.path().join("d");
+    let o = loopsim(
+        &[
+            "drive",
+            "scenarios/motor_inertia_step_fl.toml",
+            "--scales",
+            "1",
+            "--out",
+            prefix.to_str().unwrap(),
+        ],
+        &common::repo(),
+    );
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        stdout.contains("| motor_inertia_step_fl | drive_fl | physics | 1 | 1 |")
+            && stdout.contains("1.1 / 4.2 / 0.4"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("printed 82119") || stdout.contains("82119"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(dir.path().join("d.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 2, "{csv}");
 }
