@@ -1392,7 +1392,11 @@ impl Scenario {
                     let (q, qd) = robot3
                         .joint_reference(pose, rate)
                         .expect("checked along the whole ellipse");
-                    (q.to_vec(), qd.to_vec())
+                    crate::control::joint_pid::JointTarget {
+                        q: q.to_vec(),
+                        qd: qd.to_vec(),
+                        point: Some([pose[0], pose[1]]),
+                    }
                 });
                 Box::new(crate::control::joint_pid::JointPid::new(
                     *period_s,

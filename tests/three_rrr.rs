@@ -129,3 +129,39 @@ fn fpd_tracks_the_ellipse_closer_than_the_pid() {
         }
     }
 }
+
+/// The recording shows the robot in 3-D (every link of both plants), the platform's actual path
+/// per plant and the desired one, the tracking errors and the FPD's gains as they change (the
+/// paper's Figs. 12–14), and the closure drift.
+#[test]
+fn the_recording_holds_the_robot_the_paths_and_the_gains() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fpd.rrd");
+    loopsim::runner::run_recording_to(&common::scenario("three_rrr_fpd.toml", &[]), Some(&out))
+        .unwrap();
+    let rec = loopsim::record::read::read_recording(&out).unwrap();
+    for plant in ["physics", "analytic"] {
+        for link in ["proximal_1", "distal_3", "platform"] {
+            assert_eq!(
+                rec.entity_rows[&format!("world/{plant}/{link}")],
+                8001,
+                "{plant}/{link}"
+            );
+        }
+        assert!(rec
+            .entity_rows
+            .contains_key(&format!("world/{plant}/platform_path")));
+        for s in ["error1", "kp1", "kd3", "x_d"] {
+            assert_eq!(
+                rec.scalars[&format!("series/{plant}/controller/{s}")].len(),
+                8001,
+                "{s}"
+            );
+        }
+    }
+    assert!(rec.entity_rows.contains_key("world/desired_path"));
+    assert_eq!(
+        rec.scalars["series/physics/plant/closure_drift"].len(),
+        8001
+    );
+}

@@ -11,8 +11,16 @@ use nalgebra::DVector;
 
 use super::Controller;
 
-/// q_d(t) and q̇_d(t), one entry per controlled joint.
-pub type JointTrajectory = Arc<dyn Fn(f64) -> (Vec<f64>, Vec<f64>) + Send + Sync>;
+/// What the trajectory asks at a time: q_d and q̇_d (one entry per controlled joint) and, when the
+/// joint path comes from a task-space one, the desired point (x_d, y_d) there, for recordings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointTarget {
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    pub point: Option<[f64; 2]>,
+}
+
+pub type JointTrajectory = Arc<dyn Fn(f64) -> JointTarget + Send + Sync>;
 
 /// The FPD's gain schedule: triangular sets S, M, B on |e| (rad, saturated outside) and per joint
 /// the output singletons (small, medium, big) of Kp and Kd.
@@ -49,6 +57,7 @@ pub struct JointPid {
     pub fuzzy: Option<FuzzyGains>,
     integral: Vec<f64>,
     last: Vec<(f64, f64, f64, f64)>,
+    point: Option<[f64; 2]>,
 }
 
 impl JointPid {
@@ -78,6 +87,7 @@ impl JointPid {
             fuzzy,
             integral: vec![0.0; n],
             last: vec![(0.0, 0.0, 0.0, 0.0); n],
+            point: None,
         }
     }
 }
@@ -101,7 +111,9 @@ impl Controller for JointPid {
     }
 
     fn update(&mut self, t_s: f64, x: &DVector<f64>) -> DVector<f64> {
-        let (qd, qd_dot) = (self.trajectory)(t_s);
+        let target = (self.trajectory)(t_s);
+        let (qd, qd_dot) = (&target.q, &target.qd);
+        self.point = target.point;
         let mut u = DVector::zeros(self.n_inputs);
         for j in 0..self.positions.len() {
             let e = qd[j] - x[self.positions[j]];
@@ -123,6 +135,10 @@ impl Controller for JointPid {
 
     fn signals(&self) -> Vec<(String, f64)> {
         let mut s = Vec::new();
+        if let Some([x, y]) = self.point {
+            s.push(("x_d".into(), x));
+            s.push(("y_d".into(), y));
+        }
         for (j, (qd, e, kp, kd)) in self.last.iter().enumerate() {
             s.push((format!("q_d{}", j + 1), *qd));
             s.push((format!("error{}", j + 1), *e));

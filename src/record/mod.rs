@@ -206,6 +206,45 @@ fn log_all(
                     .columns_of_unit_batches()?,
             )?;
         }
+        // A planar robot's platform path (states x_p, y_p) and the desired one (x_d, y_d), drawn
+        // whole above the plane.
+        let column = |name: &str| {
+            trace
+                .state_names
+                .iter()
+                .position(|n| n == name)
+                .map(|i| &trace.states[i])
+                .or_else(|| {
+                    trace
+                        .signals
+                        .iter()
+                        .find(|(n, _)| n == name)
+                        .map(|(_, v)| v)
+                })
+        };
+        for (x, y, path, rgb) in [
+            (
+                "x_p",
+                "y_p",
+                format!("world/{plant}/platform_path"),
+                color(trace.plant),
+            ),
+            (
+                "x_d",
+                "y_d",
+                "world/desired_path".to_string(),
+                rerun::Color::from_rgb(230, 160, 30),
+            ),
+        ] {
+            if let (Some(xs), Some(ys)) = (column(x), column(y)) {
+                let strip: Vec<[f32; 3]> = xs
+                    .iter()
+                    .zip(ys)
+                    .map(|(x, y)| [*x as f32, *y as f32, 0.07])
+                    .collect();
+                rec.log_static(path, &rerun::LineStrips3D::new([strip]).with_colors([rgb]))?;
+            }
+        }
         let times = || {
             [TimeColumn::new_duration_secs(
                 TIMELINE,
