@@ -451,6 +451,21 @@ pub enum ControllerSection {
         /// Seed 001's FPD: Kp, Kd from fuzzy rules on |e| (replaces kp, kd).
         fuzzy: Option<FuzzySchedule>,
     },
+    /// Seed 001's SOF-P-PI on the 3-RRR: P outer loop with self-organizing fuzzy gains Φ, PI inner
+    /// velocity loop (`src/control/sof_p_pi.rs`).
+    SofPPi {
+        period_s: f64,
+        states: Vec<String>,
+        kvp: Vec<f64>,
+        kvi: Vec<f64>,
+        /// Initial Φ (1/s), its bounds [min, max], the tuner's scales (rad, rad/s) and k_r (1/s).
+        phi0: Vec<f64>,
+        phi_range: [f64; 2],
+        error_scale_rad: f64,
+        rate_scale_rad_s: f64,
+        k_r: f64,
+        ellipse: crate::models::three_rrr::Ellipse,
+    },
     /// The feedback-linearisation baseline for an IPMSM-driven joint (needs `[actuator]`).
     DriveFl {
         period_s: f64,
@@ -677,6 +692,7 @@ impl Scenario {
             | ControllerSection::DrivePdc { period_s, .. }
             | ControllerSection::DriveFl { period_s, .. }
             | ControllerSection::JointPid { period_s, .. }
+            | ControllerSection::SofPPi { period_s, .. }
             | ControllerSection::Constant { period_s, .. } => *period_s,
         }
     }
@@ -1315,53 +1331,26 @@ impl Scenario {
                 ellipse,
                 fuzzy,
             } => {
-                let Some(robot3) = model_three_rrr(&self.file, &robot)? else {
-                    return Err(Error::input(
-                        self.locate(&["controller", "kind"]),
-                        "joint_pid tracks the 3-RRR's platform ellipse and needs that model",
-                        "set [model] kind = \"three_rrr\"",
-                    ));
-                };
                 let m = model.input_dim();
                 let n_pd = if fuzzy.is_some() { 0 } else { m };
                 let sized =
                     |g: &Vec<f64>, n: usize| g.len() == n && g.iter().all(|v| v.is_finite());
-                if states.len() != m || !sized(ki, m) || !sized(kp, n_pd) || !sized(kd, n_pd) {
+                if !sized(ki, m) || !sized(kp, n_pd) || !sized(kd, n_pd) {
                     return Err(Error::input(
                         self.locate(&["controller"]),
                         format!(
-                            "joint_pid needs {m} states, {m} finite ki and {n_pd} finite kp and kd{}",
-                            if fuzzy.is_some() { " (the fuzzy schedule gives Kp and Kd)" } else { "" }
+                            "joint_pid needs {m} finite ki and {n_pd} finite kp and kd{}",
+                            if fuzzy.is_some() {
+                                " (the fuzzy schedule gives Kp and Kd)"
+                            } else {
+                                ""
+                            }
                         ),
                         "one entry per input, in input order",
                     ));
                 }
-                let at = ["controller", "states"];
-                let positions = states
-                    .iter()
-                    .map(|n| self.state_index(model.as_ref(), n, &at))
-                    .collect::<Result<Vec<_>>>()?;
-                let rates = states
-                    .iter()
-                    .map(|n| self.state_index(model.as_ref(), &format!("{n}_dot"), &at))
-                    .collect::<Result<Vec<_>>>()?;
-                if !(ellipse.period_s > 0.0 && ellipse.period_s.is_finite()) {
-                    return Err(Error::input(
-                        self.locate(&["controller", "ellipse"]),
-                        "the ellipse needs a positive period_s",
-                        "period_s = 8.0 (the paper's)",
-                    ));
-                }
-                for k in 0..=360 {
-                    let (pose, rate) = ellipse.at(ellipse.period_s * k as f64 / 360.0);
-                    if robot3.joint_reference(pose, rate).is_none() {
-                        return Err(Error::input(
-                            self.locate(&["controller", "ellipse"]),
-                            format!("the ellipse leaves the workspace (or meets a singularity) at {pose:?}"),
-                            "shrink the amplitudes or move the centre",
-                        ));
-                    }
-                }
+                let (positions, rates, traj) =
+                    self.ellipse_tracking(model.as_ref(), &robot, states, ellipse)?;
                 let fuzzy = match fuzzy {
                     None => None,
                     Some(f) => {
@@ -1386,18 +1375,6 @@ impl Scenario {
                         })
                     }
                 };
-                let e = *ellipse;
-                let traj: crate::control::joint_pid::JointTrajectory = Arc::new(move |t| {
-                    let (pose, rate) = e.at(t);
-                    let (q, qd) = robot3
-                        .joint_reference(pose, rate)
-                        .expect("checked along the whole ellipse");
-                    crate::control::joint_pid::JointTarget {
-                        q: q.to_vec(),
-                        qd: qd.to_vec(),
-                        point: Some([pose[0], pose[1]]),
-                    }
-                });
                 Box::new(crate::control::joint_pid::JointPid::new(
                     *period_s,
                     positions,
@@ -1419,6 +1396,63 @@ impl Scenario {
                     ],
                     traj,
                     fuzzy,
+                ))
+            }
+            ControllerSection::SofPPi {
+                period_s,
+                states,
+                kvp,
+                kvi,
+                phi0,
+                error_scale_rad,
+                rate_scale_rad_s,
+                k_r,
+                phi_range,
+                ellipse,
+            } => {
+                let m = model.input_dim();
+                let sized =
+                    |g: &Vec<f64>| g.len() == m && g.iter().all(|v| v.is_finite() && *v >= 0.0);
+                let scalars = [
+                    *error_scale_rad,
+                    *rate_scale_rad_s,
+                    phi_range[0],
+                    phi_range[1],
+                ];
+                let valid = sized(kvp)
+                    && sized(kvi)
+                    && sized(phi0)
+                    && scalars.iter().all(|v| v.is_finite() && *v > 0.0)
+                    && k_r.is_finite()
+                    && *k_r >= 0.0
+                    && phi_range[0] <= phi_range[1]
+                    && phi0
+                        .iter()
+                        .all(|p| *p >= phi_range[0] && *p <= phi_range[1]);
+                if !valid {
+                    return Err(Error::input(
+                        self.locate(&["controller"]),
+                        format!("sof_p_pi needs {m} non-negative kvp, kvi and phi0 (inside phi_range), positive scales and a range [min, max] with min ≤ max"),
+                        "see scenarios/three_rrr_sof_p_pi.toml",
+                    ));
+                }
+                let (positions, rates, traj) =
+                    self.ellipse_tracking(model.as_ref(), &robot, states, ellipse)?;
+                Box::new(crate::control::sof_p_pi::SofPPi::new(
+                    *period_s,
+                    positions,
+                    rates,
+                    m,
+                    [kvp.clone(), kvi.clone()],
+                    phi0.clone(),
+                    crate::control::sof_p_pi::Tuner {
+                        error_scale_rad: *error_scale_rad,
+                        rate_scale_rad_s: *rate_scale_rad_s,
+                        k_r: *k_r,
+                        phi_min: phi_range[0],
+                        phi_max: phi_range[1],
+                    },
+                    traj,
                 ))
             }
             ControllerSection::Constant { period_s, u } => {
@@ -1566,6 +1600,76 @@ impl Scenario {
             sensor_delay_steps,
             actuator_delay_steps,
         })
+    }
+
+    /// The 3-RRR's joint trajectory for the platform ellipse (checked reachable and regular along
+    /// a whole period) and the state indices of the tracked joints and their rates.
+    fn ellipse_tracking(
+        &self,
+        model: &dyn Model,
+        robot: &RobotDescription,
+        states: &[String],
+        ellipse: &crate::models::three_rrr::Ellipse,
+    ) -> Result<(
+        Vec<usize>,
+        Vec<usize>,
+        crate::control::joint_pid::JointTrajectory,
+    )> {
+        let Some(robot3) = model_three_rrr(&self.file, robot)? else {
+            return Err(Error::input(
+                self.locate(&["controller", "kind"]),
+                "this controller tracks the 3-RRR's platform ellipse and needs that model",
+                "set [model] kind = \"three_rrr\"",
+            ));
+        };
+        if states.len() != model.input_dim() {
+            return Err(Error::input(
+                self.locate(&["controller", "states"]),
+                format!("{} states for {} inputs", states.len(), model.input_dim()),
+                "name one joint position state per input, in input order",
+            ));
+        }
+        let at = ["controller", "states"];
+        let positions = states
+            .iter()
+            .map(|n| self.state_index(model, n, &at))
+            .collect::<Result<Vec<_>>>()?;
+        let rates = states
+            .iter()
+            .map(|n| self.state_index(model, &format!("{n}_dot"), &at))
+            .collect::<Result<Vec<_>>>()?;
+        if !(ellipse.period_s > 0.0 && ellipse.period_s.is_finite()) {
+            return Err(Error::input(
+                self.locate(&["controller", "ellipse"]),
+                "the ellipse needs a positive period_s",
+                "period_s = 8.0 (the paper's)",
+            ));
+        }
+        for k in 0..=360 {
+            let (pose, rate) = ellipse.at(ellipse.period_s * k as f64 / 360.0);
+            if robot3.joint_reference(pose, rate).is_none() {
+                return Err(Error::input(
+                    self.locate(&["controller", "ellipse"]),
+                    format!(
+                        "the ellipse leaves the workspace (or meets a singularity) at {pose:?}"
+                    ),
+                    "shrink the amplitudes or move the centre",
+                ));
+            }
+        }
+        let e = *ellipse;
+        let traj: crate::control::joint_pid::JointTrajectory = Arc::new(move |t| {
+            let (pose, rate) = e.at(t);
+            let (q, qd) = robot3
+                .joint_reference(pose, rate)
+                .expect("checked along the whole ellipse");
+            crate::control::joint_pid::JointTarget {
+                q: q.to_vec(),
+                qd: qd.to_vec(),
+                point: Some([pose[0], pose[1]]),
+            }
+        });
+        Ok((positions, rates, traj))
     }
 
     /// What a drive controller needs: the actuated model, the mechanics the design assumes (the

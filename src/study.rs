@@ -48,6 +48,7 @@ pub(crate) fn kind(c: &ControllerSection) -> &'static str {
         ControllerSection::DrivePdc { .. } => "drive_pdc",
         ControllerSection::DriveFl { .. } => "drive_fl",
         ControllerSection::JointPid { .. } => "joint_pid",
+        ControllerSection::SofPPi { .. } => "sof_p_pi",
         ControllerSection::Constant { .. } => "constant",
     }
 }

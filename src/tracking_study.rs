@@ -159,8 +159,11 @@ pub fn csv(rows: &[TrackingRow]) -> String {
 /// The smallest reciprocal condition number of J_x along a scenario's ellipse (720 samples per
 /// period), beside the paper's 0.1117.
 pub fn condition_report(s: &Scenario) -> Result<Option<String>> {
-    let ControllerSection::JointPid { ellipse, .. } = &s.file.controller else {
-        return Ok(None);
+    let ellipse = match &s.file.controller {
+        ControllerSection::JointPid { ellipse, .. } | ControllerSection::SofPPi { ellipse, .. } => {
+            ellipse
+        }
+        _ => return Ok(None),
     };
     let setup = s.build()?;
     let Some(m) = setup.three_rrr.as_deref() else {

@@ -165,3 +165,100 @@ fn the_recording_holds_the_robot_the_paths_and_the_gains() {
         8001
     );
 }
+
+/// The SOF-P-PI (paper's inner gains, loopsim's tuner constants) on both plants. Measured over
+/// 2.5–8 s (physics / model): peaks 3.756e-3 / 3.755e-3, 1.350e-3 / 1.355e-3, 3.500e-3 / 3.524e-3
+/// rad, L2 9.83e-4 / 9.84e-4, 7.35e-4 / 7.38e-4, 1.005e-3 / 1.011e-3 rad (paper's peaks 0.01, 0.01,
+/// 0.005 rad). The gains stay inside their bounds [1, 6] 1/s and move away from their start: Φ
+/// ends at 1.80, 2.41, 1.78 1/s from 3 (in this reading of the tuner the table's entries fire
+/// mostly while the initial error shrinks, which lowers the gains).
+#[test]
+fn sof_p_pi_tracks_with_bounded_self_organized_gains() {
+    let run = common::run_quiet(&common::scenario("three_rrr_sof_p_pi.toml", &[]));
+    let measured = [
+        (3.756e-3, 9.83e-4),
+        (1.350e-3, 7.35e-4),
+        (3.50e-3, 1.005e-3),
+    ];
+    for t in &run.traces {
+        let e = errors(t);
+        for j in 0..3 {
+            let ((_, late, l2, _), (ml, m2)) = (e[j], measured[j]);
+            assert!(
+                (late / ml - 1.0).abs() < 0.1,
+                "{:?} joint {}: late peak {late}",
+                t.plant,
+                j + 1
+            );
+            assert!(
+                (l2 / m2 - 1.0).abs() < 0.1,
+                "{:?} joint {}: L2 {l2}",
+                t.plant,
+                j + 1
+            );
+            let (_, phi) = t
+                .signals
+                .iter()
+                .find(|(n, _)| *n == format!("phi{}", j + 1))
+                .unwrap();
+            let (lo, hi) = phi
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(*v), b.max(*v))
+                });
+            assert!(
+                lo >= 1.0 && hi <= 6.0 && hi - lo > 0.1,
+                "{:?} joint {}: Φ in [{lo}, {hi}]",
+                t.plant,
+                j + 1
+            );
+        }
+    }
+}
+
+/// Bad tracking input is a located error: a gain outside its bounds, an ellipse out of reach, a
+/// state count that does not match the inputs, an unknown closure link.
+#[test]
+fn bad_tracking_input_is_a_located_error() {
+    let path = common::repo().join("scenarios/three_rrr_sof_p_pi.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    for (from, to, says) in [
+        (
+            "phi0 = [3.0, 3.0, 3.0]",
+            "phi0 = [3.0, 9.0, 3.0]",
+            "inside phi_range",
+        ),
+        (
+            "amplitude_m = [0.08, 0.06]",
+            "amplitude_m = [0.5, 0.06]",
+            "leaves the workspace",
+        ),
+        (
+            "states = [\"q1\", \"q2\", \"q3\"]",
+            "states = [\"q1\", \"q2\"]",
+            "2 states for 3 inputs",
+        ),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let err = loopsim::scenario::Scenario::parse(&path, text.replacen(from, to, 1))
+            .and_then(|s| s.build().map(|_| ()))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("three_rrr_sof_p_pi.toml:") && err.contains("help:") && err.contains(says),
+            "{err}"
+        );
+    }
+    let urdf = common::repo().join("urdf/three_rrr.urdf");
+    let source = std::fs::read_to_string(&urdf).unwrap().replacen(
+        "<child link=\"platform\" xyz=\"0.5 0 0\"/>",
+        "<child link=\"plate\" xyz=\"0.5 0 0\"/>",
+        1,
+    );
+    let desc = loopsim::robot::RobotDescription::from_source(&urdf, source).unwrap();
+    let err = desc.loop_closures().unwrap_err().to_string();
+    assert!(
+        err.contains("unknown link `plate`") && err.contains("help:"),
+        "{err}"
+    );
+}

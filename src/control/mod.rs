@@ -9,6 +9,7 @@ pub mod open_loop;
 pub mod pdc;
 pub mod pid;
 pub mod reference;
+pub mod sof_p_pi;
 pub mod state_feedback;
 pub mod ts_dob_pi;
 
