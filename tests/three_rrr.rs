@@ -262,3 +262,27 @@ fn bad_tracking_input_is_a_located_error() {
         "{err}"
     );
 }
+
+/// Physics against the model under the same torque history (constant base torques, 8 s open
+/// loop from rest, the platform moving ~0.2 m): measured max |Δq| 1.2e-4, 1.4e-3, 2.2e-4 rad and
+/// a closure drift of at most 5.1e-7 m.
+#[test]
+fn physics_and_model_agree_under_the_same_torques() {
+    let run = common::run_quiet(&common::scenario("three_rrr_open_loop.toml", &[]));
+    for (name, bound) in [("q1", 5e-4), ("q2", 5e-3), ("q3", 1e-3)] {
+        let dq = common::max_diff(&run, name);
+        assert!(dq < bound, "{name}: {dq}");
+    }
+    let p = run
+        .traces
+        .iter()
+        .find(|t| t.plant == loopsim::plant::PlantKind::Physics)
+        .unwrap();
+    let (_, d) = p
+        .plant_signals
+        .iter()
+        .find(|(n, _)| n == "closure_drift")
+        .unwrap();
+    let drift = d.iter().fold(0.0_f64, |m, v| m.max(*v));
+    assert!(drift < 1e-5, "closure drift {drift} m");
+}
