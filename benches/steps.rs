@@ -1,4 +1,4 @@
-//! Steps per second of the cart-pendulum, two-wheel and motor-drive plants: rapier physics
+//! Steps per second of the cart-pendulum, two-wheel, motor-drive and 3-RRR plants: rapier physics
 //! against the analytic RK4 model.
 //! Each iteration advances a freshly built plant by 1000 steps of 1 ms under a constant input.
 
@@ -52,6 +52,9 @@ fn plants(c: &mut Criterion) {
     plants_of(c, "two_wheel_lqr.toml", "two_wheel_1000_steps", 0.01);
     // The IPMSM on the lever rig: currents and inverter beside the multibody step (0.5 ms).
     plants_of(c, "motor_arm_open_loop.toml", "motor_arm_1000_steps", 12.0);
+    // Closed chains: the multibody legs with two loop-closure impulse joints (16 iterations)
+    // against the 9-coordinate constrained model (a 15 × 15 KKT solve per RK4 stage).
+    plants_of(c, "three_rrr_open_loop.toml", "three_rrr_1000_steps", 0.01);
 }
 
 criterion_group!(benches, plants);
