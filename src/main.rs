@@ -150,6 +150,23 @@ enum Command {
     },
 }
 
+/// Loads every scenario of a comparison command.
+fn load_all(paths: &[PathBuf]) -> loopsim::Result<Vec<Scenario>> {
+    paths.iter().map(|p| Scenario::load(p)).collect()
+}
+
+/// Writes a comparison's table as PREFIX.md and PREFIX.csv and says where.
+fn write_tables(prefix: &std::path::Path, md: &str, csv: &str) -> loopsim::Result<()> {
+    for (ext, text) in [(".md", md), (".csv", csv)] {
+        let mut p = prefix.to_path_buf().into_os_string();
+        p.push(ext);
+        let path = PathBuf::from(p);
+        std::fs::write(&path, text).map_err(|e| loopsim::Error::io("cannot write", &path, e))?;
+        println!("written    {}", path.display());
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match execute(cli.command) {
@@ -198,10 +215,7 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             tol,
             out,
         } => {
-            let loaded = scenarios
-                .iter()
-                .map(|p| Scenario::load(p))
-                .collect::<loopsim::Result<Vec<_>>>()?;
+            let loaded = load_all(&scenarios)?;
             let opts = loopsim::study::StudyOptions {
                 state: state.clone(),
                 delays_s,
@@ -224,19 +238,11 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             }
             print!("{gains}");
             if let Some(prefix) = out {
-                let with = |ext: &str| {
-                    let mut p = prefix.clone().into_os_string();
-                    p.push(ext);
-                    PathBuf::from(p)
-                };
-                for (path, text) in [
-                    (with(".md"), format!("{md}\n{gains}")),
-                    (with(".csv"), loopsim::study::csv(&rows)),
-                ] {
-                    std::fs::write(&path, text)
-                        .map_err(|e| loopsim::Error::io("cannot write", &path, e))?;
-                    println!("written    {}", path.display());
-                }
+                write_tables(
+                    &prefix,
+                    &format!("{md}\n{gains}"),
+                    &loopsim::study::csv(&rows),
+                )?;
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -260,10 +266,7 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
                     ),
                 });
             }
-            let loaded = scenarios
-                .iter()
-                .map(|p| Scenario::load(p))
-                .collect::<loopsim::Result<Vec<_>>>()?;
+            let loaded = load_all(&scenarios)?;
             let window = loopsim::drive_study::Window {
                 start_s: window_start_s,
                 end_s: window_end_s,
@@ -281,19 +284,7 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             }
             print!("{md}");
             if let Some(prefix) = out {
-                let with = |ext: &str| {
-                    let mut p = prefix.clone().into_os_string();
-                    p.push(ext);
-                    PathBuf::from(p)
-                };
-                for (path, text) in [
-                    (with(".md"), md.clone()),
-                    (with(".csv"), loopsim::drive_study::csv(&rows)),
-                ] {
-                    std::fs::write(&path, text)
-                        .map_err(|e| loopsim::Error::io("cannot write", &path, e))?;
-                    println!("written    {}", path.display());
-                }
+                write_tables(&prefix, &md, &loopsim::drive_study::csv(&rows))?;
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -302,10 +293,7 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             window_start_s,
             out,
         } => {
-            let loaded = scenarios
-                .iter()
-                .map(|p| Scenario::load(p))
-                .collect::<loopsim::Result<Vec<_>>>()?;
+            let loaded = load_all(&scenarios)?;
             let rows = loopsim::tracking_study::tracking_study(&loaded, window_start_s)?;
             let mut md = loopsim::tracking_study::markdown(&rows, window_start_s);
             md.push('\n');
@@ -316,19 +304,7 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             }
             print!("{md}");
             if let Some(prefix) = out {
-                let with = |ext: &str| {
-                    let mut p = prefix.clone().into_os_string();
-                    p.push(ext);
-                    PathBuf::from(p)
-                };
-                for (path, text) in [
-                    (with(".md"), md.clone()),
-                    (with(".csv"), loopsim::tracking_study::csv(&rows)),
-                ] {
-                    std::fs::write(&path, text)
-                        .map_err(|e| loopsim::Error::io("cannot write", &path, e))?;
-                    println!("written    {}", path.display());
-                }
+                write_tables(&prefix, &md, &loopsim::tracking_study::csv(&rows))?;
             }
             Ok(ExitCode::SUCCESS)
         }
