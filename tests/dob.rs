@@ -74,8 +74,6 @@ fn observer_estimates_the_push_and_cancels_it() {
 /// A malformed exosystem is a located error.
 #[test]
 fn a_malformed_exosystem_is_rejected() {
-    let path = common::repo().join("scenarios/cart_pendulum_push_dob.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
     for (from, to) in [
         ("v = [0.0, 4.0, 1.0]\nw0 = ", "v = [0.0, 4.0]\nw0 = "),
         ("w0_hat = [0.0, 0.0, 0.0]", "w0_hat = [0.0, 0.0]"),
@@ -84,11 +82,7 @@ fn a_malformed_exosystem_is_rejected() {
             "rv_diag = [1e-6, 1e-6, 0.0, 1e-6]",
         ),
     ] {
-        assert!(text.contains(from), "{from}");
-        let err = loopsim::scenario::Scenario::parse(&path, text.replacen(from, to, 1))
-            .and_then(|s| s.build().map(|_| ()))
-            .unwrap_err()
-            .to_string();
+        let err = common::build_error("cart_pendulum_push_dob.toml", from, to);
         assert!(
             err.contains("cart_pendulum_push_dob.toml:") && err.contains("help:"),
             "{err}"
@@ -211,8 +205,6 @@ fn unmatched_push_on_the_two_wheel_pendulum_is_rejected() {
 /// count that does not match the inputs is a located error that says what to give.
 #[test]
 fn an_incomplete_unmatched_observer_is_rejected() {
-    let path = common::repo().join("scenarios/two_wheel_push_dob.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
     for (from, to, says) in [
         ("regulated = [\"x\"]\n", "", "go together"),
         (
@@ -231,11 +223,7 @@ fn an_incomplete_unmatched_observer_is_rejected() {
             "unknown state `lean`",
         ),
     ] {
-        assert!(text.contains(from), "{from}");
-        let err = loopsim::scenario::Scenario::parse(&path, text.replacen(from, to, 1))
-            .and_then(|s| s.build().map(|_| ()))
-            .unwrap_err()
-            .to_string();
+        let err = common::build_error("two_wheel_push_dob.toml", from, to);
         assert!(
             err.contains("two_wheel_push_dob.toml:") && err.contains("help:") && err.contains(says),
             "{err}"

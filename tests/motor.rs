@@ -211,8 +211,6 @@ fn the_lever_load_changes_sign_where_the_lumped_load_does_not() {
 /// controller without a motor.
 #[test]
 fn bad_actuator_input_is_a_located_error() {
-    let path = common::repo().join("scenarios/motor_arm_open_loop.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
     for (from, to, says) in [
         (
             "rs_ohm = 1.9",
@@ -235,11 +233,7 @@ fn bad_actuator_input_is_a_located_error() {
             "unknown field `turns`",
         ),
     ] {
-        assert!(text.contains(from), "{from}");
-        let err = loopsim::scenario::Scenario::parse(&path, text.replacen(from, to, 1))
-            .and_then(|s| s.build().map(|_| ()))
-            .unwrap_err()
-            .to_string();
+        let err = common::build_error("motor_arm_open_loop.toml", from, to);
         assert!(
             err.contains("motor_arm_open_loop.toml:")
                 && err.contains("help:")

@@ -220,8 +220,6 @@ fn sof_p_pi_tracks_with_bounded_self_organized_gains() {
 /// state count that does not match the inputs, an unknown closure link.
 #[test]
 fn bad_tracking_input_is_a_located_error() {
-    let path = common::repo().join("scenarios/three_rrr_sof_p_pi.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
     for (from, to, says) in [
         (
             "phi0 = [3.0, 3.0, 3.0]",
@@ -239,11 +237,7 @@ fn bad_tracking_input_is_a_located_error() {
             "2 states for 3 inputs",
         ),
     ] {
-        assert!(text.contains(from), "{from}");
-        let err = loopsim::scenario::Scenario::parse(&path, text.replacen(from, to, 1))
-            .and_then(|s| s.build().map(|_| ()))
-            .unwrap_err()
-            .to_string();
+        let err = common::build_error("three_rrr_sof_p_pi.toml", from, to);
         assert!(
             err.contains("three_rrr_sof_p_pi.toml:") && err.contains("help:") && err.contains(says),
             "{err}"

@@ -37,3 +37,15 @@ pub fn max_diff(report: &RunReport, state: &str) -> f64 {
         .unwrap()
         .max_abs
 }
+
+/// The build error of a bundled scenario with one text replacement (which must match): the
+/// message, for tests of located errors.
+pub fn build_error(name: &str, from: &str, to: &str) -> String {
+    let path = repo().join("scenarios").join(name);
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains(from), "edit `{from}` does not match {name}");
+    Scenario::parse(&path, text.replacen(from, to, 1))
+        .and_then(|s| s.build().map(|_| ()))
+        .unwrap_err()
+        .to_string()
+}
