@@ -27,5 +27,6 @@ pub mod study;
 pub mod synth;
 pub mod tomlfile;
 pub mod tracking_study;
+pub mod urdf_check;
 
 pub use error::{Error, Result};

@@ -43,16 +43,20 @@ pub enum JointKind {
 impl RobotDescription {
     /// Reads, parses and validates a URDF file.
     pub fn load(path: &Path) -> Result<Self> {
-        let source =
-            std::fs::read_to_string(path).map_err(|e| Error::io("cannot read URDF", path, e))?;
-        Self::from_source(path, source)
+        let bytes = std::fs::read(path).map_err(|e| Error::io("cannot read URDF", path, e))?;
+        Self::from_source(path, crate::urdf_check::decode(path, bytes)?)
     }
 
     /// Parses and validates URDF text; `path` is used for messages and mesh look-up.
+    ///
+    /// The text is checked first ([`crate::urdf_check::check`]: XML, depth, structure, numbers,
+    /// the link tree), so urdf-rs only ever sees a file it can read.
     pub fn from_source(path: &Path, source: String) -> Result<Self> {
+        crate::urdf_check::check(path, &source)?;
         let urdf = urdf_rs::read_from_string(&source).map_err(|e| {
+            let at = Self::root_location(path, &source);
             Error::input(
-                Location::file(path),
+                at,
                 format!("malformed URDF: {e}"),
                 "check that the file is well-formed XML with a <robot> root and valid <link>/<joint> elements",
             )
@@ -66,6 +70,15 @@ impl RobotDescription {
         Ok(desc)
     }
 
+    /// Where the `<robot>` element starts (line 1 if it cannot be found).
+    fn root_location(path: &Path, source: &str) -> Location {
+        let offset = roxmltree::Document::parse(source)
+            .map(|d| d.root_element().range().start)
+            .unwrap_or(0);
+        let (line, col) = crate::error::line_col(source, offset);
+        Location::at(path, line, col)
+    }
+
     /// Location of the first line containing `needle` (for error messages).
     pub fn locate(&self, needle: &str) -> Location {
         match self.source.find(needle) {
@@ -77,25 +90,19 @@ impl RobotDescription {
         }
     }
 
-    /// Location of the `<tag name="name" ...>` element (for error messages).
+    /// Location of the `<tag name="name" ...>` element directly under `<robot>` (for error
+    /// messages); the file's `<robot>` element when there is none.
     fn element_location(&self, tag: &str, name: &str) -> Location {
-        let open = format!("<{tag}");
-        let mut from = 0;
-        while let Some(i) = self.source[from..].find(&open) {
-            let start = from + i;
-            let end = self.source[start..]
-                .find('>')
-                .map_or(self.source.len(), |e| start + e);
-            let head = &self.source[start..end];
-            if head.contains(&format!("name=\"{name}\""))
-                || head.contains(&format!("name='{name}'"))
-            {
-                let (line, col) = crate::error::line_col(&self.source, start);
-                return Location::at(&self.path, line, col);
-            }
-            from = start + open.len();
-        }
-        Location::file(&self.path)
+        let Ok(doc) = roxmltree::Document::parse(&self.source) else {
+            return Location::file(&self.path);
+        };
+        let root = doc.root_element();
+        let node = root
+            .children()
+            .find(|n| n.has_tag_name(tag) && n.attribute("name") == Some(name))
+            .unwrap_or(root);
+        let (line, col) = crate::error::line_col(&self.source, node.range().start);
+        Location::at(&self.path, line, col)
     }
 
     /// Location of a `<link>` element.
@@ -129,7 +136,9 @@ impl RobotDescription {
                 i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
             );
             let eig = tensor.symmetric_eigenvalues();
-            if tensor.iter().any(|v| !v.is_finite()) || eig.min() < -1e-12 {
+            // Rounding of the eigen-decomposition scales with the tensor's size.
+            let tol = 1e-12 * tensor.norm().max(1.0);
+            if tensor.iter().any(|v| !v.is_finite()) || eig.min() < -tol {
                 return Err(Error::input(
                     self.link_location(&link.name),
                     format!("link `{}` has an inertia tensor that is not positive semi-definite (eigenvalues {:?})", link.name, eig.as_slice()),
@@ -318,77 +327,60 @@ pub struct LoopClosure {
 }
 
 impl RobotDescription {
-    /// The `<loop_closure>` elements of the URDF (none for a tree), checked against its links.
+    /// The `<loop_closure>` elements of the URDF (none for a tree). Their structure, numbers and
+    /// links were checked when the file was loaded ([`crate::urdf_check`]).
     pub fn loop_closures(&self) -> Result<Vec<LoopClosure>> {
-        let root: xml::Element = self.source.parse().map_err(|e| {
+        let doc = roxmltree::Document::parse(&self.source).map_err(|e| {
             Error::input(
-                self.locate("<robot"),
+                Location::at(&self.path, e.pos().row as usize, e.pos().col as usize),
                 format!("cannot read the URDF's XML: {e}"),
                 "fix the XML",
             )
         })?;
         let mut out = Vec::new();
-        for e in root.get_children("loop_closure", None) {
-            let name = e.get_attribute("name", None).unwrap_or("").to_string();
-            let at = self.locate(&format!("<loop_closure name=\"{name}\""));
+        for e in doc.root_element().children().filter(|c| c.has_tag_name("loop_closure")) {
+            let name = e.attribute("name").unwrap_or("").to_string();
+            let (line, col) = crate::error::line_col(&self.source, e.range().start);
             let bad = |why: String| {
                 Error::input(
-                    at.clone(),
+                    Location::at(&self.path, line, col),
                     why,
                     "<loop_closure name=\"…\" type=\"revolute\"><parent link=\"…\" xyz=\"x y z\"/><child link=\"…\" xyz=\"x y z\"/><axis xyz=\"0 0 1\"/></loop_closure>",
                 )
             };
-            if e.get_attribute("type", None) != Some("revolute") {
-                return Err(bad(format!(
-                    "loop closure `{name}` must have type=\"revolute\""
-                )));
-            }
-            let vec3 = |child: &str, attr: &str| -> Result<Vector3<f64>> {
-                let s = e
-                    .get_child(child, None)
-                    .and_then(|c| c.get_attribute(attr, None))
-                    .ok_or_else(|| {
-                        bad(format!("loop closure `{name}` has no <{child} {attr}=…>"))
-                    })?;
-                let v: Vec<f64> = s
-                    .split_whitespace()
-                    .map(str::parse)
-                    .collect::<std::result::Result<_, _>>()
-                    .map_err(|_| {
-                        bad(format!("loop closure `{name}`: `{s}` is not three numbers"))
-                    })?;
+            let part = |tag: &str, attr: &str| -> Result<&str> {
+                e.children()
+                    .find(|c| c.has_tag_name(tag))
+                    .and_then(|c| c.attribute(attr))
+                    .ok_or_else(|| bad(format!("loop closure `{name}` has no <{tag} {attr}=…>")))
+            };
+            let vec3 = |tag: &str| -> Result<Vector3<f64>> {
+                let s = part(tag, "xyz")?;
+                let v: Vec<f64> = s.split_whitespace().filter_map(|t| t.parse().ok()).collect();
                 match v[..] {
                     [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Vector3::new(x, y, z)),
-                    _ => Err(bad(format!(
-                        "loop closure `{name}`: `{s}` is not three numbers"
-                    ))),
+                    _ => Err(bad(format!("loop closure `{name}`: `{s}` is not three numbers"))),
                 }
             };
-            let link = |child: &str| -> Result<String> {
-                let l = e
-                    .get_child(child, None)
-                    .and_then(|c| c.get_attribute("link", None))
-                    .ok_or_else(|| bad(format!("loop closure `{name}` has no <{child} link=…>")))?;
-                if self.link(l).is_none() {
-                    return Err(bad(format!(
-                        "loop closure `{name}` names the unknown link `{l}`"
-                    )));
+            let link = |tag: &str| -> Result<String> {
+                let l = part(tag, "link")?;
+                match self.link(l) {
+                    Some(_) => Ok(l.to_string()),
+                    None => Err(bad(format!("loop closure `{name}` names the unknown link `{l}`"))),
                 }
-                Ok(l.to_string())
             };
-            let axis = vec3("axis", "xyz")?;
+            let axis = vec3("axis")?;
             if axis.norm() == 0.0 {
                 return Err(bad(format!("loop closure `{name}` has a zero axis")));
             }
-            let closure = LoopClosure {
+            out.push(LoopClosure {
                 name: name.clone(),
                 parent: link("parent")?,
-                parent_xyz: vec3("parent", "xyz")?,
+                parent_xyz: vec3("parent")?,
                 child: link("child")?,
-                child_xyz: vec3("child", "xyz")?,
+                child_xyz: vec3("child")?,
                 axis: axis.normalize(),
-            };
-            out.push(closure);
+            });
         }
         Ok(out)
     }

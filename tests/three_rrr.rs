@@ -249,8 +249,11 @@ fn bad_tracking_input_is_a_located_error() {
         "<child link=\"plate\" xyz=\"0.5 0 0\"/>",
         1,
     );
-    let desc = loopsim::robot::RobotDescription::from_source(&urdf, source).unwrap();
-    let err = desc.loop_closures().unwrap_err().to_string();
+    // Found when the URDF is loaded (src/urdf_check), before the closures are read.
+    let err = loopsim::robot::RobotDescription::from_source(&urdf, source)
+        .and_then(|d| d.loop_closures())
+        .unwrap_err()
+        .to_string();
     assert!(
         err.contains("unknown link `plate`") && err.contains("help:"),
         "{err}"
