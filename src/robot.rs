@@ -219,6 +219,33 @@ impl RobotDescription {
         Ok(())
     }
 
+    /// The link `name`, or a located error (for models that follow a joint to its link).
+    pub fn require_link(&self, name: &str) -> Result<&urdf_rs::Link> {
+        self.link(name).ok_or_else(|| {
+            Error::input(
+                self.locate("<robot"),
+                format!("the URDF has no link `{name}`"),
+                "add the link or correct the joint that names it",
+            )
+        })
+    }
+
+    /// The pose of `link` in `poses` (from [`Self::forward_kinematics`]), or a located error
+    /// when the link is not connected to the root.
+    pub fn pose_in(
+        &self,
+        poses: &HashMap<String, Isometry3<f64>>,
+        link: &str,
+    ) -> Result<Isometry3<f64>> {
+        poses.get(link).copied().ok_or_else(|| {
+            Error::input(
+                self.link_location(link),
+                format!("link `{link}` is not connected to the root link"),
+                "connect every link to the tree with a <joint>",
+            )
+        })
+    }
+
     pub fn joint(&self, name: &str) -> Option<&urdf_rs::Joint> {
         self.urdf.joints.iter().find(|j| j.name == name)
     }

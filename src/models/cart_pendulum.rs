@@ -117,13 +117,13 @@ impl CartPendulum {
                 ));
             }
         }
-        let cart = desc.link(&cart_joint.child.link).expect("validated link");
-        let pole = desc.link(&pole_joint.child.link).expect("validated link");
+        let cart = desc.require_link(&cart_joint.child.link)?;
+        let pole = desc.require_link(&pole_joint.child.link)?;
 
         let poses = desc.forward_kinematics(&Default::default());
-        let rail = (poses[&cart_joint.parent.link] * pose_of(&cart_joint.origin)).rotation
+        let rail = (desc.pose_in(&poses, &cart_joint.parent.link)? * pose_of(&cart_joint.origin)).rotation
             * joint_axis(cart_joint);
-        let hinge_frame = poses[&pole_joint.parent.link] * pose_of(&pole_joint.origin);
+        let hinge_frame = desc.pose_in(&poses, &pole_joint.parent.link)? * pose_of(&pole_joint.origin);
         let hinge = hinge_frame.rotation * joint_axis(pole_joint);
         let up = Vector3::z();
         if rail.dot(&up).abs() > AXIS_TOL {
@@ -144,7 +144,7 @@ impl CartPendulum {
             ));
         }
         let inertial = pose_of(&pole.inertial.origin);
-        let pole_pose = poses[&pole.name];
+        let pole_pose = desc.pose_in(&poses, &pole.name)?;
         let com = pole_pose.rotation * inertial.translation.vector;
         let com_perp = com - hinge * com.dot(&hinge);
         let l = com_perp.norm();

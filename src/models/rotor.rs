@@ -69,10 +69,7 @@ impl Rotor {
             }
         };
         let zero = desc.forward_kinematics(&HashMap::new());
-        let parent = zero
-            .get(&joint.parent.link)
-            .copied()
-            .expect("the joint's parent is reachable from the root");
+        let parent = desc.pose_in(&zero, &joint.parent.link)?;
         let frame = parent * pose_of(&joint.origin);
         let axis = joint_axis(joint);
         let to_joint = frame.inverse();
@@ -91,12 +88,12 @@ impl Rotor {
         let mut inertia = 0.0;
         let mut masses = Vec::new();
         for name in &below {
-            let link = desc.link(name).expect("listed by the URDF");
+            let link = desc.require_link(name)?;
             let m = link.inertial.mass.value;
             if m == 0.0 {
                 continue;
             }
-            let com_pose = to_joint * zero[name] * pose_of(&link.inertial.origin);
+            let com_pose = to_joint * desc.pose_in(&zero, name)? * pose_of(&link.inertial.origin);
             let i = &link.inertial.inertia;
             let local = nalgebra::Matrix3::new(
                 i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,

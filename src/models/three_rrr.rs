@@ -67,20 +67,19 @@ impl ThreeRrr {
                 )
             })
         };
-        let inertial = |link: &str| {
-            let l = desc.link(link).expect("a joint's link exists");
-            let i = &l.inertial;
-            (i.mass.value, i.origin.xyz.0, i.inertia.izz)
+        let inertial = |link: &str| -> Result<(f64, [f64; 3], f64)> {
+            let i = &desc.require_link(link)?.inertial;
+            Ok((i.mass.value, i.origin.xyz.0, i.inertia.izz))
         };
         let platform = joint("platform_1")?.child.link.clone();
-        let (mp, pc, ip) = inertial(&platform);
+        let (mp, pc, ip) = inertial(&platform)?;
         let centre = Vector2::new(pc[0], pc[1]);
         let mut legs = Vec::new();
         for i in 1..=3 {
             let base = joint(&format!("base_{i}"))?;
             let elbow = joint(&format!("elbow_{i}"))?;
-            let (m1, c1, i1) = inertial(&base.child.link);
-            let (m2, c2, i2) = inertial(&elbow.child.link);
+            let (m1, c1, i1) = inertial(&base.child.link)?;
+            let (m2, c2, i2) = inertial(&elbow.child.link)?;
             let l1 = elbow.origin.xyz.0[0];
             let (l2, vertex) = if i == 1 {
                 (joint("platform_1")?.origin.xyz.0[0], Vector2::zeros())

@@ -96,7 +96,7 @@ impl TwoWheelPendulum {
                 ));
             }
         }
-        let body = desc.link(&pitch.child.link).expect("validated link");
+        let body = desc.require_link(&pitch.child.link)?;
         let com = pose_of(&body.inertial.origin).translation.vector;
         if com.x.abs() > 1e-12 || com.z <= 0.0 {
             return Err(Error::input(
@@ -112,7 +112,7 @@ impl TwoWheelPendulum {
         let mut wheel_inertia = 0.0;
         let mut radius: Option<f64> = None;
         for j in [left, right] {
-            let w = desc.link(&j.child.link).expect("validated link");
+            let w = desc.require_link(&j.child.link)?;
             wheel_mass += w.inertial.mass.value;
             wheel_inertia += w.inertial.inertia.iyy;
             let r = w.collision.iter().find_map(|c| match &c.geometry {
@@ -138,12 +138,7 @@ impl TwoWheelPendulum {
         }
         // The planar base's sliders move with the axle: their mass adds to the wheels'.
         for name in ["base_x", "base_z"] {
-            wheel_mass += desc
-                .link(&joint(name).child.link)
-                .expect("validated link")
-                .inertial
-                .mass
-                .value;
+            wheel_mass += desc.require_link(&joint(name).child.link)?.inertial.mass.value;
         }
         let carried: Vec<&str> = [
             "base_x",

@@ -1,0 +1,27 @@
+<?xml version="1.0"?>
+<!--
+  Cart-pendulum of seed 000 (REFERENCE §1), the robot both loopsim plants read.
+
+  cart: M = 1.378 kg on a prismatic rail along +x with viscous friction b = 12.98 N·s/m and an
+        actuator force bound of 100 N (limit effort). The rail limits (±1000 m) are wide on
+        purpose: rapier applies URDF position limits, the model has none.
+  pole: m = 0.051 kg with its centre of mass l = 0.325 m above the hinge (axis +y, so positive
+        θ tips the pole towards +x). The paper's pole is a point mass on a massless rod (J = 0);
+        a physical body needs some inertia, so the bob is a solid sphere of radius 0.02 m:
+        J = 2/5 m r² = 0.4 · 0.051 · 0.02² = 8.16e-6 kg·m² about its centre of mass, 0.15 % of
+        m l² = 5.387e-3 kg·m². The analytic model reads the same J from here.
+  Visual rods and the cart body carry no mass beyond what <inertial> says (colliders have
+  zero density in the loader).
+-->
+<robot name="cart_pendulum">
+  <link name="world"/>
+
+  <link name="cart">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="1.378"/>
+      <!-- solid box 0.3 x 0.2 x 0.1 m: I = M/12 (b² + c²) -->
+      <inertia ixx="5.742e-3" ixy="0" ixz="0" iyy="1.1483e-2" iyz="0" izz="1.4928e-2"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"
