@@ -317,6 +317,9 @@ fn missing_required_attributes_and_children_are_located() {
     cart_rejects(&[("<inertia ixx=\"5.742e-3\" ixy=\"0\" ixz=\"0\" iyy=\"1.1483e-2\" iyz=\"0\" izz=\"1.4928e-2\"/>", "")], "<inertial>\n      <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>\n      <mass value=\"1.378\"", "<inertial> of link `cart` has no <inertia>");
     cart_rejects(&[("<geometry><box size=\"0.3 0.2 0.1\"/></geometry>", "<geometry/>")], "<geometry/>", "<geometry> of link `cart` holds 0 shapes, not one");
     cart_rejects(&[("velocity=\"100\"", "")], "<limit", "<limit> of joint `cart_slider` has no `velocity` attribute");
+    // Found by the fuzzer: urdf-rs needs xyz on an <axis>, and one element in a <geometry>.
+    cart_rejects(&[("<axis xyz=\"0 1 0\"/>", "<axis/>")], "<axis/>", "<axis> of joint `pole_hinge` has no `xyz` attribute");
+    cart_rejects(&[("<box size=\"0.3 0.2 0.1\"/></geometry>", "<box size=\"0.3 0.2 0.1\"/><plane/></geometry>")], "<plane/>", "<geometry> of link `cart` holds <plane>, which is not a shape");
 }
 
 #[test]

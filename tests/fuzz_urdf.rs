@@ -103,6 +103,11 @@ fn check_input(bytes: &[u8], with_scenario: bool, dir: &Path) -> Outcome {
 /// An error is fine when it is located input (or, after validation, a design failure).
 fn judge(e: Error, design_ok: bool) -> Outcome {
     match &e {
+        // urdf-rs's own errors mean the pre-check missed a class of input: its messages name no
+        // element, so they count as findings.
+        Error::Input { message, .. } if message.starts_with("malformed URDF: ") => {
+            Outcome::Finding(format!("passed the pre-check, rejected by urdf-rs: {e}"))
+        }
         Error::Input {
             location, help, ..
         } if location.line.is_some() && help.is_some() => Outcome::Rejected(kind_of(&e)),

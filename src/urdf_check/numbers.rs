@@ -108,7 +108,7 @@ fn attrs(k: Kind) -> Vec<Attr> {
         Sphere => vec![req("radius", 1, SIZE, "m")],
         Mesh => vec![opt("scale", 3, Rule::NonZero(SCALE_MAX), "")],
         Color => vec![req("rgba", 4, Rule::NonNegative(1.0), "")],
-        Axis | LoopAxis => vec![direction("xyz", 3, k == LoopAxis)],
+        Axis | LoopAxis => vec![direction("xyz", 3, true)],
         Limit => vec![
             opt("lower", 1, LENGTH, "m or rad"),
             opt("upper", 1, LENGTH, "m or rad"),

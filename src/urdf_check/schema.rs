@@ -225,10 +225,19 @@ fn check_children(at: &Locator, n: Node, k: Kind) -> Result<()> {
         }
     }
     if k == Kind::Geometry {
-        let shapes: Vec<Node> = n
-            .children()
-            .filter(|c| SHAPES.iter().any(|s| is_tag(*c, s)))
-            .collect();
+        // urdf-rs reads the geometry as one enum value: any second element breaks it.
+        let shapes: Vec<Node> = n.children().filter(|c| c.is_element()).collect();
+        if let Some(other) = shapes.iter().find(|c| !SHAPES.iter().any(|s| is_tag(**c, s))) {
+            return Err(Error::input(
+                at.node(*other),
+                format!(
+                    "<geometry> of {} holds <{}>, which is not a shape",
+                    owner(n),
+                    other.tag_name().name()
+                ),
+                format!("a <geometry> holds exactly one of <{}>", SHAPES.join(">, <")),
+            ));
+        }
         if shapes.len() != 1 {
             return Err(Error::input(
                 shapes.get(1).map_or_else(|| at.node(n), |s| at.node(*s)),
