@@ -320,6 +320,10 @@ fn missing_required_attributes_and_children_are_located() {
     // Found by the fuzzer: urdf-rs needs xyz on an <axis>, and one element in a <geometry>.
     cart_rejects(&[("<axis xyz=\"0 1 0\"/>", "<axis/>")], "<axis/>", "<axis> of joint `pole_hinge` has no `xyz` attribute");
     cart_rejects(&[("<box size=\"0.3 0.2 0.1\"/></geometry>", "<box size=\"0.3 0.2 0.1\"/><plane/></geometry>")], "<plane/>", "<geometry> of link `cart` holds <plane>, which is not a shape");
+    // Found by the 10-minute fuzz run: text in a <geometry>, names with an empty prefix.
+    cart_rejects(&[("<box size=\"0.3 0.2 0.1\"/></geometry>", "<box size=\"0.3 0.2 0.1\"/>\"</geometry>")], "\"</geometry>", "<geometry> of link `cart` holds the text \"\\\"\"");
+    cart_rejects(&[("<origin xyz=\"0 0 0.05\" rpy", "<origin xyz=\"0 0 0.05\" :rpy")], ":rpy", "a name starts with `:`");
+    cart_rejects(&[("<origin xyz=\"0 0 0.05\"", "<:origin xyz=\"0 0 0.05\"")], ":origin", "a name starts with `:`");
 }
 
 #[test]

@@ -360,7 +360,7 @@ fn regressions_replay_cleanly() {
     for entry in std::fs::read_dir(&folder).unwrap() {
         let path = entry.unwrap().path();
         let bytes = std::fs::read(&path).unwrap();
-        let with_scenario = path.file_name().unwrap().to_string_lossy().starts_with("cart_pendulum");
+        let with_scenario = path.file_name().unwrap().to_string_lossy().contains("cart_pendulum");
         match run_case(bytes, with_scenario, dir.path().to_path_buf()) {
             Outcome::Finding(why) => panic!("{}: {why}", path.display()),
             Outcome::Accepted | Outcome::Rejected(_) => n += 1,

@@ -63,6 +63,7 @@ pub fn check(path: &Path, source: &str) -> Result<()> {
     })?;
     let at = Locator { path, doc: &doc };
     check_depth(&at)?;
+    check_prefixes(&at, source)?;
     let root = doc.root_element();
     if !is_tag(root, "robot") {
         return Err(Error::input(
@@ -91,6 +92,26 @@ fn check_depth(at: &Locator) -> Result<()> {
                 at.node(n),
                 format!("the URDF nests elements more than {MAX_DEPTH} deep"),
                 "a URDF needs about five levels (robot › link › visual › geometry › box); remove the excess nesting",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Rejects element and attribute names with an empty namespace prefix (`<:a>`, `:rpy="…"`):
+/// roxmltree takes them, the XML reader inside urdf-rs does not.
+fn check_prefixes(at: &Locator, source: &str) -> Result<()> {
+    for n in at.doc.descendants().filter(|n| n.is_element()) {
+        let tag_at = n.range().start + 1;
+        let mut names = vec![(tag_at, source.get(tag_at..).unwrap_or(""))];
+        for a in n.attributes() {
+            names.push((a.range_qname().start, source.get(a.range_qname()).unwrap_or("")));
+        }
+        if let Some((pos, _)) = names.iter().find(|(_, name)| name.starts_with(':')) {
+            return Err(Error::input(
+                at.offset(*pos),
+                "a name starts with `:` (an empty namespace prefix)",
+                "write names without a leading colon, e.g. rpy=\"…\", or bind the prefix with xmlns:prefix=\"…\"",
             ));
         }
     }

@@ -225,7 +225,14 @@ fn check_children(at: &Locator, n: Node, k: Kind) -> Result<()> {
         }
     }
     if k == Kind::Geometry {
-        // urdf-rs reads the geometry as one enum value: any second element breaks it.
+        // urdf-rs reads the geometry as one enum value: any text or second element breaks it.
+        if let Some(t) = n.children().find(|c| c.is_text() && !c.text().unwrap_or("").trim().is_empty()) {
+            return Err(Error::input(
+                at.node(t),
+                format!("<geometry> of {} holds the text {:?}", owner(n), t.text().unwrap_or("").trim()),
+                format!("a <geometry> holds exactly one of <{}> and no text", SHAPES.join(">, <")),
+            ));
+        }
         let shapes: Vec<Node> = n.children().filter(|c| c.is_element()).collect();
         if let Some(other) = shapes.iter().find(|c| !SHAPES.iter().any(|s| is_tag(**c, s))) {
             return Err(Error::input(
