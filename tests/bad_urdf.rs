@@ -324,6 +324,7 @@ fn missing_required_attributes_and_children_are_located() {
     cart_rejects(&[("<box size=\"0.3 0.2 0.1\"/></geometry>", "<box size=\"0.3 0.2 0.1\"/>\"</geometry>")], "\"</geometry>", "<geometry> of link `cart` holds the text \"\\\"\"");
     cart_rejects(&[("<origin xyz=\"0 0 0.05\" rpy", "<origin xyz=\"0 0 0.05\" :rpy")], ":rpy", "a name starts with `:`");
     cart_rejects(&[("<origin xyz=\"0 0 0.05\"", "<:origin xyz=\"0 0 0.05\"")], ":origin", "a name starts with `:`");
+    cart_rejects(&[("</inertial>", "</:inertial>")], ":inertial>", "a name starts with `:`");
 }
 
 #[test]

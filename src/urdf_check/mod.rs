@@ -104,6 +104,12 @@ fn check_prefixes(at: &Locator, source: &str) -> Result<()> {
     for n in at.doc.descendants().filter(|n| n.is_element()) {
         let tag_at = n.range().start + 1;
         let mut names = vec![(tag_at, source.get(tag_at..).unwrap_or(""))];
+        // The end tag, `</name>`, is the last `</` of the element's text (none if self-closing).
+        let text = source.get(n.range()).unwrap_or("");
+        if let Some(close) = text.rfind("</").filter(|_| !text.ends_with("/>")) {
+            let end_at = n.range().start + close + 2;
+            names.push((end_at, source.get(end_at..).unwrap_or("")));
+        }
         for a in n.attributes() {
             names.push((a.range_qname().start, source.get(a.range_qname()).unwrap_or("")));
         }
