@@ -169,12 +169,27 @@ fn write_tables(prefix: &std::path::Path, md: &str, csv: &str) -> loopsim::Resul
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    loopsim::synth::cache::set_dir(design_cache_dir());
     match execute(cli.command) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(e.exit_code() as u8)
         }
+    }
+}
+
+/// Where solved LMI problems are kept: `LOOPSIM_CACHE_DIR` (empty or `off`: no cache), else
+/// `$XDG_CACHE_HOME/loopsim/lmi`, else `~/.cache/loopsim/lmi`.
+fn design_cache_dir() -> Option<PathBuf> {
+    match std::env::var_os("LOOPSIM_CACHE_DIR") {
+        Some(v) if v.is_empty() || v == "off" => None,
+        Some(v) => Some(PathBuf::from(v)),
+        None => std::env::var_os("XDG_CACHE_HOME")
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+            .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
+            .map(|base| base.join("loopsim").join("lmi")),
     }
 }
 

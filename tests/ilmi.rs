@@ -31,7 +31,7 @@ fn spec_edited(name: &str, edits: &[(&str, &str)]) -> Spec {
 }
 
 /// The own design starts infeasible (the delay-independent PDC gains give slack t = +0.98), the
-/// ILMI reaches t < 0 in 19 rounds, then lowers γ from 12 to 7.88 (γ² = 62.1) while staying
+/// ILMI reaches t < 0 in 5–7 rounds, then lowers γ from 12 to 8.4–8.8 while staying
 /// certified. The certificate at γ = 12 is re-checked without the LMIs: the decrease
 /// V(x⁺) − V(x) + xᵀx − γ²v² < 0 (V with the delay term) at 20 000 random points of each rule pair,
 /// with random ‖Δ‖ ≤ 1 and the premise in the pair's interval.
@@ -46,19 +46,45 @@ fn own_ilmi_design_is_certified_and_the_dissipation_inequality_holds_at_samples(
         first > 0.0,
         "the start was already feasible ({first}): the ILMI did nothing"
     );
-    // Measured 7.879; γ-descent stops when a round gains < 0.1 %.
+    // The γ-descent is a local heuristic whose stopping point follows the rounding of the BLAS
+    // kernel: measured least γ 8.43 (Sandybridge), 8.48 (SkylakeX, Nehalem), 8.77 (Haswell, Zen)
+    // with one OpenBLAS thread; 9.5 leaves 8 % over the worst, and the start is γ = 12.
     assert!(
-        d.gamma_least < 8.5 && d.gamma_least > 5.0,
+        d.gamma_least < 9.5 && d.gamma_least > 5.0,
         "γ = {}",
         d.gamma_least
     );
-    let (_, committed) = read_gains(&spec.gains_path().unwrap()).unwrap();
-    for (c, k) in committed.iter().zip(&report.gains) {
-        assert!(
-            (c - k).amax() / k.amax() < 1e-4,
-            "stale ILMI gains: {c} vs {k}"
-        );
-    }
+    // The committed gains (what scenarios/cart_pendulum_pdc_ilmi.toml runs) are certified here by
+    // Theorem 1 at the given γ = 12, and their least γ is the one their file states: recomputed
+    // from the gains alone (one P-step, no iteration), so it does not depend on the path the
+    // descent took on the machine that wrote them. 1e-3: the P-step's least γ varies by < 1e-5
+    // between kernels.
+    let gains_file = spec.gains_path().unwrap();
+    let check = spec_edited(
+        "cart_pendulum_pdc_ilmi.toml",
+        &[(
+            "minimize_gamma = true",
+            "minimize_gamma = true\nkeep_gains = true\ninitial_gains = \"../gains/cart_pendulum_pdc_ilmi.toml\"",
+        )],
+    )
+    .solve()
+    .unwrap();
+    let kept = check.ilmi.as_ref().unwrap();
+    assert!(kept.certified(), "{}", check.certificate);
+    let stated: f64 = std::fs::read_to_string(&gains_file)
+        .unwrap()
+        .lines()
+        .find_map(|l| l.strip_prefix("gamma = "))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (kept.gamma_least - stated).abs() < 1e-3 * stated,
+        "the committed gains certify γ = {} but their file says {stated}: regenerate it",
+        kept.gamma_least
+    );
+    let (_, committed) = read_gains(&gains_file).unwrap();
+    assert_eq!(committed.len(), report.gains.len(), "one gain per rule");
 
     let (systems, offsets) = spec.systems_affine().unwrap();
     let mut a_d = DMatrix::zeros(4, 4);

@@ -257,10 +257,15 @@ fn h2_state_feedback_is_the_lqr_and_achieves_its_bound() {
     };
     let d = state_feedback(std::slice::from_ref(&sys), &spec).unwrap();
     let bound = d.h2_bound.unwrap();
-    assert!((d.h2_achieved.unwrap() - norm_check(&sys, &d.gains[0])).abs() < 1e-9);
     let (acl, b1, ccl, _) = sys.closed_loop(&d.gains[0]);
     let w = lyapunov_continuous(&acl.transpose(), &(-(&b1 * b1.transpose()))).unwrap();
     let norm = (&ccl * w * ccl.transpose()).trace().sqrt();
+    // The design's own H2 norm (h2_norm) against this independent Kronecker-Lyapunov solve.
+    assert!(
+        (d.h2_achieved.unwrap() - norm).abs() < 1e-9 * norm,
+        "{:?} vs {norm}",
+        d.h2_achieved
+    );
     assert!(
         norm <= bound * (1.0 + 1e-6) && norm >= 0.99 * bound,
         "‖T‖₂ = {norm}, bound {bound}"
@@ -284,11 +289,6 @@ fn h2_state_feedback_is_the_lqr_and_achieves_its_bound() {
     assert!(rel < 1e-2, "H2 gain {} vs LQR {}", d.gains[0], lqr.k);
 }
 
-/// The closed-loop H2 norm by the library's Lyapunov route, for cross-checking `h2_achieved`.
-fn norm_check(sys: &StateSpace, k: &DMatrix<f64>) -> f64 {
-    let (acl, b1, ccl, _) = sys.closed_loop(k);
-    loopsim::synth::norms::h2_norm(&acl, &b1, &ccl, Time::Continuous).unwrap()
-}
 
 /// Poles of the designed loop lie in the intersection Re s < −1 ∩ sector 60° ∩ |s + 4| < 8, for
 /// every vertex of a common-gain design (a real guarantee for each vertex).
@@ -351,7 +351,13 @@ fn pole_region_designs_place_the_poles() {
         }],
         ..FeedbackSpec::stabilize(Time::Continuous)
     };
-    assert!(state_feedback(&vertices, &impossible).is_err());
+    assert!(
+        matches!(
+            state_feedback(&vertices, &impossible),
+            Err(LmiError::Infeasible { .. })
+        ),
+        "the disk |s − 5| < 1 admits no stable pole"
+    );
 }
 
 /// PDC over T-S-like rules: Θᵢᵢ ≺ 0, Θᵢⱼ + Θⱼᵢ ⪯ 0 certify the blended loop; each rule's own loop is stable.
@@ -472,4 +478,31 @@ fn discrete_disk_region_places_the_poles() {
     for p in poles(&(&sys.a - &sys.b2 * &d.gains[0])) {
         assert!(region.contains(p.re, p.im), "pole {p}");
     }
+}
+
+/// Each way an LMI problem can fail is told apart: contradictory LMIs and a strict LMI against
+/// an equality are infeasible, an objective without a lower bound is unbounded.
+#[test]
+fn each_failure_is_its_own_error() {
+    use nalgebra::DMatrix;
+    let one = |v: f64| DMatrix::from_element(1, 1, v);
+    // x ≥ 1 and x ≤ −1: infeasible.
+    let mut p = Problem::new();
+    let x = p.scalar();
+    p.positive("x ≥ 1", Expr::from(x).sub(&Expr::constant(one(1.0))), 0.0);
+    p.negative("x ≤ −1", Expr::from(x).add(&Expr::constant(one(1.0))), 0.0);
+    assert!(matches!(p.solve(), Err(LmiError::Infeasible { .. })), "{:?}", p.solve());
+    // min x with x ≤ 0 only: unbounded below.
+    let mut p = Problem::new();
+    let x = p.scalar();
+    p.negative("x ≤ 0", Expr::from(x), 0.0);
+    p.minimize(Expr::from(x));
+    assert!(matches!(p.solve(), Err(LmiError::Unbounded { .. })), "{:?}", p.solve());
+    // x = 0 pinned by an equality and the strict x ≻ 0 (margin 1e-3): infeasible, never a
+    // solution at x ≈ 0.
+    let mut p = Problem::new();
+    let x = p.scalar();
+    p.equal("x = 0", Expr::from(x), &one(0.0));
+    p.positive("x ≻ 0", Expr::from(x), 1e-3);
+    assert!(matches!(p.solve(), Err(LmiError::Infeasible { .. })), "{:?}", p.solve());
 }

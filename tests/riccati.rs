@@ -48,7 +48,12 @@ fn unstabilisable_system_is_an_error_not_a_gain() {
     let err = care(&a, &b, &DMatrix::identity(2, 2), &DMatrix::identity(1, 1)).unwrap_err();
     assert!(err.to_string().contains("no stabilising solution"), "{err}");
     let ad = DMatrix::from_row_slice(2, 2, &[1.5, 0.0, 0.0, 0.5]);
-    assert!(dare(&ad, &b, &DMatrix::identity(2, 2), &DMatrix::identity(1, 1)).is_err());
+    let err = dare(&ad, &b, &DMatrix::identity(2, 2), &DMatrix::identity(1, 1)).unwrap_err();
+    // The mode 1.5 that B cannot reach stays in the closed loop, outside the unit circle.
+    assert!(
+        err.to_string().contains("no stabilising solution") && err.to_string().contains("1.5000"),
+        "{err}"
+    );
 }
 
 /// Bad weights are rejected before solving.
@@ -56,12 +61,19 @@ fn unstabilisable_system_is_an_error_not_a_gain() {
 fn indefinite_weights_are_rejected() {
     let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
     let b = DMatrix::from_column_slice(2, 1, &[0.0, 1.0]);
-    assert!(care(
+    let err = care(
         &a,
         &b,
         &DMatrix::from_diagonal_element(2, 2, -1.0),
-        &DMatrix::identity(1, 1)
+        &DMatrix::identity(1, 1),
     )
-    .is_err());
-    assert!(care(&a, &b, &DMatrix::identity(2, 2), &DMatrix::zeros(1, 1)).is_err());
+    .unwrap_err();
+    assert_eq!(err.message, "Q is not positive semi-definite");
+    let err = care(&a, &b, &DMatrix::identity(2, 2), &DMatrix::zeros(1, 1)).unwrap_err();
+    assert_eq!(err.message, "R is not positive definite");
+    let err = care(&a, &b, &DMatrix::identity(3, 3), &DMatrix::identity(1, 1)).unwrap_err();
+    assert!(err.message.contains("the system needs Q 2×2"), "{}", err.message);
+    let asym = DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.0, 1.0]);
+    let err = care(&a, &b, &asym, &DMatrix::identity(1, 1)).unwrap_err();
+    assert_eq!(err.message, "Q and R must be symmetric");
 }

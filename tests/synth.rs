@@ -36,17 +36,19 @@ fn spec_lqr_equals_the_scenario_lqr() {
     assert!((&report.gains[0] - &lqr.k).amax() < 1e-12);
 }
 
-/// The committed gains file is what the spec produces today (to 1e-4 relative: interior-point
-/// answers vary in their last digits between BLAS builds), its poles lie in every region for all
+/// The committed gains file is what the spec produces today (to 1e-3 relative: the answer follows
+/// the BLAS kernel's rounding, measured 1.2e-4 apart between Sandybridge and SkylakeX, 5e-8
+/// between the others of SkylakeX, Haswell, Zen, Nehalem), its poles lie in every region for all
 /// three linearisations, and the scenario that applies it balances both plants.
 #[test]
 fn region_gains_are_current_and_balance_both_plants() {
     let s = spec("cart_pendulum_region.toml");
     let report = s.solve().unwrap();
     let (_, committed) = read_gains(&s.gains_path().unwrap()).unwrap();
+    assert_eq!(committed.len(), 1, "one common gain");
     let rel = (&committed[0] - &report.gains[0]).amax() / report.gains[0].amax();
     assert!(
-        rel < 1e-4,
+        rel < 1e-3,
         "stale gains file: {} vs {}",
         committed[0],
         report.gains[0]
@@ -104,6 +106,8 @@ fn pdc_hinf_design_is_certified() {
     // The committed gains file that scenarios/cart_pendulum_pdc_own.toml applies is current.
     let (_, committed) =
         read_gains(&spec("cart_pendulum_pdc_hinf.toml").gains_path().unwrap()).unwrap();
+    // 1e-4: SkylakeX, Haswell, Sandybridge and Nehalem kernels agree to 1.5e-5 on these gains.
+    assert_eq!(committed.len(), report.gains.len(), "one gain per rule");
     for (c, k) in committed.iter().zip(&report.gains) {
         assert!(
             (c - k).amax() / k.amax() < 1e-4,
@@ -196,4 +200,74 @@ fn bad_specs_name_the_wrong_key() {
 fn infeasible_design_is_reported() {
     let e = rejected("[system]\ntime = \"continuous\"\n[[system.models]]\na = [[1.0, 0.0], [0.0, -1.0]]\nb2 = [[0.0], [1.0]]\n[design]\nmethod = \"stabilize\"\n");
     assert!(e.contains("infeasible"), "{e}");
+}
+
+/// `loopsim synth` of a design spec with the given environment; returns (stdout, gains file).
+fn synth_with(design: &str, env: &[(&str, &str)]) -> (String, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("k.toml");
+    let o = Command::new(env!("CARGO_BIN_EXE_loopsim"))
+        .args(["synth", design, "--out", out.to_str().unwrap()])
+        .envs(env.iter().copied())
+        .current_dir(common::repo())
+        .output()
+        .unwrap();
+    // All but the line that names the (temporary) output file.
+    let stdout: String = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .filter(|l| !l.starts_with("gains written to"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert!(
+        o.status.success(),
+        "{design} {env:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    (stdout, std::fs::read_to_string(out).unwrap())
+}
+
+/// OpenBLAS runs on one thread inside loopsim whatever OPENBLAS_NUM_THREADS says, so the ILMI —
+/// the design most sensitive to rounding (its γ-descent follows it) — prints and writes the same
+/// bytes with 1 and 2 threads. (Before, 1 and 2 threads gave least γ 7.87 and 7.78.)
+#[test]
+fn synth_output_is_the_same_with_one_and_two_blas_threads() {
+    let design = "scenarios/designs/cart_pendulum_pdc_ilmi.toml";
+    let one = synth_with(design, &[("OPENBLAS_NUM_THREADS", "1"), ("LOOPSIM_CACHE_DIR", "off")]);
+    let two = synth_with(design, &[("OPENBLAS_NUM_THREADS", "2"), ("LOOPSIM_CACHE_DIR", "off")]);
+    assert_eq!(one, two);
+}
+
+/// The design cache: a second solve is served from it with the same bytes out; entries that are
+/// damaged (cut short, or a point that fails the LMIs) are never taken on trust — the first is
+/// ignored, the second is re-checked and fails, so the problem is solved again — and the answer
+/// is still certified and the same.
+#[test]
+fn cached_designs_are_rechecked_and_give_the_same_answer() {
+    let cache = tempfile::tempdir().unwrap();
+    let env = [("LOOPSIM_CACHE_DIR", cache.path().to_str().unwrap())];
+    let design = "scenarios/designs/cart_pendulum_pdc_hinf.toml";
+    let fresh = synth_with(design, &[("LOOPSIM_CACHE_DIR", "off")]);
+    let first = synth_with(design, &env);
+    let entries: Vec<_> = std::fs::read_dir(cache.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert!(!entries.is_empty(), "nothing was cached");
+    assert_eq!(synth_with(design, &env), first);
+    assert_eq!(first, fresh);
+    for (k, path) in entries.iter().enumerate() {
+        let mut bytes = std::fs::read(path).unwrap();
+        if k % 2 == 0 {
+            bytes.truncate(bytes.len() - 3);
+        } else {
+            // Keep the header and status, zero the point: X = 0 fails X ≻ 0.
+            let n = bytes.len();
+            let status_len = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+            bytes[16 + status_len..n].fill(0);
+        }
+        std::fs::write(path, bytes).unwrap();
+    }
+    let again = synth_with(design, &env);
+    assert!(again.0.contains("strict ones hold"), "{}", again.0);
+    assert_eq!(again, fresh);
 }

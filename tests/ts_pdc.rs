@@ -342,7 +342,7 @@ fn an_impossible_delay_independent_design_is_infeasible() {
 }
 
 /// A PDC H∞ design for the hinge-torque channel itself (B₁ from the model's linearisation in
-/// that torque, held like the input) certifies γ = 179.4; under a white torque from rest both
+/// that torque, held like the input) certifies γ = 171.9; under a white torque from rest both
 /// plants measure ∫xᵀx dt / ∫d² dt = 1.03e3, below γ² = 3.2e4 (white noise is far from the worst
 /// case the bound covers).
 #[test]
@@ -354,6 +354,8 @@ fn measured_attenuation_stays_below_the_designed_gamma_squared() {
     let report = spec.solve().unwrap();
     let gamma = report.feedback.as_ref().unwrap().gamma.unwrap();
     let (_, committed) = loopsim::design::read_gains(&spec.gains_path().unwrap()).unwrap();
+    // 1e-4: SkylakeX, Haswell, Sandybridge and Nehalem kernels agree to 3e-5 on these gains.
+    assert_eq!(committed.len(), report.gains.len(), "one gain per rule");
     for (c, k) in committed.iter().zip(&report.gains) {
         assert!((c - k).amax() / k.amax() < 1e-4, "stale gains file");
     }
@@ -495,4 +497,51 @@ fn printed_ts_model_entry_by_entry() {
     );
     // B printed for every rule is the upright B = [0, T/M, 0, −T/(M l)].
     assert!((rule(0.0).b.column(0) - &printed_b).amax() < tol);
+}
+
+/// The certified γ of the hinge-torque PDC H∞ design is a bound a disturbance can come close to,
+/// not only one white noise stays far below: for each rule's own sampled loop
+/// x⁺ = (Aᵢ − B₂ᵢKᵢ)x + B₁ᵢw, z = (C₁ − D₁₂Kᵢ)x, a sinusoidal torque at the loop's worst
+/// frequency (found on a grid of σ_max, then simulated in the time domain) gives a steady-state
+/// Σzᵀz / Σw² that stays below γ² — and reaches a fair share of it (measured 0.87 γ² at the
+/// worst rule; the common Lyapunov matrix of the PDC conditions makes γ conservative). A bound
+/// 2× too loose would fail the second assertion.
+#[test]
+fn a_worst_case_sinusoid_comes_close_to_the_certified_gamma() {
+    use loopsim::synth::norms::sigma_max;
+    use nalgebra::Complex;
+    let spec = loopsim::design::Spec::load(
+        &common::repo().join("scenarios/designs/cart_pendulum_pdc_torque_hinf.toml"),
+    )
+    .unwrap();
+    let report = spec.solve().unwrap();
+    let gamma = report.feedback.as_ref().unwrap().gamma.unwrap();
+    let mut worst_share: f64 = 0.0;
+    for (sys, k) in spec.systems().unwrap().iter().zip(&report.gains) {
+        let a = &sys.a - &sys.b2 * k;
+        let c = &sys.c1 - &sys.d12 * k;
+        let d = DMatrix::zeros(c.nrows(), sys.b1.ncols());
+        let peak_w = (0..=4000)
+            .map(|j| std::f64::consts::PI * j as f64 / 4000.0)
+            .max_by(|x, y| {
+                let at = |w: f64| sigma_max(&a, &sys.b1, &c, &d, Complex::new(w.cos(), w.sin()));
+                at(*x).total_cmp(&at(*y))
+            })
+            .unwrap();
+        let mut x = DVector::zeros(a.nrows());
+        let (mut zz, mut ww) = (0.0, 0.0);
+        for step in 0..20_000 {
+            let w = (peak_w * step as f64).cos();
+            if step >= 10_000 {
+                zz += (&c * &x).norm_squared();
+                ww += w * w;
+            }
+            x = &a * &x + &sys.b1 * w;
+        }
+        let ratio = zz / ww;
+        assert!(ratio < gamma * gamma, "rule gain: {ratio} ≥ γ² = {}", gamma * gamma);
+        println!("ω = {peak_w:.4} rad/sample: Σzᵀz/Σw² = {ratio:.1}, γ² = {:.1}", gamma * gamma);
+        worst_share = worst_share.max(ratio / (gamma * gamma));
+    }
+    assert!(worst_share > 0.5, "the worst sinusoid reaches only {worst_share} γ²");
 }

@@ -375,7 +375,7 @@ fn state_feedback_scaled(
                         p.negative(
                             &format!("{name} (pair {}, {}{at})", i + 1, j + 1),
                             a.add(&b),
-                            0.0,
+                            eps,
                         );
                     }
                 }
@@ -410,6 +410,7 @@ fn state_feedback_scaled(
     let sol = if spec.hinf_weight.is_some() || spec.h2_weight.is_some() {
         let mut first = first;
         first.minimize(objective.clone());
+        first.regularization = Some(crate::synth::lmi::RESCUE_RHO);
         let best = first.optimal_value()?;
         if spec.h2_weight.is_none() {
             gamma_optimal = spec.hinf_weight.map(|w| (best / w).max(0.0).sqrt());

@@ -207,6 +207,7 @@ fn p_step(pr: &IlmiProblem, gains: &[DMatrix<f64>], gamma: Option<f64>) -> Resul
     let nv = pr.e.ncols();
     let np = pr.d.ncols();
     let mut prob = Problem::new();
+    prob.regularization = Some(ILMI_RHO);
     let pv: SymVar = prob.sym(n);
     let pdv: SymVar = prob.sym(n);
     let eps = prob.scalar();
@@ -304,6 +305,7 @@ fn f_step(
     let nv = pr.e.ncols();
     let np = pr.d.ncols();
     let mut prob = Problem::new();
+    prob.regularization = Some(ILMI_RHO);
     let fv: Vec<_> = pr.rules.iter().map(|_| prob.full(m_in, n)).collect();
     let pdv = prob.sym(n);
     let mu = prob.scalar();
@@ -430,6 +432,41 @@ pub struct IlmiOptions {
 /// Stop alternating when a step improves its objective by less than this fraction.
 const STALL: f64 = 1e-3;
 
+/// The proximal weight of every ILMI step (see [`Problem::regularization`]): each step then has
+/// one minimiser, so the iteration's path does not follow the rounding of the BLAS kernel.
+const ILMI_RHO: f64 = 1e-9;
+
+/// One γ-descent round from the least γ² certified so far: the F-step at 0.95 γ (then 0.99 γ if
+/// that fails or gains less than `STALL`) and the P-step's least γ² for its gains.
+fn descent_round(
+    pr: &IlmiProblem,
+    p_last: &DMatrix<f64>,
+    gamma2: f64,
+    steps: &mut Vec<IlmiStep>,
+) -> Option<(Vec<DMatrix<f64>>, PStep)> {
+    for factor in [0.95, 0.99] {
+        let target = factor * gamma2.sqrt();
+        let Ok((g, tf)) = f_step(pr, p_last, target) else {
+            continue;
+        };
+        steps.push(IlmiStep {
+            free: "F (γ)",
+            slack: tf,
+        });
+        let Ok(next) = p_step(pr, &g, None) else {
+            continue;
+        };
+        steps.push(IlmiStep {
+            free: "P (γ²)",
+            slack: next.value,
+        });
+        if gamma2 - next.value > STALL * gamma2 {
+            return Some((g, next));
+        }
+    }
+    None
+}
+
 /// Runs the ILMI from `initial` gains (one per rule): the feasibility phase minimises the slack t
 /// at the given γ until t < −margin (the paper's ILMI, "a feasible solution after k iterations");
 /// then, with `minimize_gamma`, γ-minimising steps. Fails with the trail of slacks when t stalls
@@ -531,28 +568,13 @@ pub fn ilmi(
     let mut gamma2 = least.value;
     if options.minimize_gamma && !options.keep_gains {
         // Each round: gains at a γ 5 % below the least one certified so far (F-step, min t,
-        // from the P of the last certified point), then the least γ for them (P-step).
+        // from the P of the last certified point), then the least γ for them (P-step); when that
+        // gains less than STALL (or a step fails), once more with a 1 % step before stopping.
         let mut p_last = ps.p.clone();
         for _ in 0..budget {
-            let target = 0.95 * gamma2.sqrt();
-            let Ok((g, tf)) = f_step(pr, &p_last, target) else {
+            let Some((g, next)) = descent_round(pr, &p_last, gamma2, &mut steps) else {
                 break;
             };
-            steps.push(IlmiStep {
-                free: "F (γ)",
-                slack: tf,
-            });
-            let Ok(next) = p_step(pr, &g, None) else {
-                break;
-            };
-            steps.push(IlmiStep {
-                free: "P (γ²)",
-                slack: next.value,
-            });
-            let improved = gamma2 - next.value;
-            if improved <= STALL * gamma2 {
-                break;
-            }
             gains = g;
             gamma2 = next.value;
             p_last = next.p;

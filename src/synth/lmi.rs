@@ -9,8 +9,10 @@
 use std::collections::BTreeMap;
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SupportedConeT};
 use nalgebra::DMatrix;
+
+use super::cache;
 
 /// Why an LMI problem has no answer.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -356,6 +358,31 @@ pub struct Problem {
     malformed: Option<LmiError>,
     /// clarabel's gap and feasibility tolerances (default 1e-9; tighten for accurate optima).
     pub tolerance: Option<f64>,
+    /// Proximal weight ρ: the objective becomes c(x) + ρ‖x‖². A strictly convex objective has one
+    /// minimiser, so the point returned no longer depends on the rounding of the BLAS kernel that
+    /// the interior-point method runs on (a flat or unbounded optimal face is where different
+    /// kernels return different points). `None`: ρ = 0 at first, and ρ = [`RESCUE_RHO`] when the
+    /// solver stalls.
+    pub regularization: Option<f64>,
+}
+
+/// clarabel's static KKT regularisation (see `attempt`).
+const STATIC_REGULARIZATION: f64 = 1e-7;
+
+/// The proximal weight tried when the unregularised problem stalls (an optimum approached but not
+/// attained, free variables outside the objective).
+pub const RESCUE_RHO: f64 = 1e-9;
+
+/// OpenBLAS runs on one thread: on shared cores its spinning workers make small problems several
+/// times slower, and its results depend on the thread count. Set once, before the first solve.
+fn single_threaded_blas() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    extern "C" {
+        fn openblas_set_num_threads(n: std::ffi::c_int);
+    }
+    // SAFETY: a plain setter of OpenBLAS's global thread count, called before any BLAS work of
+    // this process's solver (clarabel calls BLAS only inside `solve`).
+    ONCE.call_once(|| unsafe { openblas_set_num_threads(1) });
 }
 
 /// A solved problem: the variables' values and the checks that were made.
@@ -486,20 +513,17 @@ impl Problem {
     /// Solves with clarabel and checks every LMI at the solution.
     ///
     /// Strict LMIs hold only if the solver's error is below their margin. When the solver stalls,
-    /// it is run again at a 100× looser tolerance (the checks decide); when a check fails, each
-    /// LMI is rescaled by congruence to unit diagonal at the point reached and solved again, then
-    /// once more with 100× the margins and a 100× tighter tolerance, before the failure is reported.
+    /// it is run again with the proximal term ρ‖x‖² (ρ = [`RESCUE_RHO`]) and then at a 100×
+    /// looser tolerance (the checks decide); when a check fails, each LMI is rescaled by congruence
+    /// to unit diagonal at the point reached and solved again, then with 100× and 10⁴× the margins
+    /// at a 100× tighter tolerance, before the failure is reported.
     pub fn solve(&self) -> Result<Solution, LmiError> {
         if let Some(e) = &self.malformed {
             return Err(e.clone());
         }
+        single_threaded_blas();
         let tol = self.tolerance.unwrap_or(1e-9);
-        let first = match self.attempt(&self.lmis, tol, 1.0) {
-            // A stalled solver may still reach a point that passes the checks at a looser tolerance.
-            Err((LmiError::Numerical { .. }, _)) => self.attempt(&self.lmis, tol * 100.0, 1.0),
-            other => other,
-        };
-        let x = match first {
+        let x = match self.attempt_or_rescue(&self.lmis, tol, 1.0) {
             Ok(solution) => return Ok(solution),
             Err((LmiError::CheckFailed { .. }, x)) => x,
             Err((err, _)) => return Err(err),
@@ -511,12 +535,37 @@ impl Problem {
             Some(x) => self.lmis.iter().map(|l| l.jacobi_scaled(x)).collect(),
             None => self.lmis.clone(),
         };
-        match self.attempt(&scaled, tol, 1.0) {
-            Ok(s) => Ok(s),
-            Err((LmiError::CheckFailed { .. }, _)) => {
-                self.attempt(&scaled, tol * 1e-2, 100.0).map_err(|e| e.0)
+        let mut last = None;
+        for (tol, margin_scale) in [(tol, 1.0), (tol * 1e-2, 1e2), (tol * 1e-2, 1e4)] {
+            match self.attempt_or_rescue(&scaled, tol, margin_scale) {
+                Ok(s) => return Ok(s),
+                Err((e @ LmiError::CheckFailed { .. }, _)) => last = Some(e),
+                Err((e, _)) => return Err(last.unwrap_or(e)),
             }
-            Err((e, _)) => Err(e),
+        }
+        Err(last.expect("the ladder ran at least once"))
+    }
+
+    /// One attempt; when the solver stalls, again with the proximal term (if it had none), then
+    /// at a 100× looser tolerance.
+    fn attempt_or_rescue(
+        &self,
+        lmis: &[Lmi],
+        tol: f64,
+        margin_scale: f64,
+    ) -> Result<Solution, (LmiError, Option<Vec<f64>>)> {
+        let rho = self.regularization.unwrap_or(0.0);
+        let rescue = rho.max(RESCUE_RHO);
+        match self.attempt(lmis, tol, margin_scale, rho) {
+            Err((LmiError::Numerical { .. }, _)) => {
+                match self.attempt(lmis, tol, margin_scale, rescue) {
+                    Err((LmiError::Numerical { .. }, _)) => {
+                        self.attempt(lmis, tol * 100.0, margin_scale, rescue)
+                    }
+                    other => other,
+                }
+            }
+            other => other,
         }
     }
 
@@ -526,6 +575,7 @@ impl Problem {
         if let Some(e) = &self.malformed {
             return Err(e.clone());
         }
+        single_threaded_blas();
         let uncertified: Vec<Lmi> = self
             .lmis
             .iter()
@@ -536,15 +586,10 @@ impl Problem {
             .collect();
         let tol = self.tolerance.unwrap_or(1e-9);
         // An optimum at the edge of feasibility can stall the solver at a tight tolerance: the
-        // value is still wanted, so loosen the tolerance before giving up.
-        match self.attempt(&uncertified, tol, 1.0) {
-            Ok(s) => Ok(s.objective),
-            Err((LmiError::Numerical { .. }, _)) => self
-                .attempt(&uncertified, tol * 100.0, 1.0)
-                .map(|s| s.objective)
-                .map_err(|e| e.0),
-            Err((e, _)) => Err(e),
-        }
+        // value is still wanted, so regularise and loosen the tolerance before giving up.
+        self.attempt_or_rescue(&uncertified, tol, 1.0)
+            .map(|s| s.objective)
+            .map_err(|e| e.0)
     }
 
     fn attempt(
@@ -552,6 +597,7 @@ impl Problem {
         lmis: &[Lmi],
         tol: f64,
         margin_scale: f64,
+        rho: f64,
     ) -> Result<Solution, (LmiError, Option<Vec<f64>>)> {
         let n = self.n_vars.max(1);
         // Rows: equalities (zero cone) first, then one PSD-triangle cone per LMI.
@@ -613,7 +659,12 @@ impl Problem {
                 q[*k] += m[(0, 0)];
             }
         }
-        let p = CscMatrix::zeros((n, n));
+        // ½ xᵀ P x with P = 2ρ I: the proximal term ρ‖x‖² (clarabel takes the upper triangle).
+        let p = if rho > 0.0 {
+            CscMatrix::new(n, n, (0..=n).collect(), (0..n).collect(), vec![2.0 * rho; n])
+        } else {
+            CscMatrix::zeros((n, n))
+        };
         let settings = DefaultSettings {
             verbose: false,
             max_iter: 500,
@@ -621,22 +672,56 @@ impl Problem {
             tol_gap_rel: tol,
             tol_feas: tol,
             tol_ktratio: tol.min(1e-6),
+            // 10× clarabel's default KKT regularisation: measured on the cart-pendulum's PDC H∞
+            // designs, the default lets the stalled optimum and the backed-off gains follow the
+            // BLAS kernel (γ* 170.30–171.04 over four kernels, one design escalating its back-off
+            // to 10 % or 100 %); at 1e-7 the four agree to 1e-5 (γ) and 3e-5 (gains).
+            static_regularization_constant: STATIC_REGULARIZATION,
             ..DefaultSettings::default()
         };
-        let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| {
-            (
-                LmiError::Numerical {
-                    status: format!("setup error: {e}"),
-                },
-                None,
-            )
-        })?;
-        solver.solve();
-        let status = solver.solution.status;
-        let status_name = format!("{status:?}");
-        match status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+        let key = cache_key(&a, &b, &q, &p, &cones, &settings);
+        let solve = || -> Result<cache::Entry, (LmiError, Option<Vec<f64>>)> {
+            let mut solver =
+                DefaultSolver::new(&p, &q, &a, &b, &cones, settings.clone()).map_err(|e| {
+                    (
+                        LmiError::Numerical {
+                            status: format!("setup error: {e}"),
+                        },
+                        None,
+                    )
+                })?;
+            solver.solve();
+            let entry = cache::Entry {
+                status: format!("{:?}", solver.solution.status),
+                x: solver.solution.x.clone(),
+            };
+            cache::put(key.clone(), &entry);
+            Ok(entry)
+        };
+        // A cached point is checked like a fresh one; one that fails its checks is solved afresh.
+        if let Some(hit) = cache::get(key.clone()).filter(|hit| hit.x.len() == n) {
+            let checked = self.check(lmis, hit.status, hit.x, offset, &q);
+            if checked.is_ok() {
+                return checked;
+            }
+        }
+        let entry = solve()?;
+        self.check(lmis, entry.status, entry.x, offset, &q)
+    }
+
+    /// The solver's outcome judged: its status, then every certified LMI and every equality at
+    /// its point, recomputed with nalgebra.
+    fn check(
+        &self,
+        lmis: &[Lmi],
+        status_name: String,
+        x: Vec<f64>,
+        offset: f64,
+        q: &[f64],
+    ) -> Result<Solution, (LmiError, Option<Vec<f64>>)> {
+        match status_name.as_str() {
+            "Solved" | "AlmostSolved" => {}
+            "PrimalInfeasible" | "AlmostPrimalInfeasible" => {
                 return Err((
                     LmiError::Infeasible {
                         status: status_name,
@@ -644,7 +729,7 @@ impl Problem {
                     None,
                 ))
             }
-            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
+            "DualInfeasible" | "AlmostDualInfeasible" => {
                 return Err((
                     LmiError::Unbounded {
                         status: status_name,
@@ -661,7 +746,6 @@ impl Problem {
                 ))
             }
         }
-        let x = solver.solution.x.clone();
         let mut margins = Vec::new();
         for lmi in lmis {
             let sign = if lmi.sense == Sense::Positive {
@@ -718,6 +802,43 @@ impl Problem {
             status: status_name,
         })
     }
+}
+
+/// The cache key of one solver run: all of its data and the settings that change its answer.
+fn cache_key(
+    a: &CscMatrix<f64>,
+    b: &[f64],
+    q: &[f64],
+    p: &CscMatrix<f64>,
+    cones: &[SupportedConeT<f64>],
+    settings: &DefaultSettings<f64>,
+) -> cache::Key {
+    let mut key = cache::Key::default();
+    key.text(concat!("loopsim lmi ", env!("CARGO_PKG_VERSION"), " clarabel 0.11"));
+    for m in [a, p] {
+        key.ints(&[m.m, m.n]);
+        key.ints(&m.colptr);
+        key.ints(&m.rowval);
+        key.floats(&m.nzval);
+    }
+    key.floats(b);
+    key.floats(q);
+    for cone in cones {
+        match cone {
+            SupportedConeT::ZeroConeT(n) => key.ints(&[0, *n]),
+            SupportedConeT::PSDTriangleConeT(n) => key.ints(&[1, *n]),
+            other => key.text(&format!("{other:?}")),
+        }
+    }
+    key.ints(&[settings.max_iter as usize]);
+    key.floats(&[
+        settings.tol_gap_abs,
+        settings.tol_gap_rel,
+        settings.tol_feas,
+        settings.tol_ktratio,
+        settings.static_regularization_constant,
+    ]);
+    key
 }
 
 /// A compressed-sparse-column matrix from (row, col, value) triplets (duplicates summed).

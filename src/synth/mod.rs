@@ -1,5 +1,6 @@
 //! Controller synthesis, depending on nothing but nalgebra and clarabel: Riccati equations and LMIs.
 
+pub mod cache;
 pub mod dob_pi;
 pub mod estimation;
 pub mod feedback;
