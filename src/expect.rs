@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Location, Result};
 use crate::inspect::compare;
 use crate::record::read::read_recording;
 use crate::runner::{run_recording_to, RunReport};
@@ -29,6 +29,8 @@ pub struct ScenarioResult {
     pub checks: Vec<Check>,
     /// Set when the scenario could not be run at all.
     pub error: Option<String>,
+    /// Whether that error is bad input (a malformed scenario, a missing file: exit code 2).
+    pub bad_input: bool,
 }
 
 impl ScenarioResult {
@@ -225,6 +227,8 @@ pub fn test_scenario(path: &Path) -> Result<Vec<Check>> {
 }
 
 /// The scenario files named by `paths`: files as given, directories' `*.toml` (not recursive).
+/// A directory without scenarios or a path that does not exist is an error (nothing would be
+/// tested).
 pub fn collect(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     for p in paths {
@@ -234,16 +238,30 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|f| f.extension().is_some_and(|x| x == "toml") && f.is_file())
                 .collect();
+            if files.is_empty() {
+                return Err(Error::input(
+                    Location::file(p),
+                    format!("no scenarios found in {}", p.display()),
+                    "`loopsim test` runs the scenario files (*.toml) of a directory (not its subdirectories); name a directory that holds some, or the files themselves",
+                ));
+            }
             files.sort();
             out.extend(files);
-        } else {
+        } else if p.exists() {
             out.push(p.clone());
+        } else {
+            return Err(Error::input(
+                Location::file(p),
+                format!("no such scenario file or directory: {}", p.display()),
+                "check the path (relative to the working directory); `loopsim test` with no path runs scenarios/",
+            ));
         }
     }
     Ok(out)
 }
 
-/// Runs every scenario that has an `[expect]` section.
+/// Runs every scenario that has an `[expect]` section (a scenario that does not load is a result
+/// with its error, marked as bad input).
 pub fn run_tests(files: &[PathBuf]) -> Vec<ScenarioResult> {
     files
         .iter()
@@ -253,14 +271,36 @@ pub fn run_tests(files: &[PathBuf]) -> Vec<ScenarioResult> {
                 path: f.clone(),
                 checks,
                 error: None,
+                bad_input: false,
             },
             Err(e) => ScenarioResult {
                 path: f.clone(),
                 checks: Vec::new(),
+                bad_input: e.exit_code() == 2,
                 error: Some(e.to_string()),
             },
         })
         .collect()
+}
+
+/// The exit code of `loopsim test` for `results` of the scenarios `paths` named: 2 when nothing
+/// was tested or a scenario is bad input, 1 when a check failed, 0 when all passed.
+pub fn exit_code(paths: &[PathBuf], results: &[ScenarioResult]) -> Result<i32> {
+    if results.is_empty() {
+        let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+        return Err(Error::input(
+            Location::file(paths.first().map_or(Path::new("."), PathBuf::as_path)),
+            format!("no scenario in {} has an [expect] section: nothing to test", names.join(", ")),
+            "add an [expect] section (README: Expectations and `loopsim test`) or run the scenario with `loopsim run`",
+        ));
+    }
+    Ok(if results.iter().any(|r| r.bad_input) {
+        2
+    } else if results.iter().all(ScenarioResult::passed) {
+        0
+    } else {
+        1
+    })
 }
 
 /// The human-readable report, ending with the line `N passed, M failed`.
@@ -298,47 +338,110 @@ pub fn report_text(results: &[ScenarioResult]) -> String {
     s
 }
 
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+/// `s` with every character that XML 1.0 does not allow (control characters other than tab, line
+/// feed and carriage return; lone surrogates cannot occur in a `str`; U+FFFE, U+FFFF) written as
+/// a visible `\u{..}` escape, so that a JUnit file is well-formed whatever a message or a file
+/// name holds. The XML writer escapes markup (`<`, `&`, quotes) itself.
+pub fn xml_safe(s: &str) -> String {
+    let allowed = |c: char| {
+        matches!(c, '\t' | '\n' | '\r')
+            || ('\u{20}'..='\u{D7FF}').contains(&c)
+            || ('\u{E000}'..='\u{FFFD}').contains(&c)
+            || c >= '\u{10000}'
+    };
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        if allowed(c) {
+            out.push(c);
+        } else {
+            let _ = write!(out, "\\u{{{:x}}}", c as u32);
+        }
+    }
+    out
 }
 
-/// JUnit XML: one testsuite per scenario, one testcase per expectation.
+/// An attribute value on one line (parsers fold line breaks in attributes into spaces anyway).
+fn attr(s: &str) -> String {
+    xml_safe(s).replace(['\n', '\r', '\t'], " ")
+}
+
+/// One `<testcase>`, with a `<failure>` or `<error>` child (message attribute, full text body).
+fn write_case<W: std::io::Write>(
+    w: &mut quick_xml::Writer<W>,
+    suite: &str,
+    name: &str,
+    problem: Option<(&str, String)>,
+) -> std::io::Result<()> {
+    let case = w
+        .create_element("testcase")
+        .with_attribute(("classname", suite))
+        .with_attribute(("name", attr(name).as_str()));
+    let Some((kind, text)) = problem else {
+        case.write_empty()?;
+        return Ok(());
+    };
+    case.write_inner_content(|w| {
+        w.create_element(kind)
+            .with_attribute(("message", attr(&text).as_str()))
+            .write_text_content(quick_xml::events::BytesText::new(&xml_safe(&text)))?;
+        Ok(())
+    })?;
+    Ok(())
+}
+
+/// JUnit XML: one testsuite per scenario, one testcase per expectation. Written with an XML
+/// writer, so markup in names and messages is escaped and characters XML cannot hold are
+/// replaced ([`xml_safe`]).
 pub fn junit_xml(results: &[ScenarioResult]) -> String {
-    let mut s =
-        String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"loopsim\">\n");
-    for r in results {
-        let name = xml_escape(&r.path.display().to_string());
-        let failures =
-            r.checks.iter().filter(|c| !c.passed).count() + usize::from(r.error.is_some());
-        let _ = writeln!(
-            s,
-            "  <testsuite name=\"{name}\" tests=\"{}\" failures=\"{failures}\">",
-            r.checks.len() + usize::from(r.error.is_some())
-        );
-        if let Some(e) = &r.error {
-            let _ = writeln!(s, "    <testcase classname=\"{name}\" name=\"run\"><error message=\"{}\"/></testcase>", xml_escape(e));
-        }
-        for c in &r.checks {
-            let _ = write!(
-                s,
-                "    <testcase classname=\"{name}\" name=\"{}\">",
-                xml_escape(&c.name)
-            );
-            if !c.passed {
-                let _ = write!(
-                    s,
-                    "<failure message=\"measured {:.3e}, expected {}\"/>",
-                    c.measured,
-                    xml_escape(&c.bound)
-                );
+    let mut w = quick_xml::Writer::new_with_indent(Vec::new(), b' ', 2);
+    let written: std::io::Result<()> = (|| {
+        w.write_event(quick_xml::events::Event::Decl(
+            quick_xml::events::BytesDecl::new("1.0", Some("UTF-8"), None),
+        ))?;
+        w.create_element("testsuites")
+            .with_attribute(("name", "loopsim"))
+            .write_inner_content(|w| {
+                for r in results {
+                    write_suite(w, r)?;
+                }
+                Ok(())
+            })?;
+        Ok(())
+    })();
+    // Writing into a Vec cannot fail.
+    written.expect("XML into memory");
+    let mut text = String::from_utf8(w.into_inner()).expect("the XML writer writes UTF-8");
+    text.push('\n');
+    text
+}
+
+/// One scenario's `<testsuite>`.
+fn write_suite<W: std::io::Write>(
+    w: &mut quick_xml::Writer<W>,
+    r: &ScenarioResult,
+) -> std::io::Result<()> {
+    let name = attr(&r.path.display().to_string());
+    let failures = r.checks.iter().filter(|c| !c.passed).count();
+    let errors = usize::from(r.error.is_some());
+    w.create_element("testsuite")
+        .with_attribute(("name", name.as_str()))
+        .with_attribute(("tests", (r.checks.len() + errors).to_string().as_str()))
+        .with_attribute(("failures", failures.to_string().as_str()))
+        .with_attribute(("errors", errors.to_string().as_str()))
+        .write_inner_content(|w| {
+            if let Some(e) = &r.error {
+                write_case(w, &name, "run", Some(("error", e.clone())))?;
             }
-            s.push_str("</testcase>\n");
-        }
-        s.push_str("  </testsuite>\n");
-    }
-    s.push_str("</testsuites>\n");
-    s
+            for c in &r.checks {
+                let failure = (!c.passed).then(|| {
+                    (
+                        "failure",
+                        format!("measured {:.3e}, expected {}", c.measured, c.bound),
+                    )
+                });
+                write_case(w, &name, &c.name, failure)?;
+            }
+            Ok(())
+        })?;
+    Ok(())
 }

@@ -197,6 +197,18 @@ impl Comparison {
     }
 }
 
+/// |a − b| of two samples at the same time: 0 when both are NaN or both the same infinity (the
+/// same value recorded twice), ∞ when only one is non-finite or the infinities differ.
+pub fn sample_difference(a: f64, b: f64) -> f64 {
+    if a == b || (a.is_nan() && b.is_nan()) {
+        0.0
+    } else if a.is_finite() && b.is_finite() {
+        (a - b).abs()
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// Compares the scalar series of two recordings sample by sample (matched by time).
 pub fn compare(
     a: &RecordingContents,
@@ -217,24 +229,20 @@ pub fn compare(
                 std::cmp::Ordering::Less => i += 1,
                 std::cmp::Ordering::Greater => j += 1,
                 std::cmp::Ordering::Equal => {
-                    let d = (sa[i].1 - sb[j].1).abs();
+                    let d = sample_difference(sa[i].1, sb[j].1);
                     let allowed = abs_tol + rel_tol * sb[j].1.abs();
                     let ratio = if d == 0.0 {
                         0.0
-                    } else if allowed > 0.0 {
+                    } else if d.is_finite() && allowed > 0.0 {
                         d / allowed
                     } else {
                         f64::INFINITY
                     };
-                    if d > max_abs || d.is_nan() {
+                    if d > max_abs {
                         max_abs = d;
                         at_s = sa[i].0 as f64 * 1e-9;
                     }
-                    worst = if ratio.is_nan() {
-                        f64::INFINITY
-                    } else {
-                        worst.max(ratio)
-                    };
+                    worst = worst.max(ratio);
                     common += 1;
                     i += 1;
                     j += 1;

@@ -374,16 +374,13 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             };
             let files = loopsim::expect::collect(&paths)?;
             let results = loopsim::expect::run_tests(&files);
+            let code = loopsim::expect::exit_code(&paths, &results)?;
             print!("{}", loopsim::expect::report_text(&results));
             if let Some(path) = junit {
                 std::fs::write(&path, loopsim::expect::junit_xml(&results))
                     .map_err(|e| loopsim::Error::io("cannot write JUnit XML", &path, e))?;
             }
-            Ok(if results.iter().all(|r| r.passed()) {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::from(1)
-            })
+            Ok(ExitCode::from(code as u8))
         }
         Command::Region {
             scenario,

@@ -7,6 +7,8 @@ use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::{Command, Output};
 
+use loopsim::record::read::read_recording;
+
 fn loopsim(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_loopsim"))
         .args(args)
@@ -146,6 +148,20 @@ fn compare_passes_identical_runs_and_finds_a_planted_difference() {
     );
 }
 
+/// Asserts that `o` is a located bad-input error about `path` (exit 2) whose message contains
+/// `what`, with a help line and no panic.
+fn assert_bad_file(o: &Output, path: &Path, what: &str) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{}: {err}", path.display());
+    assert!(
+        err.starts_with(&format!("error: {}: ", path.display()))
+            && err.contains(what)
+            && err.contains("\n  help: write it again with `loopsim run")
+            && !err.contains("panicked"),
+        "{err}"
+    );
+}
+
 #[test]
 fn corrupt_and_truncated_recordings_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
@@ -153,31 +169,144 @@ fn corrupt_and_truncated_recordings_are_clear_errors() {
     run_to("scenarios/cart_pendulum_release.toml", &good);
     let bytes = std::fs::read(&good).unwrap();
     let cases = [
-        ("garbage.rrd", b"this is not a rerun file at all".to_vec()),
-        ("truncated.rrd", bytes[..bytes.len() / 2].to_vec()),
-        ("empty.rrd", Vec::new()),
+        (
+            "garbage.rrd",
+            b"this is not a rerun file at all".to_vec(),
+            "not a rerun recording (.rrd)",
+        ),
+        (
+            "truncated.rrd",
+            bytes[..bytes.len() / 2].to_vec(),
+            "the recording is truncated or incomplete",
+        ),
+        (
+            "cut_by_one.rrd",
+            bytes[..bytes.len() - 1].to_vec(),
+            "the recording is truncated or incomplete",
+        ),
+        (
+            "header_only.rrd",
+            bytes[..6].to_vec(),
+            "the recording is truncated",
+        ),
+        ("empty.rrd", Vec::new(), "the recording is empty"),
     ];
-    for (name, content) in cases {
+    for (name, content, what) in cases {
         let p = dir.path().join(name);
         std::fs::write(&p, content).unwrap();
-        for args in [
-            vec!["inspect", p.to_str().unwrap()],
-            vec!["compare", p.to_str().unwrap(), good.to_str().unwrap()],
-        ] {
-            let o = loopsim(&args);
-            let err = String::from_utf8_lossy(&o.stderr);
-            assert_eq!(o.status.code(), Some(1), "{name}: {err}");
-            assert!(
-                err.starts_with("error: recording ")
-                    && err.contains(name)
-                    && !err.contains("panicked"),
-                "{name}: {err}"
-            );
+        assert_bad_file(&loopsim(&["inspect", p.to_str().unwrap()]), &p, what);
+        let both = [p.to_str().unwrap(), good.to_str().unwrap()];
+        for args in [["compare", both[0], both[1]], ["compare", both[1], both[0]]] {
+            assert_bad_file(&loopsim(&args), &p, what);
         }
     }
     let missing = loopsim(&["inspect", "no/such/file.rrd"]);
     assert_eq!(missing.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("cannot open recording"));
+}
+
+/// A recording cut anywhere is an error that says it is truncated: every cut of the last 400
+/// bytes (the stream footer is the last 32, the end-of-stream message with the manifest comes
+/// before it), and 200 cuts spread over the whole file. The intact file reads.
+#[test]
+fn a_recording_cut_anywhere_is_detected() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("short.rrd");
+    let s = common::scenario(
+        "cart_pendulum_release.toml",
+        &[("duration_s = 5.0", "duration_s = 0.3")],
+    );
+    loopsim::runner::run_recording_to(&s, Some(&good)).unwrap();
+    let bytes = std::fs::read(&good).unwrap();
+    let full = read_recording(&good).unwrap();
+    assert_eq!(full.scalars["series/physics/state/theta"].len(), 301);
+    let cut = dir.path().join("cut.rrd");
+    let lengths = (1..=400)
+        .map(|k| bytes.len() - k)
+        .chain((0..200).map(|i| i * bytes.len() / 200));
+    let mut tried = 0;
+    for len in lengths {
+        std::fs::write(&cut, &bytes[..len]).unwrap();
+        let e = read_recording(&cut)
+            .expect_err(&format!("a cut to {len} of {} bytes was read", bytes.len()));
+        let text = e.to_string();
+        assert_eq!(e.exit_code(), 2, "{text}");
+        let says = ["truncated", "empty"].iter().any(|w| text.contains(w));
+        assert!(
+            says && text.starts_with(&cut.display().to_string()),
+            "cut to {len}: {text}"
+        );
+        tried += 1;
+    }
+    assert_eq!(tried, 600);
+}
+
+/// Writes a recording of one scalar series `series/x` with these values at t = 0, 1, 2, … ms.
+fn write_series(path: &Path, values: &[f64]) {
+    let rec = rerun::RecordingStreamBuilder::new("nan_test")
+        .save(path)
+        .unwrap();
+    for (k, v) in values.iter().enumerate() {
+        rec.set_duration_secs("sim_time", k as f64 * 1e-3);
+        rec.log("series/x", &rerun::Scalars::single(*v)).unwrap();
+    }
+    rec.flush_blocking().unwrap();
+    drop(rec);
+}
+
+/// NaN (and ±∞) recorded at the same sample in both files is the same value: `compare A A` passes
+/// with zero tolerance; a NaN against a number, or +∞ against −∞, fails whatever the tolerance.
+#[test]
+fn compare_counts_nan_at_the_same_sample_as_equal() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a.rrd");
+    let b = dir.path().join("b.rrd");
+    let c = dir.path().join("c.rrd");
+    write_series(&a, &[0.5, f64::NAN, f64::INFINITY, -1.0, f64::NAN]);
+    write_series(&b, &[0.5, 0.25, f64::INFINITY, -1.0, f64::NAN]);
+    write_series(&c, &[0.5, f64::NAN, f64::NEG_INFINITY, -1.0, f64::NAN]);
+    let ra = read_recording(&a).unwrap();
+    assert!(
+        ra.scalars["series/x"][1].1.is_nan(),
+        "NaN survives the round trip"
+    );
+    let same = loopsim(&[
+        "compare",
+        a.to_str().unwrap(),
+        a.to_str().unwrap(),
+        "--abs-tol",
+        "0",
+    ]);
+    let out = String::from_utf8_lossy(&same.stdout);
+    assert_eq!(same.status.code(), Some(0), "{out}");
+    assert!(
+        out.contains("ok   series/x")
+            && out.contains("max |Δ| 0.000e0")
+            && out.contains("(5 samples)"),
+        "{out}"
+    );
+    for other in [&b, &c] {
+        let o = loopsim(&[
+            "compare",
+            a.to_str().unwrap(),
+            other.to_str().unwrap(),
+            "--abs-tol",
+            "1e300",
+        ]);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(o.status.code(), Some(1), "{out}");
+        assert!(
+            out.contains("FAIL series/x") && out.contains("max |Δ| inf"),
+            "{out}"
+        );
+    }
+    // The sample rule on its own: NaN = NaN, ∞ = ∞, a NaN against a number is infinitely off.
+    use loopsim::inspect::sample_difference;
+    assert_eq!(sample_difference(f64::NAN, f64::NAN), 0.0);
+    assert_eq!(sample_difference(f64::INFINITY, f64::INFINITY), 0.0);
+    assert_eq!(sample_difference(f64::NAN, 1.0), f64::INFINITY);
+    assert_eq!(sample_difference(1.0, f64::NEG_INFINITY), f64::INFINITY);
+    assert_eq!(sample_difference(0.5, -0.25), 0.75);
 }
 
 /// Waits (at most 30 s) until something listens on `port` (`up`) or nothing does.
