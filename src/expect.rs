@@ -39,6 +39,21 @@ impl ScenarioResult {
     }
 }
 
+/// `tracking_error_max = { STATE = { reference = "SIGNAL", max = E, after_s = T } }`: from time T
+/// on, |state − the controller's signal| stays ≤ E (for example `q1` against `q_d1`, `theta`
+/// against `reference`).
+#[derive(Clone, Debug, serde::Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TrackingBound {
+    /// The controller signal (`series/{plant}/controller/{name}`) the state must follow.
+    pub reference: String,
+    /// Largest |state − reference| allowed (state units).
+    pub max: f64,
+    /// Start of the checked window, s (default 0).
+    #[serde(default)]
+    pub after_s: f64,
+}
+
 fn check(name: String, measured: f64, bound: f64) -> Check {
     Check {
         name,
@@ -60,6 +75,177 @@ fn settling_time(t: &Trace, i: usize, band: f64) -> f64 {
         .filter(|(v, _)| v.abs() > band)
         .map(|(_, t)| *t)
         .fold(0.0, f64::max)
+}
+
+/// Checks that measured ≥ `bound` (what the run must reach).
+fn check_min(name: String, measured: f64, bound: f64) -> Check {
+    Check {
+        name,
+        measured,
+        bound: format!("≥ {bound:.3e}"),
+        passed: measured >= bound,
+    }
+}
+
+/// Largest |x| over a series (NaN counts as infinite: a NaN state reaches everything).
+fn peak(values: &[f64]) -> f64 {
+    values.iter().fold(0.0_f64, |m, v| {
+        if v.is_nan() {
+            f64::INFINITY
+        } else {
+            m.max(v.abs())
+        }
+    })
+}
+
+/// Every bound of `expect` is a finite number, intervals are ordered, windows non-negative:
+/// a bad bound is bad input at its key, found before the run.
+pub fn validate(scenario: &Scenario, expect: &ExpectSection) -> Result<()> {
+    let bad = |keys: &[&str], v: String, what: &str| {
+        Error::input(
+            scenario.locate(keys),
+            format!("expect.{} = {v}: {what}", keys[1..].join(".")),
+            "bounds are finite numbers in the state's or input's unit; measure with `loopsim run` and leave headroom",
+        )
+    };
+    let maps = [
+        ("max_diff", &expect.max_diff),
+        ("final_abs_max", &expect.final_abs_max),
+        ("peak_input_max", &expect.peak_input_max),
+        ("settling_time_s_max", &expect.settling_time_s_max),
+        ("final_abs_min", &expect.final_abs_min),
+        ("peak_abs_min", &expect.peak_abs_min),
+        ("peak_input_min", &expect.peak_input_min),
+    ];
+    for (key, map) in maps {
+        for (name, v) in map {
+            if !(v.is_finite() && *v >= 0.0) {
+                return Err(bad(
+                    &["expect", key, name],
+                    v.to_string(),
+                    "a bound must be finite and ≥ 0",
+                ));
+            }
+        }
+    }
+    let scalars = [
+        ("settling_band", Some(expect.settling_band)),
+        ("golden_abs_tol", Some(expect.golden_abs_tol)),
+        ("golden_rel_tol", Some(expect.golden_rel_tol)),
+        ("attenuation_max", expect.attenuation_max),
+    ];
+    for (key, v) in scalars {
+        if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(bad(
+                &["expect", key],
+                v.to_string(),
+                "a bound must be finite and ≥ 0",
+            ));
+        }
+    }
+    for (name, [lo, hi]) in &expect.final_range {
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return Err(bad(
+                &["expect", "final_range", name],
+                format!("[{lo}, {hi}]"),
+                "an interval [lo, hi] needs finite ends with lo ≤ hi",
+            ));
+        }
+    }
+    for (name, b) in &expect.tracking_error_max {
+        for (key, v) in [("max", b.max), ("after_s", b.after_s)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(bad(
+                    &["expect", "tracking_error_max", name, key],
+                    v.to_string(),
+                    "the error bound and the window start must be finite and ≥ 0",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The checks of what one plant's run must reach: `final_range`, `final_abs_min`, `peak_abs_min`,
+/// `peak_input_min`, `tracking_error_max`.
+fn reach_checks(scenario: &Scenario, expect: &ExpectSection, t: &Trace) -> Result<Vec<Check>> {
+    let p = t.plant.name();
+    let mut checks = Vec::new();
+    let state = |key: &str, name: &str| {
+        index(&t.state_names, name).ok_or_else(|| {
+            Error::input(
+                scenario.locate(&["expect", key, name]),
+                format!("unknown state `{name}` in [expect]"),
+                format!("the model's states are: {}", t.state_names.join(", ")),
+            )
+        })
+    };
+    for (name, [lo, hi]) in &expect.final_range {
+        let v = t.final_state()[state("final_range", name)?];
+        checks.push(Check {
+            name: format!("{p}: final_range.{name}"),
+            measured: v,
+            bound: format!("in [{lo:.4e}, {hi:.4e}]"),
+            passed: (*lo..=*hi).contains(&v),
+        });
+    }
+    for (name, bound) in &expect.final_abs_min {
+        let v = t.final_state()[state("final_abs_min", name)?].abs();
+        checks.push(check_min(format!("{p}: final_abs_min.{name}"), v, *bound));
+    }
+    for (name, bound) in &expect.peak_abs_min {
+        let v = peak(&t.states[state("peak_abs_min", name)?]);
+        checks.push(check_min(format!("{p}: peak_abs_min.{name}"), v, *bound));
+    }
+    for (name, bound) in &expect.peak_input_min {
+        let i = index(&t.input_names, name).ok_or_else(|| {
+            Error::input(
+                scenario.locate(&["expect", "peak_input_min", name]),
+                format!("unknown input `{name}` in [expect]"),
+                format!("the model's inputs are: {}", t.input_names.join(", ")),
+            )
+        })?;
+        checks.push(check_min(
+            format!("{p}: peak_input_min.{name}"),
+            peak(&t.inputs[i]),
+            *bound,
+        ));
+    }
+    for (name, b) in &expect.tracking_error_max {
+        let i = state("tracking_error_max", name)?;
+        let label = format!(
+            "{p}: tracking_error_max.{name} (− {}, t ≥ {} s)",
+            b.reference, b.after_s
+        );
+        checks.push(match tracking_error(t, i, b) {
+            Some(e) => check(label, e, b.max),
+            None => Check {
+                name: label,
+                measured: f64::INFINITY,
+                bound: format!(
+                    "≤ {:.3e}; the controller records no signal `{}` in the window",
+                    b.max, b.reference
+                ),
+                passed: false,
+            },
+        });
+    }
+    Ok(checks)
+}
+
+/// max |state i − the reference signal| over the samples at t ≥ `after_s`; `None` without the
+/// signal or without samples in the window. NaN counts as infinite.
+fn tracking_error(t: &Trace, i: usize, b: &TrackingBound) -> Option<f64> {
+    let (_, reference) = t.signals.iter().find(|(n, _)| *n == b.reference)?;
+    let errors: Vec<f64> = t
+        .t_s
+        .iter()
+        .zip(&t.states[i])
+        .zip(reference)
+        .filter(|((time, _), _)| **time >= b.after_s)
+        .map(|((_, x), r)| x - r)
+        .collect();
+    (!errors.is_empty()).then(|| peak(&errors))
 }
 
 /// Checks `expect` against a finished run.
@@ -165,6 +351,7 @@ pub fn evaluate(
             })?;
             checks.push(check(format!("{p}: attenuation_max"), a, bound));
         }
+        checks.extend(reach_checks(scenario, expect, t)?);
     }
     Ok(checks)
 }
@@ -176,6 +363,7 @@ pub fn test_scenario(path: &Path) -> Result<Vec<Check>> {
     let Some(expect) = scenario.file.expect.clone() else {
         return Ok(Vec::new());
     };
+    validate(&scenario, &expect)?;
     let tmp = expect.golden.as_ref().map(|_| {
         std::env::temp_dir().join(format!(
             "loopsim-test-{}-{}.rrd",

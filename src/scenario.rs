@@ -178,6 +178,18 @@ pub struct ExpectSection {
     pub golden_rel_tol: f64,
     /// Upper bound on the measured attenuation ∫xᵀx dt / ∫d² dt (needs a disturbance).
     pub attenuation_max: Option<f64>,
+    /// What the run must reach (`src/expect.rs`): final value in [lo, hi], final |state|, peak
+    /// |state| and peak |input| at least, |state − controller signal| at most after a time.
+    #[serde(default)]
+    pub final_range: BTreeMap<String, [f64; 2]>,
+    #[serde(default)]
+    pub final_abs_min: BTreeMap<String, f64>,
+    #[serde(default)]
+    pub peak_abs_min: BTreeMap<String, f64>,
+    #[serde(default)]
+    pub peak_input_min: BTreeMap<String, f64>,
+    #[serde(default)]
+    pub tracking_error_max: BTreeMap<String, crate::expect::TrackingBound>,
     /// Whether the run may stop early (default: a divergence fails the test).
     #[serde(default)]
     pub allow_divergence: bool,

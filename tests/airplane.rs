@@ -53,7 +53,7 @@ fn airplane(edits: &[(&str, &str)]) -> Tracking {
 fn airplane_tracks_five_and_the_estimate_follows_the_disturbance() {
     let r = airplane(&[]);
     let n = airplane(&[("theorem1 = ", "# theorem1 = ")]);
-    // Bounds: settling 2 s (1.30), mean within 0.01 (2.2e-4), ripple 0.03 (0.0114), RMS 0.04
+    // Bounds: settling 2 s (1.30), mean within 2e-3 (2.2e-4: 9×), ripple 0.03 (0.0114), RMS 0.04
     // (0.0225); the robust ripple below half the nominal one (measured 1/4.6).
     assert!(
         r.settle_s < 2.0,
@@ -61,7 +61,7 @@ fn airplane_tracks_five_and_the_estimate_follows_the_disturbance() {
         r.settle_s
     );
     assert!(
-        (r.mean - 5.0).abs() < 0.01,
+        (r.mean - 5.0).abs() < 2e-3,
         "mean y over the last 10 s: {}",
         r.mean
     );

@@ -71,21 +71,58 @@ fn observer_estimates_the_push_and_cancels_it() {
     }
 }
 
-/// A malformed exosystem is a located error.
+/// A malformed exosystem is a located error: the specific message at its section or key
+/// (line:column of the bundled file, which the edits do not shift), its help, and exit code 2
+/// from `loopsim validate`.
 #[test]
 fn a_malformed_exosystem_is_rejected() {
-    for (from, to) in [
-        ("v = [0.0, 4.0, 1.0]\nw0 = ", "v = [0.0, 4.0]\nw0 = "),
-        ("w0_hat = [0.0, 0.0, 0.0]", "w0_hat = [0.0, 0.0]"),
+    let shape = "the exosystem needs a square W (here 3 rows), and V and w0 with one entry per row";
+    for (from, to, at, says, help) in [
+        (
+            "v = [0.0, 4.0, 1.0]\nw0 = ",
+            "v = [0.0, 4.0]\nw0 = ",
+            "27:1",
+            shape,
+            "see the README's disturbance section",
+        ),
+        (
+            "w0_hat = [0.0, 0.0, 0.0]",
+            "w0_hat = [0.0, 0.0]",
+            "36:1",
+            shape,
+            "W is n×n; v and w0_hat have n entries",
+        ),
         (
             "rv_diag = [1e-6, 1e-6, 1e-6, 1e-6]",
             "rv_diag = [1e-6, 1e-6, 0.0, 1e-6]",
+            "41:11",
+            "rv_diag needs 4 positive entries",
+            "rv_diag: one weight per state",
         ),
     ] {
         let err = common::build_error("cart_pendulum_push_dob.toml", from, to);
-        assert!(
-            err.contains("cart_pendulum_push_dob.toml:") && err.contains("help:"),
-            "{err}"
+        let file = common::repo().join("scenarios/cart_pendulum_push_dob.toml");
+        assert_eq!(
+            err,
+            format!("{}:{at}: {says}\n  help: {help}", file.display())
+        );
+        // The CLI: the same error on stderr, exit code 2 (bad input).
+        let dir = tempfile::tempdir().unwrap();
+        let copy = dir.path().join("edited.toml");
+        let text = std::fs::read_to_string(&file)
+            .unwrap()
+            .replacen(from, to, 1);
+        let urdf = format!("{}/urdf/", common::repo().display());
+        std::fs::write(&copy, text.replace("../urdf/", &urdf)).unwrap();
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_loopsim"))
+            .args(["validate", copy.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{stderr}");
+        assert_eq!(
+            stderr,
+            format!("error: {}:{at}: {says}\n  help: {help}\n", copy.display())
         );
     }
 }

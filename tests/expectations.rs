@@ -5,7 +5,9 @@ mod common;
 
 use std::process::Command;
 
-use loopsim::expect::{collect, report_text, run_tests, test_scenario};
+use loopsim::expect::{collect, evaluate, report_text, run_tests, test_scenario, Check};
+use loopsim::runner::{run_recording_to, RunReport};
+use loopsim::scenario::{ControllerSection, Scenario};
 
 #[test]
 fn every_bundled_scenario_meets_its_expectations() {
@@ -63,7 +65,7 @@ fn a_violated_expectation_fails_with_the_measured_value() {
 /// strict parser reads it back and finds the text.
 #[test]
 fn junit_output_is_well_formed_whatever_the_text() {
-    use loopsim::expect::{junit_xml, Check, ScenarioResult};
+    use loopsim::expect::{junit_xml, ScenarioResult};
     let nasty = "a\u{1}b\u{1b}[31m<c>&\"d\"'e'\u{0}\u{7f}\u{fffe}\nnext\tline]]>";
     let results = vec![
         ScenarioResult {
@@ -241,5 +243,120 @@ fn golden_recordings_are_compared() {
     assert!(
         !g.passed && g.measured > 1e-3 && g.bound.contains("series/physics/state/theta"),
         "{g:?}"
+    );
+}
+
+/// How a deliberately wrong run is made from a bundled scenario.
+#[derive(Clone, Copy, Debug)]
+enum Wrong {
+    /// The controller replaced by `constant` with u = 0 (and no disturbance observer).
+    ZeroOutput,
+    /// The controller replaced by `constant` at every input's limit (10 where unlimited).
+    Saturated,
+    /// The real run's trace held at its initial state with zero inputs: the plant at rest
+    /// (the controller's signals, such as its reference, kept).
+    AtRest,
+}
+
+/// The scenario at `path` with its controller replaced by `constant` with `u`.
+fn with_constant_controller(path: &std::path::Path, u: &[f64]) -> Scenario {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut doc: toml_edit::DocumentMut = text.parse().unwrap();
+    let period = doc["controller"]["period_s"].clone();
+    let mut controller = toml_edit::Table::new();
+    controller["kind"] = toml_edit::value("constant");
+    controller["period_s"] = period;
+    controller["u"] = toml_edit::value(u.iter().copied().collect::<toml_edit::Array>());
+    doc["controller"] = toml_edit::Item::Table(controller);
+    doc.remove("disturbance_observer");
+    Scenario::parse(path, doc.to_string()).unwrap()
+}
+
+/// The real run held at its initial state, inputs zero, no divergence.
+fn at_rest(real: &RunReport) -> RunReport {
+    let mut r = real.clone();
+    for t in &mut r.traces {
+        for s in &mut t.states {
+            let x0 = s[0];
+            s.iter_mut().for_each(|v| *v = x0);
+        }
+        for u in t.inputs.iter_mut().chain(t.commands.iter_mut()) {
+            u.iter_mut().for_each(|v| *v = 0.0);
+        }
+        t.divergence = None;
+    }
+    if let Some(d) = &mut r.diffs {
+        d.iter_mut().for_each(|d| d.max_abs = 0.0);
+    }
+    r
+}
+
+/// The checks of `scenario`'s [expect] on the wrong run `how` (the real run given).
+fn wrong_run_checks(path: &std::path::Path, real: &RunReport, how: Wrong) -> Option<Vec<Check>> {
+    let scenario = Scenario::load(path).unwrap();
+    let expect = scenario.file.expect.clone().unwrap();
+    let inputs = real.traces[0].input_names.len();
+    let wrong = match how {
+        Wrong::AtRest => return Some(evaluate(&scenario, &expect, &at_rest(real)).unwrap()),
+        Wrong::ZeroOutput => {
+            let zero = vec![0.0; inputs];
+            if let ControllerSection::Constant { u, .. } = &scenario.file.controller {
+                if *u == zero {
+                    return None; // the scenario is this run (a passive release)
+                }
+            }
+            with_constant_controller(path, &zero)
+        }
+        Wrong::Saturated => {
+            let zero = with_constant_controller(path, &vec![0.0; inputs]);
+            let limits: Vec<f64> = zero
+                .build()
+                .unwrap()
+                .model
+                .layout()
+                .inputs
+                .iter()
+                .map(|i| if i.limit.is_finite() { i.limit } else { 10.0 })
+                .collect();
+            with_constant_controller(path, &limits)
+        }
+    };
+    let report = run_recording_to(&wrong, None).unwrap();
+    Some(evaluate(&wrong, &expect, &report).unwrap())
+}
+
+/// Every bundled scenario's [expect] fails for obviously wrong runs of it: the controller's
+/// output zero, the inputs saturated, the plant at rest. (A bound that passes these does not
+/// say the run did its job.)
+#[test]
+fn every_bundled_scenarios_expectations_fail_for_wrong_runs() {
+    let files = collect(&[common::repo().join("scenarios")]).unwrap();
+    let mut passed_wrongly = Vec::new();
+    for f in &files {
+        let scenario = Scenario::load(f).unwrap();
+        let real = run_recording_to(&scenario, None).unwrap();
+        for how in [Wrong::AtRest, Wrong::ZeroOutput, Wrong::Saturated] {
+            let Some(checks) = wrong_run_checks(f, &real, how) else {
+                continue;
+            };
+            let failed: Vec<String> = checks
+                .iter()
+                .filter(|c| !c.passed)
+                .map(|c| format!("{} = {:.3e} {}", c.name, c.measured, c.bound))
+                .collect();
+            let name = f.file_name().unwrap().to_string_lossy().into_owned();
+            println!(
+                "{name} {how:?}: {} of {} checks fail: {failed:?}",
+                failed.len(),
+                checks.len()
+            );
+            if failed.is_empty() {
+                passed_wrongly.push(format!("{name} {how:?}"));
+            }
+        }
+    }
+    assert!(
+        passed_wrongly.is_empty(),
+        "[expect] passes wrong runs: {passed_wrongly:#?}"
     );
 }

@@ -197,9 +197,9 @@ fn the_lever_load_changes_sign_where_the_lumped_load_does_not() {
             loopsim::plant::PlantKind::Physics => -tau / kt,
             loopsim::plant::PlantKind::Analytic => tau / kt,
         };
-        // Measured −1.07548 / +1.07546 against ∓1.07548.
+        // Measured −1.07548 / +1.07546 against ∓1.07548: |Δ| ≤ 2e-5 A, bound 2e-4 (10×).
         assert!(
-            (iq - expect).abs() < 1e-3,
+            (iq - expect).abs() < 2e-4,
             "{:?}: i_q {iq} against {expect}",
             t.plant
         );

@@ -60,7 +60,8 @@ fn pid_tracks_the_ellipse() {
         .find(|(n, _)| n == "constraint_residual")
         .unwrap();
     let worst = r.iter().fold(0.0_f64, |m, v| m.max(*v));
-    assert!(worst < 1e-8, "closure residual {worst} m");
+    // Measured 2.1e-11 m (RK4 with the closures' Baumgarte term): 10× headroom.
+    assert!(worst < 2e-10, "closure residual {worst} m");
 }
 
 /// Physics against the constrained model under the same PID (8 s, 1 ms): rapier's multibody

@@ -458,17 +458,60 @@ mod tests {
         }
     }
 
-    /// The smallest reciprocal condition number of J_x along the ellipse (800 samples): 0.0797
-    /// here against the paper's 0.1117. J_x mixes m/s and rad/s rows, so the number depends on
-    /// units and the paper's exact J_x is not given; the trajectory stays clear of singularities
-    /// either way.
+    /// ∂q/∂x by central differences of the inverse kinematics alone (step 1e-6): independent of
+    /// `velocity_map`. Its reciprocal condition number equals J_x's, since J_x = (∂q/∂x)⁻¹.
+    fn reciprocal_condition_by_differences(m: &ThreeRrr, pose: [f64; 3]) -> f64 {
+        let h = 1e-6;
+        let mut dq = DMatrix::zeros(3, 3);
+        for j in 0..3 {
+            let (mut up, mut dn) = (pose, pose);
+            up[j] += h;
+            dn[j] -= h;
+            let (qu, _) = m.inverse_kinematics(up).expect("pose reachable");
+            let (qd, _) = m.inverse_kinematics(dn).expect("pose reachable");
+            for i in 0..3 {
+                dq[(i, j)] = (qu[i] - qd[i]) / (2.0 * h);
+            }
+        }
+        let sv = dq.singular_values();
+        sv.min() / sv.max()
+    }
+
+    /// The promise: along the whole ellipse (800 samples, 8 s) the platform stays clear of
+    /// singularities — min 1/cond(J_x), computed independently from finite differences of the
+    /// inverse kinematics, stays above 0.05 (measured 0.0797; the paper's 0.1117 is for its own
+    /// J_x units; 0 is a singularity). The code's `reciprocal_condition` agrees with that
+    /// computation at every sample to 1e-6 (measured 2e-9, the difference quotient's error).
     #[test]
     fn the_ellipse_stays_clear_of_singularities() {
         let m = robot();
-        let worst = (0..800)
-            .map(|k| m.reciprocal_condition(ellipse(k as f64 * 0.01)).unwrap())
-            .fold(1.0, f64::min);
-        assert!((worst - 0.0797).abs() < 1e-3, "{worst}");
+        let (mut worst, mut disagreement) = (f64::INFINITY, 0.0_f64);
+        for k in 0..800 {
+            let pose = ellipse(k as f64 * 0.01);
+            let independent = reciprocal_condition_by_differences(&m, pose);
+            let code = m.reciprocal_condition(pose).unwrap();
+            worst = worst.min(independent);
+            disagreement = disagreement.max((independent - code).abs());
+        }
+        assert!(worst > 0.05, "min 1/cond(J_x) = {worst}");
+        assert!(disagreement < 1e-6, "{disagreement}");
+        // The measure does see a singularity: along +x from home the workspace ends where a leg
+        // is stretched straight (found by bisection to 1e-9 m); 2e-6 m inside that edge (the
+        // difference quotient's ±1e-6 stays reachable) it is far below the bound.
+        let reachable = |x: f64| m.inverse_kinematics([x, m.home[1], m.home[2]]).is_some();
+        let (mut inside, mut outside) = (m.home[0], m.home[0] + 0.5);
+        assert!(!reachable(outside));
+        while outside - inside > 1e-9 {
+            let mid = 0.5 * (inside + outside);
+            if reachable(mid) {
+                inside = mid;
+            } else {
+                outside = mid;
+            }
+        }
+        let edge = [inside - 2e-6, m.home[1], m.home[2]];
+        let at_edge = reciprocal_condition_by_differences(&m, edge);
+        assert!(at_edge < 0.01, "edge {edge:?}: {at_edge}"); // measured 1.3e-3 at x = 0.40209 m
     }
 
     /// With zero torque and no friction the model conserves its kinetic energy and its closures:
