@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Location, Result};
 use crate::inspect::compare;
 use crate::record::read::read_recording;
 use crate::runner::{run_recording_to, RunReport};
@@ -29,12 +29,29 @@ pub struct ScenarioResult {
     pub checks: Vec<Check>,
     /// Set when the scenario could not be run at all.
     pub error: Option<String>,
+    /// Whether that error is bad input (a malformed scenario, a missing file: exit code 2).
+    pub bad_input: bool,
 }
 
 impl ScenarioResult {
     pub fn passed(&self) -> bool {
         self.error.is_none() && self.checks.iter().all(|c| c.passed)
     }
+}
+
+/// `tracking_error_max = { STATE = { reference = "SIGNAL", max = E, after_s = T } }`: from time T
+/// on, |state − the controller's signal| stays ≤ E (for example `q1` against `q_d1`, `theta`
+/// against `reference`).
+#[derive(Clone, Debug, serde::Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TrackingBound {
+    /// The controller signal (`series/{plant}/controller/{name}`) the state must follow.
+    pub reference: String,
+    /// Largest |state − reference| allowed (state units).
+    pub max: f64,
+    /// Start of the checked window, s (default 0).
+    #[serde(default)]
+    pub after_s: f64,
 }
 
 fn check(name: String, measured: f64, bound: f64) -> Check {
@@ -58,6 +75,177 @@ fn settling_time(t: &Trace, i: usize, band: f64) -> f64 {
         .filter(|(v, _)| v.abs() > band)
         .map(|(_, t)| *t)
         .fold(0.0, f64::max)
+}
+
+/// Checks that measured ≥ `bound` (what the run must reach).
+fn check_min(name: String, measured: f64, bound: f64) -> Check {
+    Check {
+        name,
+        measured,
+        bound: format!("≥ {bound:.3e}"),
+        passed: measured >= bound,
+    }
+}
+
+/// Largest |x| over a series (NaN counts as infinite: a NaN state reaches everything).
+fn peak(values: &[f64]) -> f64 {
+    values.iter().fold(0.0_f64, |m, v| {
+        if v.is_nan() {
+            f64::INFINITY
+        } else {
+            m.max(v.abs())
+        }
+    })
+}
+
+/// Every bound of `expect` is a finite number, intervals are ordered, windows non-negative:
+/// a bad bound is bad input at its key, found before the run.
+pub fn validate(scenario: &Scenario, expect: &ExpectSection) -> Result<()> {
+    let bad = |keys: &[&str], v: String, what: &str| {
+        Error::input(
+            scenario.locate(keys),
+            format!("expect.{} = {v}: {what}", keys[1..].join(".")),
+            "bounds are finite numbers in the state's or input's unit; measure with `loopsim run` and leave headroom",
+        )
+    };
+    let maps = [
+        ("max_diff", &expect.max_diff),
+        ("final_abs_max", &expect.final_abs_max),
+        ("peak_input_max", &expect.peak_input_max),
+        ("settling_time_s_max", &expect.settling_time_s_max),
+        ("final_abs_min", &expect.final_abs_min),
+        ("peak_abs_min", &expect.peak_abs_min),
+        ("peak_input_min", &expect.peak_input_min),
+    ];
+    for (key, map) in maps {
+        for (name, v) in map {
+            if !(v.is_finite() && *v >= 0.0) {
+                return Err(bad(
+                    &["expect", key, name],
+                    v.to_string(),
+                    "a bound must be finite and ≥ 0",
+                ));
+            }
+        }
+    }
+    let scalars = [
+        ("settling_band", Some(expect.settling_band)),
+        ("golden_abs_tol", Some(expect.golden_abs_tol)),
+        ("golden_rel_tol", Some(expect.golden_rel_tol)),
+        ("attenuation_max", expect.attenuation_max),
+    ];
+    for (key, v) in scalars {
+        if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(bad(
+                &["expect", key],
+                v.to_string(),
+                "a bound must be finite and ≥ 0",
+            ));
+        }
+    }
+    for (name, [lo, hi]) in &expect.final_range {
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return Err(bad(
+                &["expect", "final_range", name],
+                format!("[{lo}, {hi}]"),
+                "an interval [lo, hi] needs finite ends with lo ≤ hi",
+            ));
+        }
+    }
+    for (name, b) in &expect.tracking_error_max {
+        for (key, v) in [("max", b.max), ("after_s", b.after_s)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(bad(
+                    &["expect", "tracking_error_max", name, key],
+                    v.to_string(),
+                    "the error bound and the window start must be finite and ≥ 0",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The checks of what one plant's run must reach: `final_range`, `final_abs_min`, `peak_abs_min`,
+/// `peak_input_min`, `tracking_error_max`.
+fn reach_checks(scenario: &Scenario, expect: &ExpectSection, t: &Trace) -> Result<Vec<Check>> {
+    let p = t.plant.name();
+    let mut checks = Vec::new();
+    let state = |key: &str, name: &str| {
+        index(&t.state_names, name).ok_or_else(|| {
+            Error::input(
+                scenario.locate(&["expect", key, name]),
+                format!("unknown state `{name}` in [expect]"),
+                format!("the model's states are: {}", t.state_names.join(", ")),
+            )
+        })
+    };
+    for (name, [lo, hi]) in &expect.final_range {
+        let v = t.final_state()[state("final_range", name)?];
+        checks.push(Check {
+            name: format!("{p}: final_range.{name}"),
+            measured: v,
+            bound: format!("in [{lo:.4e}, {hi:.4e}]"),
+            passed: (*lo..=*hi).contains(&v),
+        });
+    }
+    for (name, bound) in &expect.final_abs_min {
+        let v = t.final_state()[state("final_abs_min", name)?].abs();
+        checks.push(check_min(format!("{p}: final_abs_min.{name}"), v, *bound));
+    }
+    for (name, bound) in &expect.peak_abs_min {
+        let v = peak(&t.states[state("peak_abs_min", name)?]);
+        checks.push(check_min(format!("{p}: peak_abs_min.{name}"), v, *bound));
+    }
+    for (name, bound) in &expect.peak_input_min {
+        let i = index(&t.input_names, name).ok_or_else(|| {
+            Error::input(
+                scenario.locate(&["expect", "peak_input_min", name]),
+                format!("unknown input `{name}` in [expect]"),
+                format!("the model's inputs are: {}", t.input_names.join(", ")),
+            )
+        })?;
+        checks.push(check_min(
+            format!("{p}: peak_input_min.{name}"),
+            peak(&t.inputs[i]),
+            *bound,
+        ));
+    }
+    for (name, b) in &expect.tracking_error_max {
+        let i = state("tracking_error_max", name)?;
+        let label = format!(
+            "{p}: tracking_error_max.{name} (− {}, t ≥ {} s)",
+            b.reference, b.after_s
+        );
+        checks.push(match tracking_error(t, i, b) {
+            Some(e) => check(label, e, b.max),
+            None => Check {
+                name: label,
+                measured: f64::INFINITY,
+                bound: format!(
+                    "≤ {:.3e}; the controller records no signal `{}` in the window",
+                    b.max, b.reference
+                ),
+                passed: false,
+            },
+        });
+    }
+    Ok(checks)
+}
+
+/// max |state i − the reference signal| over the samples at t ≥ `after_s`; `None` without the
+/// signal or without samples in the window. NaN counts as infinite.
+fn tracking_error(t: &Trace, i: usize, b: &TrackingBound) -> Option<f64> {
+    let (_, reference) = t.signals.iter().find(|(n, _)| *n == b.reference)?;
+    let errors: Vec<f64> = t
+        .t_s
+        .iter()
+        .zip(&t.states[i])
+        .zip(reference)
+        .filter(|((time, _), _)| **time >= b.after_s)
+        .map(|((_, x), r)| x - r)
+        .collect();
+    (!errors.is_empty()).then(|| peak(&errors))
 }
 
 /// Checks `expect` against a finished run.
@@ -163,6 +351,7 @@ pub fn evaluate(
             })?;
             checks.push(check(format!("{p}: attenuation_max"), a, bound));
         }
+        checks.extend(reach_checks(scenario, expect, t)?);
     }
     Ok(checks)
 }
@@ -174,6 +363,7 @@ pub fn test_scenario(path: &Path) -> Result<Vec<Check>> {
     let Some(expect) = scenario.file.expect.clone() else {
         return Ok(Vec::new());
     };
+    validate(&scenario, &expect)?;
     let tmp = expect.golden.as_ref().map(|_| {
         std::env::temp_dir().join(format!(
             "loopsim-test-{}-{}.rrd",
@@ -225,6 +415,8 @@ pub fn test_scenario(path: &Path) -> Result<Vec<Check>> {
 }
 
 /// The scenario files named by `paths`: files as given, directories' `*.toml` (not recursive).
+/// A directory without scenarios or a path that does not exist is an error (nothing would be
+/// tested).
 pub fn collect(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     for p in paths {
@@ -234,16 +426,30 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|f| f.extension().is_some_and(|x| x == "toml") && f.is_file())
                 .collect();
+            if files.is_empty() {
+                return Err(Error::input(
+                    Location::file(p),
+                    format!("no scenarios found in {}", p.display()),
+                    "`loopsim test` runs the scenario files (*.toml) of a directory (not its subdirectories); name a directory that holds some, or the files themselves",
+                ));
+            }
             files.sort();
             out.extend(files);
-        } else {
+        } else if p.exists() {
             out.push(p.clone());
+        } else {
+            return Err(Error::input(
+                Location::file(p),
+                format!("no such scenario file or directory: {}", p.display()),
+                "check the path (relative to the working directory); `loopsim test` with no path runs scenarios/",
+            ));
         }
     }
     Ok(out)
 }
 
-/// Runs every scenario that has an `[expect]` section.
+/// Runs every scenario that has an `[expect]` section (a scenario that does not load is a result
+/// with its error, marked as bad input).
 pub fn run_tests(files: &[PathBuf]) -> Vec<ScenarioResult> {
     files
         .iter()
@@ -253,14 +459,36 @@ pub fn run_tests(files: &[PathBuf]) -> Vec<ScenarioResult> {
                 path: f.clone(),
                 checks,
                 error: None,
+                bad_input: false,
             },
             Err(e) => ScenarioResult {
                 path: f.clone(),
                 checks: Vec::new(),
+                bad_input: e.exit_code() == 2,
                 error: Some(e.to_string()),
             },
         })
         .collect()
+}
+
+/// The exit code of `loopsim test` for `results` of the scenarios `paths` named: 2 when nothing
+/// was tested or a scenario is bad input, 1 when a check failed, 0 when all passed.
+pub fn exit_code(paths: &[PathBuf], results: &[ScenarioResult]) -> Result<i32> {
+    if results.is_empty() {
+        let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+        return Err(Error::input(
+            Location::file(paths.first().map_or(Path::new("."), PathBuf::as_path)),
+            format!("no scenario in {} has an [expect] section: nothing to test", names.join(", ")),
+            "add an [expect] section (README: Expectations and `loopsim test`) or run the scenario with `loopsim run`",
+        ));
+    }
+    Ok(if results.iter().any(|r| r.bad_input) {
+        2
+    } else if results.iter().all(ScenarioResult::passed) {
+        0
+    } else {
+        1
+    })
 }
 
 /// The human-readable report, ending with the line `N passed, M failed`.
@@ -298,47 +526,110 @@ pub fn report_text(results: &[ScenarioResult]) -> String {
     s
 }
 
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+/// `s` with every character that XML 1.0 does not allow (control characters other than tab, line
+/// feed and carriage return; lone surrogates cannot occur in a `str`; U+FFFE, U+FFFF) written as
+/// a visible `\u{..}` escape, so that a JUnit file is well-formed whatever a message or a file
+/// name holds. The XML writer escapes markup (`<`, `&`, quotes) itself.
+pub fn xml_safe(s: &str) -> String {
+    let allowed = |c: char| {
+        matches!(c, '\t' | '\n' | '\r')
+            || ('\u{20}'..='\u{D7FF}').contains(&c)
+            || ('\u{E000}'..='\u{FFFD}').contains(&c)
+            || c >= '\u{10000}'
+    };
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        if allowed(c) {
+            out.push(c);
+        } else {
+            let _ = write!(out, "\\u{{{:x}}}", c as u32);
+        }
+    }
+    out
 }
 
-/// JUnit XML: one testsuite per scenario, one testcase per expectation.
+/// An attribute value on one line (parsers fold line breaks in attributes into spaces anyway).
+fn attr(s: &str) -> String {
+    xml_safe(s).replace(['\n', '\r', '\t'], " ")
+}
+
+/// One `<testcase>`, with a `<failure>` or `<error>` child (message attribute, full text body).
+fn write_case<W: std::io::Write>(
+    w: &mut quick_xml::Writer<W>,
+    suite: &str,
+    name: &str,
+    problem: Option<(&str, String)>,
+) -> std::io::Result<()> {
+    let case = w
+        .create_element("testcase")
+        .with_attribute(("classname", suite))
+        .with_attribute(("name", attr(name).as_str()));
+    let Some((kind, text)) = problem else {
+        case.write_empty()?;
+        return Ok(());
+    };
+    case.write_inner_content(|w| {
+        w.create_element(kind)
+            .with_attribute(("message", attr(&text).as_str()))
+            .write_text_content(quick_xml::events::BytesText::new(&xml_safe(&text)))?;
+        Ok(())
+    })?;
+    Ok(())
+}
+
+/// JUnit XML: one testsuite per scenario, one testcase per expectation. Written with an XML
+/// writer, so markup in names and messages is escaped and characters XML cannot hold are
+/// replaced ([`xml_safe`]).
 pub fn junit_xml(results: &[ScenarioResult]) -> String {
-    let mut s =
-        String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"loopsim\">\n");
-    for r in results {
-        let name = xml_escape(&r.path.display().to_string());
-        let failures =
-            r.checks.iter().filter(|c| !c.passed).count() + usize::from(r.error.is_some());
-        let _ = writeln!(
-            s,
-            "  <testsuite name=\"{name}\" tests=\"{}\" failures=\"{failures}\">",
-            r.checks.len() + usize::from(r.error.is_some())
-        );
-        if let Some(e) = &r.error {
-            let _ = writeln!(s, "    <testcase classname=\"{name}\" name=\"run\"><error message=\"{}\"/></testcase>", xml_escape(e));
-        }
-        for c in &r.checks {
-            let _ = write!(
-                s,
-                "    <testcase classname=\"{name}\" name=\"{}\">",
-                xml_escape(&c.name)
-            );
-            if !c.passed {
-                let _ = write!(
-                    s,
-                    "<failure message=\"measured {:.3e}, expected {}\"/>",
-                    c.measured,
-                    xml_escape(&c.bound)
-                );
+    let mut w = quick_xml::Writer::new_with_indent(Vec::new(), b' ', 2);
+    let written: std::io::Result<()> = (|| {
+        w.write_event(quick_xml::events::Event::Decl(
+            quick_xml::events::BytesDecl::new("1.0", Some("UTF-8"), None),
+        ))?;
+        w.create_element("testsuites")
+            .with_attribute(("name", "loopsim"))
+            .write_inner_content(|w| {
+                for r in results {
+                    write_suite(w, r)?;
+                }
+                Ok(())
+            })?;
+        Ok(())
+    })();
+    // Writing into a Vec cannot fail.
+    written.expect("XML into memory");
+    let mut text = String::from_utf8(w.into_inner()).expect("the XML writer writes UTF-8");
+    text.push('\n');
+    text
+}
+
+/// One scenario's `<testsuite>`.
+fn write_suite<W: std::io::Write>(
+    w: &mut quick_xml::Writer<W>,
+    r: &ScenarioResult,
+) -> std::io::Result<()> {
+    let name = attr(&r.path.display().to_string());
+    let failures = r.checks.iter().filter(|c| !c.passed).count();
+    let errors = usize::from(r.error.is_some());
+    w.create_element("testsuite")
+        .with_attribute(("name", name.as_str()))
+        .with_attribute(("tests", (r.checks.len() + errors).to_string().as_str()))
+        .with_attribute(("failures", failures.to_string().as_str()))
+        .with_attribute(("errors", errors.to_string().as_str()))
+        .write_inner_content(|w| {
+            if let Some(e) = &r.error {
+                write_case(w, &name, "run", Some(("error", e.clone())))?;
             }
-            s.push_str("</testcase>\n");
-        }
-        s.push_str("  </testsuite>\n");
-    }
-    s.push_str("</testsuites>\n");
-    s
+            for c in &r.checks {
+                let failure = (!c.passed).then(|| {
+                    (
+                        "failure",
+                        format!("measured {:.3e}, expected {}", c.measured, c.bound),
+                    )
+                });
+                write_case(w, &name, &c.name, failure)?;
+            }
+            Ok(())
+        })?;
+    Ok(())
 }
