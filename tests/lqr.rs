@@ -33,8 +33,9 @@ fn continuous_gain_solves_the_riccati_equation() {
     let q = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 1.0, 10.0, 1.0]));
     let res = a.transpose() * x + x * a - x * b * b.transpose() * x + &q;
     let scale = (a.transpose() * x).norm() + q.norm();
+    // 1e-12: 30× the measured 3e-14, rounding level for a 4×4 Riccati solve on any kernel.
     assert!(
-        res.norm() / scale < 1e-10,
+        res.norm() / scale < 1e-12,
         "relative residual {:e}",
         res.norm() / scale
     );

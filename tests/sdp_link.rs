@@ -32,9 +32,10 @@ fn sdp_cone_solves_a_largest_eigenvalue_problem() {
     solver.solve();
     assert_eq!(solver.solution.status, SolverStatus::Solved);
     let lambda_max = m.symmetric_eigenvalues().max();
-    // Interior-point accuracy with default tolerances (1e-8): measured |error| ~1e-9.
+    // The duality gap clarabel stops at (default tol_gap_abs = tol_gap_rel = 1e-8) bounds the
+    // error of the optimum: |t − λ_max| ≤ 1e-8·(1 + |λ_max|), λ_max ≈ 3.6 here (measured 1e-9).
     assert!(
-        (solver.solution.x[0] - lambda_max).abs() < 1e-6,
+        (solver.solution.x[0] - lambda_max).abs() < 1e-8 * (1.0 + lambda_max.abs()),
         "{} vs {lambda_max}",
         solver.solution.x[0]
     );
