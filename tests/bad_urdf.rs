@@ -184,9 +184,9 @@ fn a_link_that_is_its_own_parent_is_reported_not_hung() {
     let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", text.as_bytes());
     let o = ws.run("validate");
     assert_rejected(&o, "cart_pendulum.urdf", position(&text, "link=\"cart\"/>\n    <child"), "joint `cart_slider` makes link `cart` its own parent");
-    // `loopsim test` on a folder holding it finishes and names the place.
+    // `loopsim test` on a folder holding it finishes, names the place and exits 2 (bad input).
     let o = loopsim(&["test", "scenarios"], ws.dir.path());
-    assert_eq!(o.code, Some(1), "{}\n{}", o.stdout, o.stderr);
+    assert_eq!(o.code, Some(2), "{}\n{}", o.stdout, o.stderr);
     assert!(o.stdout.contains("its own parent") || o.stderr.contains("its own parent"), "{}\n{}", o.stdout, o.stderr);
 }
 
