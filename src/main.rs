@@ -198,8 +198,11 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             for w in &report.warnings {
                 eprintln!("warning: {w}");
             }
-            if let Some(e) = report.divergence() {
+            let diverged = report.divergences();
+            for e in &diverged {
                 eprintln!("error: {e}");
+            }
+            if !diverged.is_empty() {
                 eprintln!("  note: the recording keeps everything up to that point");
                 return Ok(ExitCode::from(1));
             }

@@ -32,14 +32,22 @@ pub struct RunReport {
 impl RunReport {
     /// The first divergence, as an error (the recording is already saved).
     pub fn divergence(&self) -> Option<Error> {
-        self.traces.iter().find_map(|t| {
-            t.divergence.as_ref().map(|d| Error::Diverged {
-                plant: t.plant.name().into(),
-                time_s: d.time_s,
-                step: d.step,
-                reason: d.reason.clone(),
+        self.divergences().into_iter().next()
+    }
+
+    /// Every plant's divergence, in plant order, each with its own time, step and reason.
+    pub fn divergences(&self) -> Vec<Error> {
+        self.traces
+            .iter()
+            .filter_map(|t| {
+                t.divergence.as_ref().map(|d| Error::Diverged {
+                    plant: t.plant.name().into(),
+                    time_s: d.time_s,
+                    step: d.step,
+                    reason: d.reason.clone(),
+                })
             })
-        })
+            .collect()
     }
 
     pub fn trace(&self, kind: PlantKind) -> Option<&Trace> {
@@ -152,6 +160,9 @@ pub fn run_with_outputs(
     viewer: Option<&str>,
 ) -> Result<RunReport> {
     let setup = scenario.build()?;
+    if let Some(p) = recording {
+        check_output_path(scenario, p)?;
+    }
     let mut recorder = Recorder::default();
     if let Some(p) = recording {
         recorder.add_file(p, &scenario.name())?;
@@ -160,9 +171,8 @@ pub fn run_with_outputs(
         recorder.add_viewer(url, &scenario.name())?;
     }
     let f = &scenario.file;
-    let settings = f.physics_settings();
     let opts = setup.loop_options(f);
-    let traces = run_plants(&setup, &settings, &opts)?;
+    let traces = run_scenario_plants(scenario, &setup, &opts)?;
     let diffs = match (
         traces.iter().find(|t| t.plant == PlantKind::Physics),
         traces.iter().find(|t| t.plant == PlantKind::Analytic),
@@ -180,6 +190,48 @@ pub fn run_with_outputs(
         recording: recording.map(Path::to_path_buf),
         viewer: viewer.map(str::to_string),
         warnings,
+    })
+}
+
+/// A recording path must name a file (checked before the run, so that no run is lost to it;
+/// the recorder reports a folder that does not exist). Located at `[recording] path` when the
+/// path is the scenario's.
+fn check_output_path(scenario: &Scenario, p: &Path) -> Result<()> {
+    let text = p.to_string_lossy();
+    let why = if text.trim().is_empty() {
+        "is empty"
+    } else if p.is_dir() || text.ends_with('/') {
+        "is a directory"
+    } else {
+        return Ok(());
+    };
+    let location = if scenario.file.recording.path.as_deref() == Some(p) {
+        scenario.locate(&["recording", "path"])
+    } else {
+        crate::error::Location::file(p)
+    };
+    Err(Error::input(
+        location,
+        format!("the recording path {text:?} {why}, not a file"),
+        "give a file name such as run.rrd (--out or [recording] path)",
+    ))
+}
+
+/// Runs the plants of a built scenario; a plant that cannot be built from a valid setup (closed
+/// chains or a motor on impulse joints) is a fault of the scenario's `[physics]` section.
+pub fn run_scenario_plants(
+    scenario: &Scenario,
+    setup: &Setup,
+    opts: &LoopOptions,
+) -> Result<Vec<Trace>> {
+    let settings = scenario.file.physics_settings();
+    run_plants(setup, &settings, opts).map_err(|e| match e {
+        Error::Design { message, help } => Error::Input {
+            location: scenario.locate(&["physics", "joints"]),
+            message,
+            help,
+        },
+        other => other,
     })
 }
 

@@ -27,6 +27,8 @@ use crate::perturbation::{Perturbation, PerturbationSection};
 use crate::plant::PlantKind;
 use crate::robot::RobotDescription;
 
+pub mod limits;
+
 /// The file as written.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -118,9 +120,11 @@ fn model_three_rrr(
     robot: &RobotDescription,
 ) -> Result<Option<crate::models::three_rrr::ThreeRrr>> {
     match (f.model.kind, f.model.platform_pose) {
-        (ModelKind::ThreeRrr, Some(pose)) => Ok(Some(
-            crate::models::three_rrr::ThreeRrr::from_urdf(robot, pose, f.model.baumgarte_per_s)?,
-        )),
+        (ModelKind::ThreeRrr, Some(pose)) => Ok(Some(crate::models::three_rrr::ThreeRrr::build(
+            robot,
+            pose,
+            f.model.baumgarte_per_s,
+        )?)),
         _ => Ok(None),
     }
 }
@@ -554,13 +558,13 @@ impl Setup {
 impl Scenario {
     /// Reads and parses a scenario, checking everything that needs no other file.
     pub fn load(path: &Path) -> Result<Self> {
-        let source = std::fs::read_to_string(path)
-            .map_err(|e| Error::io("cannot read scenario", path, e))?;
+        let source = crate::tomlfile::read_source(path, "scenario")?;
         Self::parse(path, source)
     }
 
     /// Parses scenario text; `path` names it in messages and anchors relative paths.
     pub fn parse(path: &Path, source: String) -> Result<Self> {
+        crate::tomlfile::numbers::check(path, &source, limits::scenario_bound)?;
         let file: ScenarioFile = crate::tomlfile::parse(path, &source)?;
         let s = Self {
             path: path.to_path_buf(),
@@ -569,6 +573,11 @@ impl Scenario {
         };
         s.check()?;
         Ok(s)
+    }
+
+    /// The location of the value at exactly `keys`, if the file writes that key.
+    pub fn find(&self, keys: &[&str]) -> Option<Location> {
+        crate::tomlfile::find(&self.path, &self.source, keys)
     }
 
     /// The location of the value at a dotted key path, e.g. `["physics", "dt_s"]`.
@@ -670,15 +679,61 @@ impl Scenario {
                 "the controller samples on physics steps: choose a period that is n × dt_s",
             ));
         }
-        let steps = f.run.duration_s / f.physics.dt_s;
-        if steps > 1e9 {
+        self.check_recording_path()?;
+        self.check_work()
+    }
+
+    /// `[recording] path` names a file: not empty, not a directory.
+    fn check_recording_path(&self) -> Result<()> {
+        let Some(p) = &self.file.recording.path else {
+            return Ok(());
+        };
+        let text = p.to_string_lossy();
+        if text.trim().is_empty() || text.ends_with('/') || p.is_dir() {
             return Err(Error::input(
-                self.locate(&["run", "duration_s"]),
-                format!("{steps:.0} physics steps is more than loopsim will run"),
-                "shorten the run or lengthen the step",
+                self.locate(&["recording", "path"]),
+                format!("recording.path = {text:?} does not name a file"),
+                "give a file name such as \"run.rrd\" (relative to the working directory), or remove the key to record nothing",
             ));
         }
         Ok(())
+    }
+
+    /// Total steps × solver iterations within [`limits::WORK_BUDGET`], before anything runs.
+    fn check_work(&self) -> Result<()> {
+        let f = &self.file;
+        let steps = f.run.duration_s / f.physics.dt_s;
+        let physics = f.run.plants.contains(&PlantName::Physics);
+        let iterations = if physics {
+            f.physics.solver_iterations as f64
+        } else {
+            1.0
+        };
+        let work = steps * iterations;
+        if work <= limits::WORK_BUDGET {
+            return Ok(());
+        }
+        // Blame the iterations when the run would fit at rapier's default of 4.
+        let at: &[&str] = if physics && steps * 4.0 <= limits::WORK_BUDGET {
+            &["physics", "solver_iterations"]
+        } else {
+            &["run", "duration_s"]
+        };
+        Err(Error::input(
+            self.locate(at),
+            format!(
+                "the run needs {steps:.3e} steps (duration_s = {} s / dt_s = {} s) × {iterations} \
+                 solver iteration(s) = {work:.3e} iteration-steps, more than the budget of {:e}",
+                f.run.duration_s,
+                f.physics.dt_s,
+                limits::WORK_BUDGET
+            ),
+            format!(
+                "shorten [run] duration_s, lengthen [physics] dt_s or lower solver_iterations \
+                 (at most {:.3e} steps at {iterations} iteration(s))",
+                limits::WORK_BUDGET / iterations
+            ),
+        ))
     }
 
     fn controller_period(&self) -> f64 {
@@ -788,9 +843,7 @@ impl Scenario {
                         "0 for none; about 10 1/s for long runs",
                     ));
                 }
-                let m = Arc::new(crate::models::three_rrr::ThreeRrr::from_urdf(
-                    &robot, pose, b,
-                )?);
+                let m = Arc::new(self.three_rrr_at_pose(&robot, pose, b)?);
                 three_rrr = Some(m.clone());
                 m
             }
@@ -876,9 +929,223 @@ impl Scenario {
         for (i, name) in model.layout().state_names().iter().enumerate() {
             if !self.file.initial.contains_key(name) {
                 x0[i] = defaults[i];
+                self.default_within_bound(name, defaults[i])?;
             }
         }
         let f = &self.file;
+        let controller = self
+            .controller(&model, &robot, actuated.as_deref())
+            .map_err(|e| self.at_controller(e))?;
+        let plants: Vec<PlantKind> = f.run.plants.iter().map(|p| p.kind()).collect();
+        let steps = self.steps();
+        let period = self.controller_period();
+        let sensor_delay_steps = self.delay_steps(
+            f.loop_delays.sensor_delay_s,
+            f.loop_delays.sensor_delay_samples,
+            "sensor",
+            period,
+        )?;
+        let actuator_delay_steps = self.delay_steps(
+            f.loop_delays.actuator_delay_s,
+            f.loop_delays.actuator_delay_samples,
+            "actuator",
+            period,
+        )?;
+        self.check_memory(&limits::MemoryEstimate {
+            samples: (steps / f.recording.every) as f64 + 2.0, // the first and last always
+            series: self.series_per_plant(model.as_ref(), &robot, controller.as_ref()),
+            plants: plants.len() as f64,
+            per_step_values: f.disturbance.is_some() as u8 as f64,
+            steps: steps as f64,
+            buffer_values: ((sensor_delay_steps + 2) * model.state_dim()
+                + (actuator_delay_steps + 1) * model.input_dim()
+                + self.state_delay_steps() * model.state_dim()) as f64,
+        })?;
+        let disturbance = match &f.disturbance {
+            None => None,
+            Some(signal) => {
+                let target = signal.target().map_err(|why| {
+                    Error::input(
+                        self.locate(&["disturbance"]),
+                        why,
+                        "see the README's disturbance section",
+                    )
+                })?;
+                let channel = match target {
+                    Target::Joint(joint) => {
+                        let joints = model.layout().joints();
+                        let Some(j) = joints.iter().position(|n| n == joint) else {
+                            return Err(Error::input(
+                                self.locate(&["disturbance", "joint"]),
+                                format!("the model has no joint `{joint}`"),
+                                format!(
+                                    "disturbances act on the model's joints: {}",
+                                    joints.join(", ")
+                                ),
+                            ));
+                        };
+                        Channel::Joint(j)
+                    }
+                    Target::State(e) => {
+                        let n = model.layout().states.len();
+                        if e.len() != n || e.iter().any(|v| !v.is_finite()) {
+                            return Err(Error::input(
+                                self.locate(&["disturbance", "state"]),
+                                format!(
+                                    "`state` has {} entries; the model has {n} states",
+                                    e.len()
+                                ),
+                                "give the jump direction E with one finite number per state",
+                            ));
+                        }
+                        self.analytic_only(
+                            &plants,
+                            &["disturbance", "state"],
+                            "a state-jump disturbance",
+                        )?;
+                        Channel::State(DVector::from_column_slice(e))
+                    }
+                };
+                signal.check(f.physics.dt_s).map_err(|why| {
+                    Error::input(
+                        self.locate(&["disturbance"]),
+                        why,
+                        "see the README's disturbance section",
+                    )
+                })?;
+                Some(crate::disturbance::Disturbance::sample(
+                    signal,
+                    channel,
+                    steps,
+                    f.physics.dt_s,
+                ))
+            }
+        };
+        let perturbation = match &f.perturbation {
+            None => None,
+            Some(p) => Some(self.perturbation(p, model.as_ref(), &plants)?),
+        };
+        let controller = match &f.disturbance_observer {
+            None => controller,
+            Some(o) => self.observer(o, model.as_ref(), controller)?,
+        };
+        let sensing = f
+            .sensors
+            .as_ref()
+            .map(|s| self.sensing(s, model.as_ref()))
+            .transpose()?;
+        let mut noise = Vec::new();
+        if let Some(n) = &f.noise {
+            for (name, std) in &n.std {
+                let i = self.state_index(model.as_ref(), name, &["noise", "std"])?;
+                if !(std.is_finite() && *std >= 0.0) {
+                    return Err(Error::input(
+                        self.locate(&["noise", "std"]),
+                        format!("the noise on `{name}` has standard deviation {std}"),
+                        "a finite, non-negative standard deviation in the state's unit",
+                    ));
+                }
+                noise.push((i, *std));
+            }
+        }
+        Ok(Setup {
+            noise,
+            noise_seed: f.noise.as_ref().map_or(0, |n| n.seed),
+            robot,
+            model,
+            actuated,
+            three_rrr,
+            x0,
+            controller,
+            plants,
+            steps,
+            disturbance,
+            perturbation,
+            sensing,
+            sensor_delay_steps,
+            actuator_delay_steps,
+        })
+    }
+
+    /// The gain matrices of the gains file `file` (relative to the scenario): read as UTF-8
+    /// text, every number finite and of sane magnitude (located in the gains file), then parsed.
+    fn gains(&self, file: &Path) -> Result<(PathBuf, Vec<DMatrix<f64>>)> {
+        let path = normalize(&self.path.parent().unwrap_or(Path::new(".")).join(file));
+        let source = crate::tomlfile::read_source(&path, "gains file").map_err(|e| match e {
+            Error::Io {
+                action,
+                path,
+                source,
+                ..
+            } => Error::Io {
+                action,
+                path,
+                help: Some(format!(
+                    "the scenario names it at {}; paths are relative to the scenario file",
+                    self.locate(&["controller", "gains"])
+                )),
+                source,
+            },
+            other => other,
+        })?;
+        crate::tomlfile::numbers::check(&path, &source, limits::gains_bound)?;
+        let (_, mats) = crate::design::read_gains(&path)?;
+        Ok((path, mats))
+    }
+
+    /// A starting state the model derives (the 3-RRR's platform pose, an actuator's currents)
+    /// must be inside `[run] state_bound` too, or the run would stop at its first step: an
+    /// error at the key it comes from.
+    fn default_within_bound(&self, name: &str, value: f64) -> Result<()> {
+        let bound = self.file.run.state_bound;
+        if value.is_finite() && value.abs() <= bound {
+            return Ok(());
+        }
+        let at = self
+            .find(&["model", "platform_pose"])
+            .unwrap_or_else(|| self.locate(&["model"]));
+        Err(Error::input(
+            at,
+            format!(
+                "the starting state {name} = {value:e} that the model derives is beyond [run] \
+                 state_bound = {bound:e}: the run would stop as diverged at its first step"
+            ),
+            "give a starting pose inside the bound (SI units), or raise [run] state_bound",
+        ))
+    }
+
+    /// The 3-RRR model starting at `pose`, which must be a reachable platform pose: an error at
+    /// `[model] platform_pose` otherwise.
+    fn three_rrr_at_pose(
+        &self,
+        robot: &RobotDescription,
+        pose: [f64; 3],
+        baumgarte: f64,
+    ) -> Result<crate::models::three_rrr::ThreeRrr> {
+        let m = crate::models::three_rrr::ThreeRrr::build(robot, pose, baumgarte)?;
+        if !m.reaches(pose) {
+            return Err(Error::input(
+                self.locate(&["model", "platform_pose"]),
+                format!(
+                    "platform_pose = {pose:?} is out of reach of the legs of {}",
+                    robot.path.display()
+                ),
+                "give a pose [x_p m, y_p m, φ rad] inside the workspace, e.g. the paper's home \
+                 [0.31, 0.1789, 1.4811]",
+            ));
+        }
+        Ok(m)
+    }
+
+    /// Builds and designs the scenario's controller for `model`.
+    fn controller(
+        &self,
+        model: &Arc<dyn Model>,
+        robot: &RobotDescription,
+        actuated: Option<&crate::models::actuated::ActuatedModel>,
+    ) -> Result<Box<dyn Controller>> {
+        let f = &self.file;
+        let model = model.clone();
         let controller: Box<dyn Controller> = match &f.controller {
             ControllerSection::Lqr {
                 period_s,
@@ -930,9 +1197,7 @@ impl Scenario {
                 let (n, m) = (model.state_dim(), model.input_dim());
                 let k = match (gains, k) {
                     (Some(file), None) => {
-                        let path =
-                            normalize(&self.path.parent().unwrap_or(Path::new(".")).join(file));
-                        let (_, mats) = crate::design::read_gains(&path)?;
+                        let (path, mats) = self.gains(file)?;
                         if mats.len() != 1 {
                             return Err(Error::input(self.locate(&["controller", "gains"]), format!("{} holds {} gains (one per T-S rule)", path.display(), mats.len()), "state_feedback applies one gain; PDC gains need a T-S controller with memberships"));
                         }
@@ -986,8 +1251,7 @@ impl Scenario {
                 let (n, m) = (model.state_dim(), model.input_dim());
                 let mats: Vec<DMatrix<f64>> = match (gains, f) {
                     (Some(file), None) => {
-                        let path = normalize(&self.path.parent().unwrap_or(Path::new(".")).join(file));
-                        crate::design::read_gains(&path)?.1
+                        self.gains(file)?.1
                     }
                     (None, Some(rules)) => rules
                         .iter()
@@ -1219,7 +1483,7 @@ impl Scenario {
                 rs_variation,
                 bm_variation,
             } => {
-                let (act, mech, idx) = self.drive(actuated.as_deref(), reference)?;
+                let (act, mech, idx) = self.drive(actuated, reference)?;
                 for (v, key) in [
                     (*rs_variation, "rs_variation"),
                     (*bm_variation, "bm_variation"),
@@ -1302,7 +1566,7 @@ impl Scenario {
                 pole_per_s,
                 d_pole_per_s,
             } => {
-                let (act, mech, idx) = self.drive(actuated.as_deref(), reference)?;
+                let (act, mech, idx) = self.drive(actuated, reference)?;
                 for (v, key) in [(*pole_per_s, "pole_per_s"), (*d_pole_per_s, "d_pole_per_s")] {
                     if !(v.is_finite() && v > 0.0) {
                         return Err(Error::input(
@@ -1481,125 +1745,21 @@ impl Scenario {
                 })
             }
         };
-        let plants: Vec<PlantKind> = f.run.plants.iter().map(|p| p.kind()).collect();
-        let steps = (f.run.duration_s / f.physics.dt_s).round() as usize;
-        let disturbance = match &f.disturbance {
-            None => None,
-            Some(signal) => {
-                let target = signal.target().map_err(|why| {
-                    Error::input(
-                        self.locate(&["disturbance"]),
-                        why,
-                        "see the README's disturbance section",
-                    )
-                })?;
-                let channel = match target {
-                    Target::Joint(joint) => {
-                        let joints = model.layout().joints();
-                        let Some(j) = joints.iter().position(|n| n == joint) else {
-                            return Err(Error::input(
-                                self.locate(&["disturbance", "joint"]),
-                                format!("the model has no joint `{joint}`"),
-                                format!(
-                                    "disturbances act on the model's joints: {}",
-                                    joints.join(", ")
-                                ),
-                            ));
-                        };
-                        Channel::Joint(j)
-                    }
-                    Target::State(e) => {
-                        let n = model.layout().states.len();
-                        if e.len() != n || e.iter().any(|v| !v.is_finite()) {
-                            return Err(Error::input(
-                                self.locate(&["disturbance", "state"]),
-                                format!(
-                                    "`state` has {} entries; the model has {n} states",
-                                    e.len()
-                                ),
-                                "give the jump direction E with one finite number per state",
-                            ));
-                        }
-                        self.analytic_only(
-                            &plants,
-                            &["disturbance", "state"],
-                            "a state-jump disturbance",
-                        )?;
-                        Channel::State(DVector::from_column_slice(e))
-                    }
-                };
-                signal.check(f.physics.dt_s).map_err(|why| {
-                    Error::input(
-                        self.locate(&["disturbance"]),
-                        why,
-                        "see the README's disturbance section",
-                    )
-                })?;
-                Some(crate::disturbance::Disturbance::sample(
-                    signal,
-                    channel,
-                    steps,
-                    f.physics.dt_s,
-                ))
-            }
-        };
-        let perturbation = match &f.perturbation {
-            None => None,
-            Some(p) => Some(self.perturbation(p, model.as_ref(), &plants)?),
-        };
-        let controller = match &f.disturbance_observer {
-            None => controller,
-            Some(o) => self.observer(o, model.as_ref(), controller)?,
-        };
-        let sensing = f
-            .sensors
-            .as_ref()
-            .map(|s| self.sensing(s, model.as_ref()))
-            .transpose()?;
-        let period = controller.period_s();
-        let sensor_delay_steps = self.delay_steps(
-            f.loop_delays.sensor_delay_s,
-            f.loop_delays.sensor_delay_samples,
-            "sensor",
-            period,
-        )?;
-        let actuator_delay_steps = self.delay_steps(
-            f.loop_delays.actuator_delay_s,
-            f.loop_delays.actuator_delay_samples,
-            "actuator",
-            period,
-        )?;
-        let mut noise = Vec::new();
-        if let Some(n) = &f.noise {
-            for (name, std) in &n.std {
-                let i = self.state_index(model.as_ref(), name, &["noise", "std"])?;
-                if !(std.is_finite() && *std >= 0.0) {
-                    return Err(Error::input(
-                        self.locate(&["noise", "std"]),
-                        format!("the noise on `{name}` has standard deviation {std}"),
-                        "a finite, non-negative standard deviation in the state's unit",
-                    ));
-                }
-                noise.push((i, *std));
-            }
+        Ok(controller)
+    }
+
+    /// A design failure (an LMI or Riccati equation without a solution) is a fault of the
+    /// `[controller]` section: located there, with the solver's message and hint.
+    fn at_controller(&self, e: Error) -> Error {
+        match e {
+            Error::Design { message, help } => Error::Input {
+                location: self.locate(&["controller"]),
+                message: format!("controller design failed: {message}"),
+                help: help
+                    .or_else(|| Some("retune the [controller] section's weights and rates".into())),
+            },
+            other => other,
         }
-        Ok(Setup {
-            noise,
-            noise_seed: f.noise.as_ref().map_or(0, |n| n.seed),
-            robot,
-            model,
-            actuated,
-            three_rrr,
-            x0,
-            controller,
-            plants,
-            steps,
-            disturbance,
-            perturbation,
-            sensing,
-            sensor_delay_steps,
-            actuator_delay_steps,
-        })
     }
 
     /// The 3-RRR's joint trajectory for the platform ellipse (checked reachable and regular along
@@ -1893,7 +2053,7 @@ impl Scenario {
     ) -> Result<usize> {
         let dt = self.file.physics.dt_s;
         let key_s = format!("{which}_delay_s");
-        match (seconds, samples) {
+        let steps = match (seconds, samples) {
             (Some(_), Some(_)) => Err(Error::input(
                 self.locate(&["loop", &key_s]),
                 format!("both {which}_delay_s and {which}_delay_samples are given"),
@@ -1914,9 +2074,113 @@ impl Scenario {
                     ))
                 }
             }
-            (None, Some(n)) => Ok(n * (period_s / dt).round() as usize),
+            (None, Some(n)) => n
+                .checked_mul((period_s / dt).round() as usize)
+                .ok_or_else(|| {
+                    Error::input(
+                        self.locate(&["loop", &format!("{which}_delay_samples")]),
+                        format!("{which}_delay_samples = {n} overflows the step count"),
+                        "give a delay shorter than the run",
+                    )
+                }),
             (None, None) => Ok(0),
+        };
+        steps.and_then(|steps| {
+            self.within_run(steps, &["loop", &key_s], &format!("{which}_delay_samples"))
+        })
+    }
+
+    /// A delay of `steps` physics steps must fit in the run (a longer one never acts and would
+    /// only hold a buffer of states); an error at `keys` (or at `alt`, the other spelling).
+    fn within_run(&self, steps: usize, keys: &[&str], alt: &str) -> Result<usize> {
+        if steps <= self.steps() {
+            return Ok(steps);
         }
+        let loc = self
+            .find(keys)
+            .unwrap_or_else(|| self.locate(&[keys[0], alt]));
+        Err(Error::input(
+            loc,
+            format!(
+                "a delay of {steps} physics steps is longer than the run ({} steps)",
+                self.steps()
+            ),
+            "give a delay shorter than [run] duration_s",
+        ))
+    }
+
+    /// The run's physics steps (duration over step, rounded; bounded by the work budget).
+    pub fn steps(&self) -> usize {
+        (self.file.run.duration_s / self.file.physics.dt_s).round() as usize
+    }
+
+    /// `[perturbation] state_delay` in physics steps (0 without one; checked in `perturbation`).
+    fn state_delay_steps(&self) -> usize {
+        self.file
+            .perturbation
+            .as_ref()
+            .and_then(|p| p.state_delay.as_ref())
+            .map_or(0, |d| {
+                let r = d.delay_s / self.file.physics.dt_s;
+                if r.is_finite() && r >= 0.0 {
+                    r.round() as usize
+                } else {
+                    0
+                }
+            })
+    }
+
+    /// Series recorded per plant: states, commands and applied inputs, 7 numbers per link pose,
+    /// the disturbance, the controller's signals (8 more allowed for signals that appear only once
+    /// it runs and for an observer around it) and the IMU's four.
+    fn series_per_plant(
+        &self,
+        model: &dyn Model,
+        robot: &RobotDescription,
+        controller: &dyn Controller,
+    ) -> f64 {
+        let links = robot.urdf.links.len();
+        let sensors = if self.file.sensors.is_some() { 4 } else { 0 };
+        (1 + model.state_dim()
+            + 2 * model.input_dim()
+            + 7 * links
+            + 1
+            + controller.signals().len()
+            + 8
+            + sensors) as f64
+    }
+
+    /// What the run keeps in memory within [`limits::MEMORY_BUDGET_BYTES`], before it runs.
+    fn check_memory(&self, m: &limits::MemoryEstimate) -> Result<()> {
+        let bytes = m.bytes();
+        if bytes <= limits::MEMORY_BUDGET_BYTES {
+            return Ok(());
+        }
+        let at: &[&str] = if self.find(&["recording", "every"]).is_some() {
+            &["recording", "every"]
+        } else {
+            &["run", "duration_s"]
+        };
+        let mib = |b: f64| b / (1024.0 * 1024.0);
+        let every = match m.every_that_fits() {
+            Some(e) => format!("set [recording] every = {e} (or more), or "),
+            None => String::new(),
+        };
+        Err(Error::input(
+            self.locate(at),
+            format!(
+                "the run would hold {:.0} MiB: {:.0} recorded samples × {} series × {} plant(s) \
+                 × 8 bytes + {:.0} values per step × {} steps; the budget is {:.0} MiB",
+                mib(bytes),
+                m.samples,
+                m.series,
+                m.plants,
+                m.per_step_values,
+                m.steps,
+                mib(limits::MEMORY_BUDGET_BYTES)
+            ),
+            format!("{every}shorten [run] duration_s or lengthen [physics] dt_s"),
+        ))
     }
 
     /// Resolves `[perturbation]` to state indices and physics steps.
@@ -1976,7 +2240,11 @@ impl Scenario {
                     "the paper's τ samples of T = 0.1 s: delay_s = 0.1·τ",
                 ));
             }
-            delay_steps = ratio.round() as usize;
+            delay_steps = self.within_run(
+                ratio.round() as usize,
+                &["perturbation", "state_delay", "delay_s"],
+                "state_delay",
+            )?;
             for (k, t) in d.terms.iter().enumerate() {
                 let ks = k.to_string();
                 let r = index(
@@ -2076,6 +2344,14 @@ impl Scenario {
                     self.locate(&at),
                     format!("{name} = {value} is not finite"),
                     "give a finite number in the state's SI unit",
+                ));
+            }
+            let bound = self.file.run.state_bound;
+            if value.abs() > bound {
+                return Err(Error::input(
+                    self.locate(&at),
+                    format!("{name} = {value:e} is beyond [run] state_bound = {bound:e}: the run would stop as diverged at its first step"),
+                    "give a state inside the bound (SI units), or raise [run] state_bound",
                 ));
             }
             x[i] = *value;

@@ -7,11 +7,61 @@ use serde::de::DeserializeOwned;
 
 use crate::error::{line_col, Error, Location, Result};
 
+pub mod numbers;
+
+/// Reads a text input file (`what` names it in messages: "scenario", "gains file"): a directory
+/// or a file that is not UTF-8 is a located input error with a hint, never a bare I/O error.
+pub fn read_source(path: &Path, what: &str) -> Result<String> {
+    if path.is_dir() {
+        return Err(Error::input(
+            Location::file(path),
+            format!("the {what} path is a directory, not a file"),
+            format!("give the path of the {what} (a .toml file) inside it"),
+        ));
+    }
+    let bytes = std::fs::read(path).map_err(|e| {
+        let kind = e.kind();
+        let mut err = Error::io("cannot read", path, e);
+        if let Error::Io { help, action, .. } = &mut err {
+            *action = match what {
+                "scenario" => "cannot read scenario",
+                "gains file" => "cannot read gains file",
+                _ => "cannot read input file",
+            };
+            if help.is_none() {
+                *help = Some(format!(
+                    "check that the {what} exists and is a readable file ({kind})"
+                ));
+            }
+        }
+        err
+    })?;
+    String::from_utf8(bytes).map_err(|e| {
+        let good = e.utf8_error().valid_up_to();
+        let bytes = e.as_bytes();
+        // The text before the first bad byte is valid UTF-8: count lines and columns in it.
+        let before = std::str::from_utf8(&bytes[..good]).expect("valid up to here");
+        let (line, col) = line_col(before, good);
+        Error::input(
+            Location::at(path, line, col),
+            format!(
+                "the {what} is not valid UTF-8 (byte 0x{:02x} at offset {good})",
+                bytes[good]
+            ),
+            "TOML files are UTF-8 text: re-save the file as UTF-8 (e.g. `iconv -f latin1 -t utf-8`)",
+        )
+    })
+}
+
 /// Deserialises `source` (read from `path`), turning serde's errors into located input errors.
 pub fn parse<T: DeserializeOwned>(path: &Path, source: &str) -> Result<T> {
     toml::from_str(source).map_err(|e| {
-        let message = e.message().to_string();
         let mut offset = e.span().map(|s| s.start);
+        let message = match e.message() {
+            // The parser says nothing for a stray character (a NUL or control byte): name it.
+            "" => stray_character(source, offset),
+            m => m.to_string(),
+        };
         // Errors inside internally tagged tables point at the table: find the key itself.
         if let (Some(start), Some(key)) = (offset, unknown_field(&message)) {
             if let Some(found) = find_key(&source[start..], &key) {
@@ -63,6 +113,36 @@ pub fn locate(path: &Path, source: &str, keys: &[&str]) -> Location {
             Location::at(path, line, col)
         }
         None => Location::file(path),
+    }
+}
+
+/// The location of the value at exactly `keys`, or `None` when the document does not hold
+/// that key (where [`locate`] falls back to the deepest table found).
+pub fn find(path: &Path, source: &str, keys: &[&str]) -> Option<Location> {
+    let doc = toml_edit::ImDocument::parse(source).ok()?;
+    let mut item = doc.as_item();
+    for k in keys {
+        item = match k.parse::<usize>() {
+            Ok(i) => item.get(i)?,
+            Err(_) => item.get(*k)?,
+        };
+    }
+    let (line, col) = line_col(source, item.span()?.start);
+    Some(Location::at(path, line, col))
+}
+
+/// What the parser met at `offset` when it gave no message of its own.
+fn stray_character(source: &str, offset: Option<usize>) -> String {
+    match offset
+        .and_then(|o| source.get(o..))
+        .and_then(|s| s.chars().next())
+    {
+        Some(c) if c.is_control() => format!(
+            "control character U+{:04X} is not allowed in TOML (only tabs and newlines are)",
+            c as u32
+        ),
+        Some(c) => format!("unexpected character {c:?}"),
+        None => "unexpected end of the file".to_string(),
     }
 }
 

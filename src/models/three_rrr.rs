@@ -57,6 +57,20 @@ impl ThreeRrr {
     /// Reads the legs from the URDF: joints `base_i` (on the root), `elbow_i`, `platform_1`
     /// (leg 1's distal link to the platform) and the loop closures `platform_2`, `platform_3`.
     pub fn from_urdf(desc: &RobotDescription, home: [f64; 3], baumgarte: f64) -> Result<Self> {
+        let model = Self::build(desc, home, baumgarte)?;
+        if !model.reaches(home) {
+            return Err(Error::input(
+                desc.locate("<robot"),
+                format!("the home pose {home:?} is out of reach of the legs"),
+                "give a platform pose inside the workspace",
+            ));
+        }
+        Ok(model)
+    }
+
+    /// The model from the URDF with `home` as its starting pose, not checked reachable (a
+    /// scenario checks that at its own `platform_pose` key).
+    pub fn build(desc: &RobotDescription, home: [f64; 3], baumgarte: f64) -> Result<Self> {
         let closures = desc.loop_closures()?;
         let joint = |name: &str| {
             desc.joint(name).ok_or_else(|| {
@@ -164,14 +178,12 @@ impl ThreeRrr {
             platform_centre: nalgebra::Vector3::new(pc[0], pc[1], pc[2]),
             layout: Layout { states, inputs },
         };
-        if model.inverse_kinematics(home).is_none() {
-            return Err(Error::input(
-                desc.locate("<robot"),
-                format!("the home pose {home:?} is out of reach of the legs"),
-                "give a platform pose inside the workspace",
-            ));
-        }
         Ok(model)
+    }
+
+    /// Whether the legs reach the platform pose [x_p, y_p, φ] (finite, inside the workspace).
+    pub fn reaches(&self, pose: [f64; 3]) -> bool {
+        pose.iter().all(|v| v.is_finite()) && self.inverse_kinematics(pose).is_some()
     }
 
     /// The inverse kinematics (eqs. (40)–(48)) of the pose [x_p, y_p, φ] on the elbow branch
