@@ -714,6 +714,7 @@ fn every_number_of_every_bundled_scenario_is_checked_at_its_value() {
             }
         }
     }
-    // All five variants of every number of the 31 bundled scenarios but the seeds' 1e308.
+    // All five variants of every number of the 31 bundled scenarios but the seeds' ±1e308:
+    // 4087 today (821 numbers, 9 of them seeds); the bound only guards against an empty sweep.
     assert!(checked > 3000, "{checked} variants checked");
 }
