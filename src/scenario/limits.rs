@@ -37,9 +37,10 @@ pub const MAX_FRICTION: f64 = 100.0;
 pub const WORK_BUDGET: f64 = 1e8;
 
 /// Budget of what a run keeps in memory while it runs: recorded samples × series × 8 bytes, per
-/// plant, plus the pre-sampled disturbance and the delay buffers (one value per step). The
-/// bundled scenarios record at most about 12 MB (the 3-RRR: 8001 samples × 2 plants × ~90
-/// series); 512 MiB is over 40× that and keeps a run well inside a small machine's memory.
+/// plant, plus the pre-sampled disturbance and the delay buffers (one value per step). By this
+/// estimate the bundled scenarios hold at most about 18 MB (`cart_pendulum_pdc_*_perturbed`:
+/// 60 002 samples × 37 series × 8 bytes; the 3-RRR about 12 MB: 8002 × ~96 × 2 plants); 512 MiB
+/// is about 29× that and keeps a run well inside a small machine's memory.
 pub const MEMORY_BUDGET_BYTES: f64 = 512.0 * 1024.0 * 1024.0;
 
 /// Tables whose keys are names (states, inputs), so their entries take the table's bound.
