@@ -14,7 +14,7 @@
 //! passed validation is also a clean, exit-2 outcome).
 //!
 //! Budget: `LOOPSIM_FUZZ_CASES` cases (default [`DEFAULT_CASES`], a few seconds in release) or
-//! `LOOPSIM_FUZZ_SECS` seconds; `LOOPSIM_FUZZ_SEED` picks another sequence. A failing input is
+//! `LOOPSIM_FUZZ_SECONDS` seconds; `LOOPSIM_FUZZ_SEED` picks another sequence. A failing input is
 //! written to `target/tmp/fuzz_urdf/`; keep it in `tests/fuzz_regressions/urdf/`, where
 //! [`regressions_replay_cleanly`] replays every file.
 
@@ -305,7 +305,7 @@ fn keep(bytes: &[u8], case: u64, seed: &str) -> PathBuf {
 #[test]
 fn mutated_urdfs_never_panic_hang_or_fail_without_a_line() {
     let cases = env_u64("LOOPSIM_FUZZ_CASES").unwrap_or(DEFAULT_CASES);
-    let secs = env_u64("LOOPSIM_FUZZ_SECS");
+    let secs = env_u64("LOOPSIM_FUZZ_SECONDS");
     let base = env_u64("LOOPSIM_FUZZ_SEED").unwrap_or(14);
     let seeds = seeds();
     let dir = scenario_dir();
