@@ -434,6 +434,9 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
         Command::Validate { scenario } => {
             let s = Scenario::load(&scenario)?;
             let setup = s.build()?;
+            if let Some(expect) = &s.file.expect {
+                loopsim::expect::validate(&s, expect)?;
+            }
             let layout = setup.model.layout();
             println!("{}: ok", scenario.display());
             println!(

@@ -796,23 +796,8 @@ impl Scenario {
                 "the model needs its URDF",
                 "add urdf = \"../urdf/<robot>.urdf\" (relative to the scenario)",
             )),
-            (_, Some(urdf_path), None) => RobotDescription::load(&urdf_path).map_err(|e| match e {
-                Error::Io {
-                    action,
-                    path,
-                    source,
-                    ..
-                } => Error::Io {
-                    action,
-                    path,
-                    help: Some(format!(
-                        "the scenario names it at {}; paths are relative to the scenario file",
-                        self.locate(&["model", "urdf"])
-                    )),
-                    source,
-                },
-                other => other,
-            }),
+            (_, Some(urdf_path), None) => RobotDescription::load(&urdf_path)
+                .map_err(|e| named_at(e, self.locate(&["model", "urdf"]))),
         }
     }
 
@@ -1083,23 +1068,8 @@ impl Scenario {
     /// text, every number finite and of sane magnitude (located in the gains file), then parsed.
     fn gains(&self, file: &Path) -> Result<(PathBuf, Vec<DMatrix<f64>>)> {
         let path = normalize(&self.path.parent().unwrap_or(Path::new(".")).join(file));
-        let source = crate::tomlfile::read_source(&path, "gains file").map_err(|e| match e {
-            Error::Io {
-                action,
-                path,
-                source,
-                ..
-            } => Error::Io {
-                action,
-                path,
-                help: Some(format!(
-                    "the scenario names it at {}; paths are relative to the scenario file",
-                    self.locate(&["controller", "gains"])
-                )),
-                source,
-            },
-            other => other,
-        })?;
+        let source = crate::tomlfile::read_source(&path, "gains file")
+            .map_err(|e| named_at(e, self.locate(&["controller", "gains"])))?;
         crate::tomlfile::numbers::check(&path, &source, limits::gains_bound)?;
         let (_, mats) = crate::design::read_gains(&path)?;
         Ok((path, mats))
@@ -2389,5 +2359,25 @@ pub(crate) fn normalize(path: &Path) -> PathBuf {
         PathBuf::from(".")
     } else {
         out.iter().collect()
+    }
+}
+
+/// A file the scenario names could not be read: the help says where the scenario names it.
+fn named_at(e: Error, at: Location) -> Error {
+    match e {
+        Error::Io {
+            action,
+            path,
+            source,
+            ..
+        } => Error::Io {
+            action,
+            path,
+            help: Some(format!(
+                "the scenario names it at {at}; paths are relative to the scenario file"
+            )),
+            source,
+        },
+        other => other,
     }
 }

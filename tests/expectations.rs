@@ -360,3 +360,30 @@ fn every_bundled_scenarios_expectations_fail_for_wrong_runs() {
         "[expect] passes wrong runs: {passed_wrongly:#?}"
     );
 }
+
+/// `loopsim validate` checks the `[expect]` bounds too (not only `loopsim test`): an interval
+/// with lo > hi is bad input at its key, exit 2, before anything runs.
+#[test]
+fn validate_rejects_a_reversed_expectation_interval() {
+    let repo = common::repo();
+    let text = std::fs::read_to_string(repo.join("scenarios/cart_pendulum_lqr.toml")).unwrap();
+    let edited = text.replacen(
+        "[expect]\n",
+        "[expect]\nfinal_range = { theta = [0.5, -0.5] }\n",
+        1,
+    );
+    assert_ne!(edited, text, "the scenario has an [expect] section");
+    let name = format!("edited_expect_{}.toml", std::process::id());
+    let path = repo.join("scenarios").join(&name);
+    std::fs::write(&path, &edited).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_loopsim"))
+        .args(["validate", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    std::fs::remove_file(&path).unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let line = edited.lines().position(|l| l.starts_with("final_range")).unwrap() + 1;
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(&format!("{name}:{line}:")), "{stderr}");
+    assert!(stderr.contains("lo ≤ hi") && stderr.contains("help:"), "{stderr}");
+}
