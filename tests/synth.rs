@@ -34,6 +34,28 @@ fn spec_lqr_equals_the_scenario_lqr() {
     )
     .unwrap();
     assert!((&report.gains[0] - &lqr.k).amax() < 1e-12);
+    // Both sides above go through the same Riccati solver; the gain is also checked against an
+    // independent one: Kleinman's Newton iteration, each step a Lyapunov equation solved here by
+    // its Kronecker form with LU, from a stabilising start (the gain scaled by 1.5: only the
+    // start, Newton converges to the unique stabilising solution from any stabilising gain).
+    let (a, b) = (&lqr.a, &lqr.b);
+    let n = a.nrows();
+    let mut k = &lqr.k * 1.5;
+    for _ in 0..30 {
+        let ac = a - b * &k;
+        let rhs = -(&q + k.transpose() * &k);
+        let kron = DMatrix::from_fn(n * n, n * n, |r, c| {
+            let (i, j, p, l) = (r % n, r / n, c % n, c / n);
+            let left = if j == l { ac[(p, i)] } else { 0.0 };
+            let right = if i == p { ac[(l, j)] } else { 0.0 };
+            left + right
+        });
+        let x = kron.lu().solve(&DVector::from_column_slice(rhs.as_slice())).unwrap();
+        let x = DMatrix::from_column_slice(n, n, x.as_slice());
+        k = b.transpose() * x;
+    }
+    let rel = (&k - &report.gains[0]).amax() / k.amax();
+    assert!(rel < 1e-9, "Kleinman {k} vs {}: {rel:e}", report.gains[0]);
 }
 
 /// The committed gains file is what the spec produces today (to 1e-3 relative: the answer follows
