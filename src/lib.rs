@@ -24,7 +24,8 @@ pub mod scenario;
 pub mod sensing;
 pub mod sim;
 pub mod study;
-pub mod synth;
+/// Controller synthesis (the `loopsim-synth` crate of this workspace).
+pub use loopsim_synth as synth;
 pub mod tomlfile;
 pub mod tracking_study;
 pub mod urdf_check;

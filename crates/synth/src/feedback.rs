@@ -410,7 +410,7 @@ fn state_feedback_scaled(
     let sol = if spec.hinf_weight.is_some() || spec.h2_weight.is_some() {
         let mut first = first;
         first.minimize(objective.clone());
-        first.regularization = Some(crate::synth::lmi::RESCUE_RHO);
+        first.regularization = Some(crate::lmi::RESCUE_RHO);
         let best = first.optimal_value()?;
         if spec.h2_weight.is_none() {
             gamma_optimal = spec.hinf_weight.map(|w| (best / w).max(0.0).sqrt());

@@ -1,4 +1,5 @@
-//! Controller synthesis, depending on nothing but nalgebra and clarabel: Riccati equations and LMIs.
+//! Controller synthesis, depending on nothing but nalgebra and clarabel (and sha2 for the design
+//! cache): Riccati equations, LMIs and the designs built on them.
 
 pub mod cache;
 pub mod dob_pi;
