@@ -1596,7 +1596,7 @@ impl Scenario {
                     ));
                 }
                 let (positions, rates, traj) =
-                    self.ellipse_tracking(model.as_ref(), &robot, states, ellipse)?;
+                    self.ellipse_tracking(model.as_ref(), robot, states, ellipse)?;
                 let fuzzy = match fuzzy {
                     None => None,
                     Some(f) => {
@@ -1683,7 +1683,7 @@ impl Scenario {
                     ));
                 }
                 let (positions, rates, traj) =
-                    self.ellipse_tracking(model.as_ref(), &robot, states, ellipse)?;
+                    self.ellipse_tracking(model.as_ref(), robot, states, ellipse)?;
                 Box::new(crate::control::sof_p_pi::SofPPi::new(
                     *period_s,
                     positions,

@@ -69,7 +69,7 @@ fn junit_output_is_well_formed_whatever_the_text() {
     let nasty = "a\u{1}b\u{1b}[31m<c>&\"d\"'e'\u{0}\u{7f}\u{fffe}\nnext\tline]]>";
     let results = vec![
         ScenarioResult {
-            path: format!("scen\u{7}arios/x<y>&\"z\".toml").into(),
+            path: "scen\u{7}arios/x<y>&\"z\".toml".into(),
             checks: vec![
                 Check {
                     name: nasty.into(),

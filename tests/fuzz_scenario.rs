@@ -463,7 +463,7 @@ fn run_case(dir: &Path, bytes: &[u8], seen: &mut String) -> Option<String> {
 
 /// An outcome's shape for the tally: the message without its location and numbers.
 fn shape(first_line: &str) -> String {
-    let m = first_line.splitn(2, ": ").nth(1).unwrap_or(first_line);
+    let m = first_line.split_once(": ").map_or(first_line, |(_, m)| m);
     let m: String = m
         .chars()
         .map(|c| if c.is_ascii_digit() { '#' } else { c })

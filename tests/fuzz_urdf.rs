@@ -237,7 +237,7 @@ fn structural(rng: &mut ChaCha8Rng, bytes: &mut Vec<u8>, s: &Shape, pick: u32) {
             let v = match rng.random_range(0..3) {
                 0 => format!("{}", rng.random::<f64>() * 10f64.powi(rng.random_range(-12..12))),
                 1 => format!("-{}e{}", rng.random_range(1..10), rng.random_range(0..400)),
-                _ => format!("{aname}"),
+                _ => aname.to_string(),
             };
             drop(bytes.splice(value, v.into_bytes()));
         }
