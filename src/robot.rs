@@ -365,7 +365,11 @@ impl RobotDescription {
             )
         })?;
         let mut out = Vec::new();
-        for e in doc.root_element().children().filter(|c| c.has_tag_name("loop_closure")) {
+        for e in doc
+            .root_element()
+            .children()
+            .filter(|c| c.has_tag_name("loop_closure"))
+        {
             let name = e.attribute("name").unwrap_or("").to_string();
             let (line, col) = crate::error::line_col(&self.source, e.range().start);
             let bad = |why: String| {
@@ -383,17 +387,24 @@ impl RobotDescription {
             };
             let vec3 = |tag: &str| -> Result<Vector3<f64>> {
                 let s = part(tag, "xyz")?;
-                let v: Vec<f64> = s.split_whitespace().filter_map(|t| t.parse().ok()).collect();
+                let v: Vec<f64> = s
+                    .split_whitespace()
+                    .filter_map(|t| t.parse().ok())
+                    .collect();
                 match v[..] {
                     [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Vector3::new(x, y, z)),
-                    _ => Err(bad(format!("loop closure `{name}`: `{s}` is not three numbers"))),
+                    _ => Err(bad(format!(
+                        "loop closure `{name}`: `{s}` is not three numbers"
+                    ))),
                 }
             };
             let link = |tag: &str| -> Result<String> {
                 let l = part(tag, "link")?;
                 match self.link(l) {
                     Some(_) => Ok(l.to_string()),
-                    None => Err(bad(format!("loop closure `{name}` names the unknown link `{l}`"))),
+                    None => Err(bad(format!(
+                        "loop closure `{name}` names the unknown link `{l}`"
+                    ))),
                 }
             };
             let axis = vec3("axis")?;

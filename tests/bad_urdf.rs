@@ -103,7 +103,12 @@ fn position(text: &str, needle: &str) -> (usize, usize) {
 /// Asserts a clean rejection: exit 2, `error: …/NAME:LINE:COL: …message…`, a help line, no panic.
 fn assert_rejected(o: &Outcome, urdf: &str, (line, col): (usize, usize), message: &str) {
     let e = &o.stderr;
-    assert_eq!(o.code, Some(2), "exit code; stderr:\n{e}\nstdout:\n{}", o.stdout);
+    assert_eq!(
+        o.code,
+        Some(2),
+        "exit code; stderr:\n{e}\nstdout:\n{}",
+        o.stdout
+    );
     let place = format!("{urdf}:{line}:{col}: ");
     let first = e.lines().next().unwrap_or("");
     assert!(
@@ -122,7 +127,11 @@ fn assert_rejected(o: &Outcome, urdf: &str, (line, col): (usize, usize), message
 /// the edited text, its `nth` occurrence counted from 0) with `message`.
 fn cart_rejects(edits: &[(&str, &str)], needle: &str, message: &str) {
     let text = edited("cart_pendulum.urdf", edits);
-    let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", text.as_bytes());
+    let ws = Workspace::new(
+        "cart_pendulum_lqr.toml",
+        "cart_pendulum.urdf",
+        text.as_bytes(),
+    );
     let o = ws.run("validate");
     assert_rejected(&o, "cart_pendulum.urdf", position(&text, needle), message);
 }
@@ -132,15 +141,27 @@ fn cart_rejects(edits: &[(&str, &str)], needle: &str, message: &str) {
 /// Was a panic (`index out of bounds` in src/models/cart_pendulum.rs).
 #[test]
 fn two_joints_with_the_same_name_fail_at_the_second() {
-    let text = edited("cart_pendulum.urdf", &[("\"pole_hinge\"", "\"cart_slider\"")]);
-    let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", text.as_bytes());
+    let text = edited(
+        "cart_pendulum.urdf",
+        &[("\"pole_hinge\"", "\"cart_slider\"")],
+    );
+    let ws = Workspace::new(
+        "cart_pendulum_lqr.toml",
+        "cart_pendulum.urdf",
+        text.as_bytes(),
+    );
     for command in ["validate", "run"] {
         let o = ws.run(command);
         let second = text.rfind("name=\"cart_slider\"").unwrap();
         let (line, col) = position(&text[second..], "name");
         let line = line + text[..second].matches('\n').count();
         let col = col + second - text[..second].rfind('\n').unwrap() - 1;
-        assert_rejected(&o, "cart_pendulum.urdf", (line, col), "a second joint is named `cart_slider`");
+        assert_rejected(
+            &o,
+            "cart_pendulum.urdf",
+            (line, col),
+            "a second joint is named `cart_slider`",
+        );
     }
 }
 
@@ -149,17 +170,30 @@ fn two_joints_with_the_same_name_fail_at_the_second() {
 fn a_joint_cycle_is_reported_not_hung() {
     // world → cart → pole, plus a joint making pole the parent of world: no root link.
     let cycle = "<joint name=\"back\" type=\"fixed\"><parent link=\"pole\"/><child link=\"world\"/></joint>\n</robot>";
-    cart_rejects(&[("</robot>", cycle)], "<joint name=\"back\"", "the joints form a cycle");
+    cart_rejects(
+        &[("</robot>", cycle)],
+        "<joint name=\"back\"",
+        "the joints form a cycle",
+    );
     // A cycle beside a proper root: cart ⇄ pole, world alone.
     let edits = [
         ("<parent link=\"world\"/>", "<parent link=\"pole\"/>"),
         ("</robot>", "<link name=\"extra\"/></robot>"),
     ];
     let text = edited("cart_pendulum.urdf", &edits);
-    let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", text.as_bytes());
+    let ws = Workspace::new(
+        "cart_pendulum_lqr.toml",
+        "cart_pendulum.urdf",
+        text.as_bytes(),
+    );
     let o = ws.run("validate");
     // Two roots (world, extra) is what is found first.
-    assert_rejected(&o, "cart_pendulum.urdf", position(&text, "<link name=\"extra\""), "not connected to the root link `world`");
+    assert_rejected(
+        &o,
+        "cart_pendulum.urdf",
+        position(&text, "<link name=\"extra\""),
+        "not connected to the root link `world`",
+    );
 }
 
 #[test]
@@ -168,26 +202,64 @@ fn a_cycle_below_the_root_is_reported_at_its_closing_joint() {
     // parents (the tree check sees that before the cycle).
     let cycle = "<joint name=\"back\" type=\"fixed\"><parent link=\"pole\"/><child link=\"cart\"/></joint>\n</robot>";
     let text = edited("cart_pendulum.urdf", &[("</robot>", cycle)]);
-    let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", text.as_bytes());
+    let ws = Workspace::new(
+        "cart_pendulum_lqr.toml",
+        "cart_pendulum.urdf",
+        text.as_bytes(),
+    );
     let o = ws.run("validate");
-    assert_rejected(&o, "cart_pendulum.urdf", position(&text, "link=\"cart\"/></joint>"), "link `cart` is the child of joint `back` and of joint `cart_slider`");
+    assert_rejected(
+        &o,
+        "cart_pendulum.urdf",
+        position(&text, "link=\"cart\"/></joint>"),
+        "link `cart` is the child of joint `back` and of joint `cart_slider`",
+    );
     // A pure cycle off the root: cart's parent is pole (instead of world), pole's is cart.
-    let text = edited("cart_pendulum.urdf", &[("<parent link=\"world\"/>", "<parent link=\"pole\"/>")]);
-    let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", text.as_bytes());
+    let text = edited(
+        "cart_pendulum.urdf",
+        &[("<parent link=\"world\"/>", "<parent link=\"pole\"/>")],
+    );
+    let ws = Workspace::new(
+        "cart_pendulum_lqr.toml",
+        "cart_pendulum.urdf",
+        text.as_bytes(),
+    );
     let o = ws.run("validate");
-    assert_rejected(&o, "cart_pendulum.urdf", position(&text, "<joint name=\"pole_hinge\""), "the joints form a cycle: cart ← pole ← cart");
+    assert_rejected(
+        &o,
+        "cart_pendulum.urdf",
+        position(&text, "<joint name=\"pole_hinge\""),
+        "the joints form a cycle: cart ← pole ← cart",
+    );
 }
 
 #[test]
 fn a_link_that_is_its_own_parent_is_reported_not_hung() {
-    let text = edited("cart_pendulum.urdf", &[("<parent link=\"world\"/>", "<parent link=\"cart\"/>")]);
-    let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", text.as_bytes());
+    let text = edited(
+        "cart_pendulum.urdf",
+        &[("<parent link=\"world\"/>", "<parent link=\"cart\"/>")],
+    );
+    let ws = Workspace::new(
+        "cart_pendulum_lqr.toml",
+        "cart_pendulum.urdf",
+        text.as_bytes(),
+    );
     let o = ws.run("validate");
-    assert_rejected(&o, "cart_pendulum.urdf", position(&text, "link=\"cart\"/>\n    <child"), "joint `cart_slider` makes link `cart` its own parent");
+    assert_rejected(
+        &o,
+        "cart_pendulum.urdf",
+        position(&text, "link=\"cart\"/>\n    <child"),
+        "joint `cart_slider` makes link `cart` its own parent",
+    );
     // `loopsim test` on a folder holding it finishes, names the place and exits 2 (bad input).
     let o = loopsim(&["test", "scenarios"], ws.dir.path());
     assert_eq!(o.code, Some(2), "{}\n{}", o.stdout, o.stderr);
-    assert!(o.stdout.contains("its own parent") || o.stderr.contains("its own parent"), "{}\n{}", o.stdout, o.stderr);
+    assert!(
+        o.stdout.contains("its own parent") || o.stderr.contains("its own parent"),
+        "{}\n{}",
+        o.stdout,
+        o.stderr
+    );
 }
 
 /// Was a stack overflow (SIGABRT) inside urdf-rs.
@@ -198,53 +270,129 @@ fn a_hundred_thousand_nested_elements_fail_at_the_depth_bound() {
     text.push_str(&"<a>".repeat(n));
     text.push_str(&"</a>".repeat(n));
     text.push_str("\n</robot>\n");
-    let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", text.as_bytes());
+    let ws = Workspace::new(
+        "cart_pendulum_lqr.toml",
+        "cart_pendulum.urdf",
+        text.as_bytes(),
+    );
     let o = ws.run("validate");
     // robot is level 1, so the 64th <a> is level 65: at column 1 + 63·3.
     let col = 1 + 3 * (loopsim::urdf_check::MAX_DEPTH - 1);
-    assert_rejected(&o, "cart_pendulum.urdf", (3, col), "nests elements more than 64 deep");
+    assert_rejected(
+        &o,
+        "cart_pendulum.urdf",
+        (3, col),
+        "nests elements more than 64 deep",
+    );
 }
 
 #[test]
 fn a_root_element_other_than_robot_is_rejected() {
-    cart_rejects(&[("<robot name", "<robo name"), ("</robot>", "</robo>")], "<robo name", "the root element is <robo>, not <robot>");
+    cart_rejects(
+        &[("<robot name", "<robo name"), ("</robot>", "</robo>")],
+        "<robo name",
+        "the root element is <robo>, not <robot>",
+    );
 }
 
 #[test]
 fn two_links_with_the_same_name_fail_at_the_second() {
-    let text = edited("cart_pendulum.urdf", &[("<link name=\"pole\">", "<link name=\"cart\">")]);
-    let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", text.as_bytes());
+    let text = edited(
+        "cart_pendulum.urdf",
+        &[("<link name=\"pole\">", "<link name=\"cart\">")],
+    );
+    let ws = Workspace::new(
+        "cart_pendulum_lqr.toml",
+        "cart_pendulum.urdf",
+        text.as_bytes(),
+    );
     let o = ws.run("validate");
     let second = text.rfind("<link name=\"cart\">").unwrap() + "<link ".len();
     let line = text[..second].matches('\n').count() + 1;
     let col = second - text[..second].rfind('\n').unwrap();
-    assert_rejected(&o, "cart_pendulum.urdf", (line, col), "a second link is named `cart`");
+    assert_rejected(
+        &o,
+        "cart_pendulum.urdf",
+        (line, col),
+        "a second link is named `cart`",
+    );
 }
 
 /// Were exit 1 ("diverged" at step 0) where 2 belongs.
 #[test]
 fn an_infinite_origin_fails_at_its_attribute_in_validate_and_run() {
-    let text = edited("cart_pendulum.urdf", &[("<origin xyz=\"0 0 0.05\"", "<origin xyz=\"0 0 inf\"")]);
-    let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", text.as_bytes());
+    let text = edited(
+        "cart_pendulum.urdf",
+        &[("<origin xyz=\"0 0 0.05\"", "<origin xyz=\"0 0 inf\"")],
+    );
+    let ws = Workspace::new(
+        "cart_pendulum_lqr.toml",
+        "cart_pendulum.urdf",
+        text.as_bytes(),
+    );
     for command in ["validate", "run"] {
         let o = ws.run(command);
-        assert_rejected(&o, "cart_pendulum.urdf", position(&text, "xyz=\"0 0 inf\""), "<origin xyz> of joint `pole_hinge`: `inf` is not a finite number");
+        assert_rejected(
+            &o,
+            "cart_pendulum.urdf",
+            position(&text, "xyz=\"0 0 inf\""),
+            "<origin xyz> of joint `pole_hinge`: `inf` is not a finite number",
+        );
     }
 }
 
 #[test]
 fn values_of_1e308_fail_at_their_attribute() {
     for (from, to, needle, what) in [
-        ("<mass value=\"1.378\"/>", "<mass value=\"1e308\"/>", "value=\"1e308\"", "<mass value> of link `cart`: `1e308` is out of range"),
-        ("<mass value=\"0.051\"/>", "<mass value=\"-1e308\"/>", "value=\"-1e308\"", "<mass value> of link `pole`: `-1e308` is out of range"),
-        ("<origin xyz=\"0 0 0.325\" rpy=\"0 0 0\"/>\n      <mass", "<origin xyz=\"0 0 1e308\" rpy=\"0 0 0\"/>\n      <mass", "xyz=\"0 0 1e308\"", "<origin xyz> of link `pole`: `1e308` is out of range"),
-        ("damping=\"12.98\"", "damping=\"1e308\"", "damping=\"1e308\"", "<dynamics damping> of joint `cart_slider`"),
-        ("effort=\"100\"", "effort=\"-1e308\"", "effort=\"-1e308\"", "<limit effort> of joint `cart_slider`"),
-        ("ixx=\"5.742e-3\"", "ixx=\"1e308\"", "ixx=\"1e308\"", "<inertia ixx> of link `cart`"),
-        ("<axis xyz=\"1 0 0\"/>", "<axis xyz=\"1e308 0 0\"/>", "xyz=\"1e308 0 0\"", "<axis xyz> of joint `cart_slider`"),
+        (
+            "<mass value=\"1.378\"/>",
+            "<mass value=\"1e308\"/>",
+            "value=\"1e308\"",
+            "<mass value> of link `cart`: `1e308` is out of range",
+        ),
+        (
+            "<mass value=\"0.051\"/>",
+            "<mass value=\"-1e308\"/>",
+            "value=\"-1e308\"",
+            "<mass value> of link `pole`: `-1e308` is out of range",
+        ),
+        (
+            "<origin xyz=\"0 0 0.325\" rpy=\"0 0 0\"/>\n      <mass",
+            "<origin xyz=\"0 0 1e308\" rpy=\"0 0 0\"/>\n      <mass",
+            "xyz=\"0 0 1e308\"",
+            "<origin xyz> of link `pole`: `1e308` is out of range",
+        ),
+        (
+            "damping=\"12.98\"",
+            "damping=\"1e308\"",
+            "damping=\"1e308\"",
+            "<dynamics damping> of joint `cart_slider`",
+        ),
+        (
+            "effort=\"100\"",
+            "effort=\"-1e308\"",
+            "effort=\"-1e308\"",
+            "<limit effort> of joint `cart_slider`",
+        ),
+        (
+            "ixx=\"5.742e-3\"",
+            "ixx=\"1e308\"",
+            "ixx=\"1e308\"",
+            "<inertia ixx> of link `cart`",
+        ),
+        (
+            "<axis xyz=\"1 0 0\"/>",
+            "<axis xyz=\"1e308 0 0\"/>",
+            "xyz=\"1e308 0 0\"",
+            "<axis xyz> of joint `cart_slider`",
+        ),
     ] {
         let text = edited("cart_pendulum.urdf", &[(from, to)]);
-        let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", text.as_bytes());
+        let ws = Workspace::new(
+            "cart_pendulum_lqr.toml",
+            "cart_pendulum.urdf",
+            text.as_bytes(),
+        );
         let o = ws.run("run");
         assert_rejected(&o, "cart_pendulum.urdf", position(&text, needle), what);
     }
@@ -253,37 +401,75 @@ fn values_of_1e308_fail_at_their_attribute() {
 /// Was "LQR design failed" at `[controller]`.
 #[test]
 fn a_nan_joint_axis_fails_at_the_urdf_line() {
-    cart_rejects(&[("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 nan 0\"/>")], "xyz=\"0 nan 0\"", "<axis xyz> of joint `pole_hinge`: `nan` is not a finite number");
+    cart_rejects(
+        &[("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 nan 0\"/>")],
+        "xyz=\"0 nan 0\"",
+        "<axis xyz> of joint `pole_hinge`: `nan` is not a finite number",
+    );
 }
 
 /// Was "malformed URDF: No elements found" without a line.
 #[test]
 fn xml_errors_carry_line_and_column() {
     // A mistyped closing tag: the error is where it stands.
-    cart_rejects(&[("</inertial>", "</inertal>")], "</inertal>", "malformed URDF XML");
+    cart_rejects(
+        &[("</inertial>", "</inertal>")],
+        "</inertal>",
+        "malformed URDF XML",
+    );
     // Truncated: the end of the file.
     let text = edited("cart_pendulum.urdf", &[("</robot>", "")]);
-    let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", text.as_bytes());
+    let ws = Workspace::new(
+        "cart_pendulum_lqr.toml",
+        "cart_pendulum.urdf",
+        text.as_bytes(),
+    );
     let o = ws.run("validate");
     let lines = text.lines().count();
     let e = &o.stderr;
     assert_eq!(o.code, Some(2), "{e}");
-    assert!(e.contains(&format!("cart_pendulum.urdf:{}:", lines + 1)) || e.contains(&format!("cart_pendulum.urdf:{lines}:")), "{e}");
-    assert!(e.contains("malformed URDF XML") && e.contains("  help: "), "{e}");
+    assert!(
+        e.contains(&format!("cart_pendulum.urdf:{}:", lines + 1))
+            || e.contains(&format!("cart_pendulum.urdf:{lines}:")),
+        "{e}"
+    );
+    assert!(
+        e.contains("malformed URDF XML") && e.contains("  help: "),
+        "{e}"
+    );
     // Empty.
     let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", b"");
-    assert_rejected(&ws.run("validate"), "cart_pendulum.urdf", (1, 1), "malformed URDF XML");
+    assert_rejected(
+        &ws.run("validate"),
+        "cart_pendulum.urdf",
+        (1, 1),
+        "malformed URDF XML",
+    );
 }
 
 #[test]
 fn a_non_utf8_urdf_fails_at_the_first_bad_byte_with_help() {
-    let text = edited("cart_pendulum.urdf", &[("<link name=\"cart\">", "<link name=\"cart\"> <!-- caf\u{e9} -->")]);
+    let text = edited(
+        "cart_pendulum.urdf",
+        &[(
+            "<link name=\"cart\">",
+            "<link name=\"cart\"> <!-- caf\u{e9} -->",
+        )],
+    );
     let at = position(&text, "\u{e9}");
     let bytes = text.replace('\u{e9}', "\u{1}").into_bytes();
-    let bytes: Vec<u8> = bytes.into_iter().map(|b| if b == 1 { 0xe9 } else { b }).collect();
+    let bytes: Vec<u8> = bytes
+        .into_iter()
+        .map(|b| if b == 1 { 0xe9 } else { b })
+        .collect();
     let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", &bytes);
     let o = ws.run("validate");
-    assert_rejected(&o, "cart_pendulum.urdf", at, "the URDF is not UTF-8 text (byte 0xe9");
+    assert_rejected(
+        &o,
+        "cart_pendulum.urdf",
+        at,
+        "the URDF is not UTF-8 text (byte 0xe9",
+    );
     assert!(o.stderr.contains("iconv"), "{}", o.stderr);
     assert!(ws.urdf_path().exists());
 }
@@ -292,46 +478,148 @@ fn a_non_utf8_urdf_fails_at_the_first_bad_byte_with_help() {
 
 #[test]
 fn a_joint_to_a_missing_link_fails_at_its_parent_or_child() {
-    cart_rejects(&[("<child link=\"pole\"/>", "<child link=\"pol\"/>")], "link=\"pol\"", "joint `pole_hinge` refers to a link `pol` that does not exist");
-    cart_rejects(&[("<parent link=\"world\"/>", "<parent link=\"wrld\"/>")], "link=\"wrld\"", "refers to a link `wrld`");
+    cart_rejects(
+        &[("<child link=\"pole\"/>", "<child link=\"pol\"/>")],
+        "link=\"pol\"",
+        "joint `pole_hinge` refers to a link `pol` that does not exist",
+    );
+    cart_rejects(
+        &[("<parent link=\"world\"/>", "<parent link=\"wrld\"/>")],
+        "link=\"wrld\"",
+        "refers to a link `wrld`",
+    );
 }
 
 #[test]
 fn a_link_outside_the_tree_is_rejected() {
-    cart_rejects(&[("</robot>", "  <link name=\"stray\"/>\n</robot>")], "<link name=\"stray\"", "link `stray` is not connected to the root link `world`");
+    cart_rejects(
+        &[("</robot>", "  <link name=\"stray\"/>\n</robot>")],
+        "<link name=\"stray\"",
+        "link `stray` is not connected to the root link `world`",
+    );
 }
 
 #[test]
 fn a_robot_without_links_is_rejected() {
     let text = "<robot name=\"empty\">\n  <material name=\"m\"/>\n</robot>\n";
-    let ws = Workspace::new("cart_pendulum_lqr.toml", "cart_pendulum.urdf", text.as_bytes());
-    assert_rejected(&ws.run("validate"), "cart_pendulum.urdf", (1, 1), "the robot has no <link>");
+    let ws = Workspace::new(
+        "cart_pendulum_lqr.toml",
+        "cart_pendulum.urdf",
+        text.as_bytes(),
+    );
+    assert_rejected(
+        &ws.run("validate"),
+        "cart_pendulum.urdf",
+        (1, 1),
+        "the robot has no <link>",
+    );
 }
 
 #[test]
 fn missing_required_attributes_and_children_are_located() {
-    cart_rejects(&[("<mass value=\"1.378\"/>", "<mass/>")], "<mass/>", "<mass> of link `cart` has no `value` attribute");
-    cart_rejects(&[("<link name=\"pole\">", "<link>")], "<link>\n    <inertial>\n      <origin xyz=\"0 0 0.325\"", "a <link> has no `name` attribute");
-    cart_rejects(&[("<joint name=\"pole_hinge\" type=\"continuous\">", "<joint name=\"pole_hinge\">")], "<joint name=\"pole_hinge\">", "joint `pole_hinge` has no `type` attribute");
-    cart_rejects(&[("    <child link=\"pole\"/>\n", "")], "<joint name=\"pole_hinge\"", "<joint> of joint `pole_hinge` has no <child>");
+    cart_rejects(
+        &[("<mass value=\"1.378\"/>", "<mass/>")],
+        "<mass/>",
+        "<mass> of link `cart` has no `value` attribute",
+    );
+    cart_rejects(
+        &[("<link name=\"pole\">", "<link>")],
+        "<link>\n    <inertial>\n      <origin xyz=\"0 0 0.325\"",
+        "a <link> has no `name` attribute",
+    );
+    cart_rejects(
+        &[(
+            "<joint name=\"pole_hinge\" type=\"continuous\">",
+            "<joint name=\"pole_hinge\">",
+        )],
+        "<joint name=\"pole_hinge\">",
+        "joint `pole_hinge` has no `type` attribute",
+    );
+    cart_rejects(
+        &[("    <child link=\"pole\"/>\n", "")],
+        "<joint name=\"pole_hinge\"",
+        "<joint> of joint `pole_hinge` has no <child>",
+    );
     cart_rejects(&[("<inertia ixx=\"5.742e-3\" ixy=\"0\" ixz=\"0\" iyy=\"1.1483e-2\" iyz=\"0\" izz=\"1.4928e-2\"/>", "")], "<inertial>\n      <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>\n      <mass value=\"1.378\"", "<inertial> of link `cart` has no <inertia>");
-    cart_rejects(&[("<geometry><box size=\"0.3 0.2 0.1\"/></geometry>", "<geometry/>")], "<geometry/>", "<geometry> of link `cart` holds 0 shapes, not one");
-    cart_rejects(&[("velocity=\"100\"", "")], "<limit", "<limit> of joint `cart_slider` has no `velocity` attribute");
+    cart_rejects(
+        &[(
+            "<geometry><box size=\"0.3 0.2 0.1\"/></geometry>",
+            "<geometry/>",
+        )],
+        "<geometry/>",
+        "<geometry> of link `cart` holds 0 shapes, not one",
+    );
+    cart_rejects(
+        &[("velocity=\"100\"", "")],
+        "<limit",
+        "<limit> of joint `cart_slider` has no `velocity` attribute",
+    );
     // Found by the fuzzer: urdf-rs needs xyz on an <axis>, and one element in a <geometry>.
-    cart_rejects(&[("<axis xyz=\"0 1 0\"/>", "<axis/>")], "<axis/>", "<axis> of joint `pole_hinge` has no `xyz` attribute");
-    cart_rejects(&[("<box size=\"0.3 0.2 0.1\"/></geometry>", "<box size=\"0.3 0.2 0.1\"/><plane/></geometry>")], "<plane/>", "<geometry> of link `cart` holds <plane>, which is not a shape");
+    cart_rejects(
+        &[("<axis xyz=\"0 1 0\"/>", "<axis/>")],
+        "<axis/>",
+        "<axis> of joint `pole_hinge` has no `xyz` attribute",
+    );
+    cart_rejects(
+        &[(
+            "<box size=\"0.3 0.2 0.1\"/></geometry>",
+            "<box size=\"0.3 0.2 0.1\"/><plane/></geometry>",
+        )],
+        "<plane/>",
+        "<geometry> of link `cart` holds <plane>, which is not a shape",
+    );
     // Found by the 10-minute fuzz run: text in a <geometry>, names with an empty prefix.
-    cart_rejects(&[("<box size=\"0.3 0.2 0.1\"/></geometry>", "<box size=\"0.3 0.2 0.1\"/>\"</geometry>")], "\"</geometry>", "<geometry> of link `cart` holds the text \"\\\"\"");
-    cart_rejects(&[("<origin xyz=\"0 0 0.05\" rpy", "<origin xyz=\"0 0 0.05\" :rpy")], ":rpy", "a name starts with `:`");
-    cart_rejects(&[("<origin xyz=\"0 0 0.05\"", "<:origin xyz=\"0 0 0.05\"")], ":origin", "a name starts with `:`");
-    cart_rejects(&[("</inertial>", "</:inertial>")], ":inertial>", "a name starts with `:`");
+    cart_rejects(
+        &[(
+            "<box size=\"0.3 0.2 0.1\"/></geometry>",
+            "<box size=\"0.3 0.2 0.1\"/>\"</geometry>",
+        )],
+        "\"</geometry>",
+        "<geometry> of link `cart` holds the text \"\\\"\"",
+    );
+    cart_rejects(
+        &[(
+            "<origin xyz=\"0 0 0.05\" rpy",
+            "<origin xyz=\"0 0 0.05\" :rpy",
+        )],
+        ":rpy",
+        "a name starts with `:`",
+    );
+    cart_rejects(
+        &[("<origin xyz=\"0 0 0.05\"", "<:origin xyz=\"0 0 0.05\"")],
+        ":origin",
+        "a name starts with `:`",
+    );
+    cart_rejects(
+        &[("</inertial>", "</:inertial>")],
+        ":inertial>",
+        "a name starts with `:`",
+    );
 }
 
 #[test]
 fn repeated_singular_children_and_unknown_types_are_located() {
-    cart_rejects(&[("<origin xyz=\"0 0 0.05\" rpy=\"0 0 0\"/>", "<origin xyz=\"0 0 0.05\" rpy=\"0 0 0\"/>\n    <origin xyz=\"0 0 0\"/>")], "<origin xyz=\"0 0 0\"/>\n    <axis", "<joint> of joint `pole_hinge` has a second <origin>");
-    cart_rejects(&[("<sphere radius=\"0.02\"/></geometry>", "<sphere radius=\"0.02\"/><box size=\"1 1 1\"/></geometry>")], "<box size=\"1 1 1\"", "holds 2 shapes, not one");
-    cart_rejects(&[("type=\"continuous\"", "type=\"hinge\"")], "type=\"hinge\"", "joint `pole_hinge` has the unknown type \"hinge\"");
+    cart_rejects(
+        &[(
+            "<origin xyz=\"0 0 0.05\" rpy=\"0 0 0\"/>",
+            "<origin xyz=\"0 0 0.05\" rpy=\"0 0 0\"/>\n    <origin xyz=\"0 0 0\"/>",
+        )],
+        "<origin xyz=\"0 0 0\"/>\n    <axis",
+        "<joint> of joint `pole_hinge` has a second <origin>",
+    );
+    cart_rejects(
+        &[(
+            "<sphere radius=\"0.02\"/></geometry>",
+            "<sphere radius=\"0.02\"/><box size=\"1 1 1\"/></geometry>",
+        )],
+        "<box size=\"1 1 1\"",
+        "holds 2 shapes, not one",
+    );
+    cart_rejects(
+        &[("type=\"continuous\"", "type=\"hinge\"")],
+        "type=\"hinge\"",
+        "joint `pole_hinge` has the unknown type \"hinge\"",
+    );
     cart_rejects(&[("</robot>", "<joint name=\"m\" type=\"fixed\"><parent link=\"world\"/><child link=\"x\"/><mimic joint=\"nope\"/></joint><link name=\"x\"/></robot>")], "joint=\"nope\"", "<mimic> names a joint `nope` that does not exist");
 }
 
@@ -372,15 +660,49 @@ fn every_kind_of_number_is_checked_at_its_attribute() {
 #[test]
 fn loop_closure_numbers_links_and_type_are_checked() {
     for (from, to, needle, what) in [
-        ("<parent link=\"distal_2\" xyz=\"0.265 0 0\"/>", "<parent link=\"distal_2\" xyz=\"0.265 nan 0\"/>", "xyz=\"0.265 nan 0\"", "<parent xyz> of loop closure `platform_2`: `nan` is not a finite number"),
-        ("<parent link=\"distal_2\" xyz=\"0.265 0 0\"/>", "<parent link=\"distal_2\" xyz=\"0.265 0 1e9\"/>", "xyz=\"0.265 0 1e9\"", "of loop closure `platform_2`: `1e9` is out of range"),
-        ("<parent link=\"distal_2\"", "<parent link=\"distal_9\"", "link=\"distal_9\"", "loop closure `platform_2` names the unknown link `distal_9`"),
-        ("<loop_closure name=\"platform_3\" type=\"revolute\">", "<loop_closure name=\"platform_3\" type=\"ball\">", "type=\"ball\"", "loop closure `platform_3` must have type=\"revolute\""),
-        ("<loop_closure name=\"platform_3\"", "<loop_closure name=\"platform_2\"", "name=\"platform_2\" type=\"revolute\">\n    <parent link=\"distal_3\"", "a second loop_closure is named `platform_2`"),
+        (
+            "<parent link=\"distal_2\" xyz=\"0.265 0 0\"/>",
+            "<parent link=\"distal_2\" xyz=\"0.265 nan 0\"/>",
+            "xyz=\"0.265 nan 0\"",
+            "<parent xyz> of loop closure `platform_2`: `nan` is not a finite number",
+        ),
+        (
+            "<parent link=\"distal_2\" xyz=\"0.265 0 0\"/>",
+            "<parent link=\"distal_2\" xyz=\"0.265 0 1e9\"/>",
+            "xyz=\"0.265 0 1e9\"",
+            "of loop closure `platform_2`: `1e9` is out of range",
+        ),
+        (
+            "<parent link=\"distal_2\"",
+            "<parent link=\"distal_9\"",
+            "link=\"distal_9\"",
+            "loop closure `platform_2` names the unknown link `distal_9`",
+        ),
+        (
+            "<loop_closure name=\"platform_3\" type=\"revolute\">",
+            "<loop_closure name=\"platform_3\" type=\"ball\">",
+            "type=\"ball\"",
+            "loop closure `platform_3` must have type=\"revolute\"",
+        ),
+        (
+            "<loop_closure name=\"platform_3\"",
+            "<loop_closure name=\"platform_2\"",
+            "name=\"platform_2\" type=\"revolute\">\n    <parent link=\"distal_3\"",
+            "a second loop_closure is named `platform_2`",
+        ),
     ] {
         let text = edited("three_rrr.urdf", &[(from, to)]);
-        let ws = Workspace::new("three_rrr_open_loop.toml", "three_rrr.urdf", text.as_bytes());
-        assert_rejected(&ws.run("validate"), "three_rrr.urdf", position(&text, needle), what);
+        let ws = Workspace::new(
+            "three_rrr_open_loop.toml",
+            "three_rrr.urdf",
+            text.as_bytes(),
+        );
+        assert_rejected(
+            &ws.run("validate"),
+            "three_rrr.urdf",
+            position(&text, needle),
+            what,
+        );
     }
 }
 

@@ -382,8 +382,15 @@ fn validate_rejects_a_reversed_expectation_interval() {
         .unwrap();
     std::fs::remove_file(&path).unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
-    let line = edited.lines().position(|l| l.starts_with("final_range")).unwrap() + 1;
+    let line = edited
+        .lines()
+        .position(|l| l.starts_with("final_range"))
+        .unwrap()
+        + 1;
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains(&format!("{name}:{line}:")), "{stderr}");
-    assert!(stderr.contains("lo ≤ hi") && stderr.contains("help:"), "{stderr}");
+    assert!(
+        stderr.contains("lo ≤ hi") && stderr.contains("help:"),
+        "{stderr}"
+    );
 }

@@ -108,9 +108,9 @@ fn judge(e: Error, design_ok: bool) -> Outcome {
         Error::Input { message, .. } if message.starts_with("malformed URDF: ") => {
             Outcome::Finding(format!("passed the pre-check, rejected by urdf-rs: {e}"))
         }
-        Error::Input {
-            location, help, ..
-        } if location.line.is_some() && help.is_some() => Outcome::Rejected(kind_of(&e)),
+        Error::Input { location, help, .. } if location.line.is_some() && help.is_some() => {
+            Outcome::Rejected(kind_of(&e))
+        }
         Error::Design { .. } if design_ok => Outcome::Rejected(format!("design: {}", kind_of(&e))),
         _ => Outcome::Finding(format!("error without a line or help: {e}")),
     }
@@ -144,13 +144,23 @@ fn kind_of(e: &Error) -> String {
 
 /// Values that break numbers.
 const NUMBERS: [&str; 16] = [
-    "nan", "NaN", "inf", "-inf", "1e308", "-1e308", "1e400", "-0", "0", "1e-320", "", "abc",
-    "1e7", "-1", "0x10", "1 2",
+    "nan", "NaN", "inf", "-inf", "1e308", "-1e308", "1e400", "-0", "0", "1e-320", "", "abc", "1e7",
+    "-1", "0x10", "1 2",
 ];
 /// Tags to rename or wrap with.
 const TAGS: [&str; 12] = [
-    "robot", "robo", "link", "joint", "origin", "inertial", "geometry", "parent", "child",
-    "loop_closure", "x:link", "a",
+    "robot",
+    "robo",
+    "link",
+    "joint",
+    "origin",
+    "inertial",
+    "geometry",
+    "parent",
+    "child",
+    "loop_closure",
+    "x:link",
+    "a",
 ];
 
 /// Element ranges and attribute (name, whole range, value range) of `text`, if it parses.
@@ -197,17 +207,35 @@ fn structural(rng: &mut ChaCha8Rng, bytes: &mut Vec<u8>, s: &Shape, pick: u32) {
         1 => drop(bytes.splice(range.end..range.end, piece)),
         2 => {
             let t = TAGS[rng.random_range(0..TAGS.len())];
-            let wrapped = [format!("<{t}>").as_bytes(), &piece, format!("</{t}>").as_bytes()].concat();
+            let wrapped = [
+                format!("<{t}>").as_bytes(),
+                &piece,
+                format!("</{t}>").as_bytes(),
+            ]
+            .concat();
             drop(bytes.splice(range, wrapped));
         }
         3 => {
-            let k = if rng.random_range(0..200) == 0 { 100_000 } else { rng.random_range(1..100) };
-            let wrapped = ["<a>".repeat(k).as_bytes(), &piece, "</a>".repeat(k).as_bytes()].concat();
+            let k = if rng.random_range(0..200) == 0 {
+                100_000
+            } else {
+                rng.random_range(1..100)
+            };
+            let wrapped = [
+                "<a>".repeat(k).as_bytes(),
+                &piece,
+                "</a>".repeat(k).as_bytes(),
+            ]
+            .concat();
             drop(bytes.splice(range, wrapped));
         }
         4 => {
             // Another element's name, link or joint reference.
-            let names: Vec<_> = s.attrs.iter().filter(|a| matches!(a.0.as_str(), "name" | "link" | "joint")).collect();
+            let names: Vec<_> = s
+                .attrs
+                .iter()
+                .filter(|a| matches!(a.0.as_str(), "name" | "link" | "joint"))
+                .collect();
             if let Some(other) = names.get(rng.random_range(0..names.len().max(1))) {
                 let v = bytes[other.2.clone()].to_vec();
                 drop(bytes.splice(value, v));
@@ -235,7 +263,10 @@ fn structural(rng: &mut ChaCha8Rng, bytes: &mut Vec<u8>, s: &Shape, pick: u32) {
         _ => {
             // A random finite or huge number, or a swapped value.
             let v = match rng.random_range(0..3) {
-                0 => format!("{}", rng.random::<f64>() * 10f64.powi(rng.random_range(-12..12))),
+                0 => format!(
+                    "{}",
+                    rng.random::<f64>() * 10f64.powi(rng.random_range(-12..12))
+                ),
                 1 => format!("-{}e{}", rng.random_range(1..10), rng.random_range(0..400)),
                 _ => aname.to_string(),
             };
@@ -250,8 +281,14 @@ fn raw(rng: &mut ChaCha8Rng, bytes: &mut Vec<u8>) {
     match rng.random_range(0..3) {
         0 => bytes.truncate(at),
         1 => {
-            const SPECIAL: [u8; 12] = [b'<', b'>', b'&', b'"', b'\'', b'/', b'=', 0xff, 0xc3, b'\n', 0, b'!'];
-            let b = if rng.random() { SPECIAL[rng.random_range(0..SPECIAL.len())] } else { rng.random() };
+            const SPECIAL: [u8; 12] = [
+                b'<', b'>', b'&', b'"', b'\'', b'/', b'=', 0xff, 0xc3, b'\n', 0, b'!',
+            ];
+            let b = if rng.random() {
+                SPECIAL[rng.random_range(0..SPECIAL.len())]
+            } else {
+                rng.random()
+            };
             bytes.insert(at, b);
         }
         _ => {
@@ -270,7 +307,12 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|x| x == "urdf"))
-        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
         .collect();
     out.sort();
     out
@@ -297,7 +339,10 @@ fn env_u64(name: &str) -> Option<u64> {
 fn keep(bytes: &[u8], case: u64, seed: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fuzz_urdf");
     std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(format!("{}-case{case}.urdf", seed.trim_end_matches(".urdf")));
+    let path = dir.join(format!(
+        "{}-case{case}.urdf",
+        seed.trim_end_matches(".urdf")
+    ));
     std::fs::write(&path, bytes).unwrap();
     path
 }
@@ -310,7 +355,8 @@ fn mutated_urdfs_never_panic_hang_or_fail_without_a_line() {
     let seeds = seeds();
     let dir = scenario_dir();
     let start = Instant::now();
-    let (mut accepted, mut rejected, mut findings) = (0u64, std::collections::BTreeMap::new(), Vec::new());
+    let (mut accepted, mut rejected, mut findings) =
+        (0u64, std::collections::BTreeMap::new(), Vec::new());
     let mut case = 0u64;
     while match secs {
         Some(s) => start.elapsed().as_secs() < s,
@@ -329,7 +375,10 @@ fn mutated_urdfs_never_panic_hang_or_fail_without_a_line() {
             Outcome::Rejected(kind) => *rejected.entry(kind).or_insert(0u64) += 1,
             Outcome::Finding(why) => {
                 let path = keep(&bytes, case, name);
-                eprintln!("finding (seed {base}, case {case}, from {name}): {why}\n  kept as {}", path.display());
+                eprintln!(
+                    "finding (seed {base}, case {case}, from {name}): {why}\n  kept as {}",
+                    path.display()
+                );
                 findings.push(why);
             }
         }
@@ -346,9 +395,16 @@ fn mutated_urdfs_never_panic_hang_or_fail_without_a_line() {
     for (kind, n) in &kinds {
         eprintln!("  {n:>7}  {kind}");
     }
-    assert!(findings.is_empty(), "{} findings: {findings:#?}", findings.len());
+    assert!(
+        findings.is_empty(),
+        "{} findings: {findings:#?}",
+        findings.len()
+    );
     // The mutator must reach both sides of the checks, or it tests nothing.
-    assert!(accepted > 0 && total > 0, "accepted {accepted}, rejected {total}");
+    assert!(
+        accepted > 0 && total > 0,
+        "accepted {accepted}, rejected {total}"
+    );
 }
 
 /// Every kept input (a former crash, hang or unlocated error) replays under the same property.
@@ -360,7 +416,11 @@ fn regressions_replay_cleanly() {
     for entry in std::fs::read_dir(&folder).unwrap() {
         let path = entry.unwrap().path();
         let bytes = std::fs::read(&path).unwrap();
-        let with_scenario = path.file_name().unwrap().to_string_lossy().contains("cart_pendulum");
+        let with_scenario = path
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .contains("cart_pendulum");
         match run_case(bytes, with_scenario, dir.path().to_path_buf()) {
             Outcome::Finding(why) => panic!("{}: {why}", path.display()),
             Outcome::Accepted | Outcome::Rejected(_) => n += 1,

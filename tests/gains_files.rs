@@ -19,7 +19,10 @@ fn workspace(scenario: &str, edits: &[(&str, &str)], gains: &str) -> tempfile::T
     .unwrap();
     let mut text = std::fs::read_to_string(repo.join("scenarios").join(scenario)).unwrap();
     for (from, to) in edits {
-        assert!(text.contains(from), "edit `{from}` does not match {scenario}");
+        assert!(
+            text.contains(from),
+            "edit `{from}` does not match {scenario}"
+        );
         text = text.replacen(from, to, 1);
     }
     std::fs::write(dir.path().join("scenarios/s.toml"), text).unwrap();
@@ -34,7 +37,10 @@ fn validate(dir: &Path) -> (Option<i32>, String) {
         .current_dir(dir)
         .output()
         .unwrap();
-    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 /// Line of the first line of the edited scenario that starts with `prefix`.
@@ -48,7 +54,10 @@ fn assert_located(dir: &Path, prefix: &str, message: &str) {
     assert_eq!(code, Some(2), "{stderr}");
     let at = format!("scenarios/s.toml:{}:", line_of(dir, prefix));
     assert!(stderr.contains(&at), "expected {at} in: {stderr}");
-    assert!(stderr.contains(message), "expected `{message}` in: {stderr}");
+    assert!(
+        stderr.contains(message),
+        "expected `{message}` in: {stderr}"
+    );
     assert!(stderr.contains("help:"), "{stderr}");
 }
 
@@ -56,10 +65,14 @@ const ONE_ROW: &str = "[[-1.0, -26.5, -75.5, -13.7]]";
 
 #[test]
 fn a_pdc_gains_file_one_rule_short_is_rejected() {
-    let gains = format!("method = \"hinf\"\nconvention = \"u = -K x\"\ngains = [{ONE_ROW}, {ONE_ROW}]\n");
+    let gains =
+        format!("method = \"hinf\"\nconvention = \"u = -K x\"\ngains = [{ONE_ROW}, {ONE_ROW}]\n");
     let dir = workspace(
         "cart_pendulum_pdc_own.toml",
-        &[("gains = \"gains/cart_pendulum_pdc_hinf.toml\"", "gains = \"gains/g.toml\"")],
+        &[(
+            "gains = \"gains/cart_pendulum_pdc_hinf.toml\"",
+            "gains = \"gains/g.toml\"",
+        )],
         &gains,
     );
     assert_located(dir.path(), "memberships", "3 memberships for 2 gains");
@@ -72,7 +85,10 @@ fn a_pdc_gain_of_the_wrong_shape_is_rejected() {
     );
     let dir = workspace(
         "cart_pendulum_pdc_own.toml",
-        &[("gains = \"gains/cart_pendulum_pdc_hinf.toml\"", "gains = \"gains/g.toml\"")],
+        &[(
+            "gains = \"gains/cart_pendulum_pdc_hinf.toml\"",
+            "gains = \"gains/g.toml\"",
+        )],
         &gains,
     );
     assert_located(
@@ -84,10 +100,15 @@ fn a_pdc_gain_of_the_wrong_shape_is_rejected() {
 
 #[test]
 fn a_state_feedback_file_with_several_gains_is_rejected() {
-    let gains = format!("method = \"hinf\"\nconvention = \"u = -K x\"\ngains = [{ONE_ROW}, {ONE_ROW}, {ONE_ROW}]\n");
+    let gains = format!(
+        "method = \"hinf\"\nconvention = \"u = -K x\"\ngains = [{ONE_ROW}, {ONE_ROW}, {ONE_ROW}]\n"
+    );
     let dir = workspace(
         "cart_pendulum_state_feedback.toml",
-        &[("gains = \"gains/cart_pendulum_region.toml\"", "gains = \"gains/g.toml\"")],
+        &[(
+            "gains = \"gains/cart_pendulum_region.toml\"",
+            "gains = \"gains/g.toml\"",
+        )],
         &gains,
     );
     assert_located(dir.path(), "gains", "holds 3 gains (one per T-S rule)");
@@ -97,7 +118,10 @@ fn a_state_feedback_file_with_several_gains_is_rejected() {
 fn inline_gains_of_the_wrong_shape_or_ragged_are_rejected() {
     let dir = workspace(
         "cart_pendulum_state_feedback.toml",
-        &[("gains = \"gains/cart_pendulum_region.toml\"", "k = [[1.0, 2.0, 3.0]]")],
+        &[(
+            "gains = \"gains/cart_pendulum_region.toml\"",
+            "k = [[1.0, 2.0, 3.0]]",
+        )],
         "",
     );
     assert_located(
@@ -107,8 +131,15 @@ fn inline_gains_of_the_wrong_shape_or_ragged_are_rejected() {
     );
     let dir = workspace(
         "cart_pendulum_state_feedback.toml",
-        &[("gains = \"gains/cart_pendulum_region.toml\"", "k = [[1.0, 2.0, 3.0, 4.0], [1.0]]")],
+        &[(
+            "gains = \"gains/cart_pendulum_region.toml\"",
+            "k = [[1.0, 2.0, 3.0, 4.0], [1.0]]",
+        )],
         "",
     );
-    assert_located(dir.path(), "k = ", "controller.k has rows of different lengths");
+    assert_located(
+        dir.path(),
+        "k = ",
+        "controller.k has rows of different lengths",
+    );
 }

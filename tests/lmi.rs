@@ -289,7 +289,6 @@ fn h2_state_feedback_is_the_lqr_and_achieves_its_bound() {
     assert!(rel < 1e-2, "H2 gain {} vs LQR {}", d.gains[0], lqr.k);
 }
 
-
 /// Poles of the designed loop lie in the intersection Re s < −1 ∩ sector 60° ∩ |s + 4| < 8, for
 /// every vertex of a common-gain design (a real guarantee for each vertex).
 #[test]
@@ -491,18 +490,30 @@ fn each_failure_is_its_own_error() {
     let x = p.scalar();
     p.positive("x ≥ 1", Expr::from(x).sub(&Expr::constant(one(1.0))), 0.0);
     p.negative("x ≤ −1", Expr::from(x).add(&Expr::constant(one(1.0))), 0.0);
-    assert!(matches!(p.solve(), Err(LmiError::Infeasible { .. })), "{:?}", p.solve());
+    assert!(
+        matches!(p.solve(), Err(LmiError::Infeasible { .. })),
+        "{:?}",
+        p.solve()
+    );
     // min x with x ≤ 0 only: unbounded below.
     let mut p = Problem::new();
     let x = p.scalar();
     p.negative("x ≤ 0", Expr::from(x), 0.0);
     p.minimize(Expr::from(x));
-    assert!(matches!(p.solve(), Err(LmiError::Unbounded { .. })), "{:?}", p.solve());
+    assert!(
+        matches!(p.solve(), Err(LmiError::Unbounded { .. })),
+        "{:?}",
+        p.solve()
+    );
     // x = 0 pinned by an equality and the strict x ≻ 0 (margin 1e-3): infeasible, never a
     // solution at x ≈ 0.
     let mut p = Problem::new();
     let x = p.scalar();
     p.equal("x = 0", Expr::from(x), &one(0.0));
     p.positive("x ≻ 0", Expr::from(x), 1e-3);
-    assert!(matches!(p.solve(), Err(LmiError::Infeasible { .. })), "{:?}", p.solve());
+    assert!(
+        matches!(p.solve(), Err(LmiError::Infeasible { .. })),
+        "{:?}",
+        p.solve()
+    );
 }

@@ -72,7 +72,11 @@ fn indefinite_weights_are_rejected() {
     let err = care(&a, &b, &DMatrix::identity(2, 2), &DMatrix::zeros(1, 1)).unwrap_err();
     assert_eq!(err.message, "R is not positive definite");
     let err = care(&a, &b, &DMatrix::identity(3, 3), &DMatrix::identity(1, 1)).unwrap_err();
-    assert!(err.message.contains("the system needs Q 2×2"), "{}", err.message);
+    assert!(
+        err.message.contains("the system needs Q 2×2"),
+        "{}",
+        err.message
+    );
     let asym = DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.0, 1.0]);
     let err = care(&a, &b, &asym, &DMatrix::identity(1, 1)).unwrap_err();
     assert_eq!(err.message, "Q and R must be symmetric");

@@ -50,7 +50,10 @@ fn spec_lqr_equals_the_scenario_lqr() {
             let right = if i == p { ac[(l, j)] } else { 0.0 };
             left + right
         });
-        let x = kron.lu().solve(&DVector::from_column_slice(rhs.as_slice())).unwrap();
+        let x = kron
+            .lu()
+            .solve(&DVector::from_column_slice(rhs.as_slice()))
+            .unwrap();
         let x = DMatrix::from_column_slice(n, n, x.as_slice());
         k = b.transpose() * x;
     }
@@ -254,8 +257,14 @@ fn synth_with(design: &str, env: &[(&str, &str)]) -> (String, String) {
 #[test]
 fn synth_output_is_the_same_with_one_and_two_blas_threads() {
     let design = "scenarios/designs/cart_pendulum_pdc_ilmi.toml";
-    let one = synth_with(design, &[("OPENBLAS_NUM_THREADS", "1"), ("LOOPSIM_CACHE_DIR", "off")]);
-    let two = synth_with(design, &[("OPENBLAS_NUM_THREADS", "2"), ("LOOPSIM_CACHE_DIR", "off")]);
+    let one = synth_with(
+        design,
+        &[("OPENBLAS_NUM_THREADS", "1"), ("LOOPSIM_CACHE_DIR", "off")],
+    );
+    let two = synth_with(
+        design,
+        &[("OPENBLAS_NUM_THREADS", "2"), ("LOOPSIM_CACHE_DIR", "off")],
+    );
     assert_eq!(one, two);
 }
 

@@ -539,9 +539,19 @@ fn a_worst_case_sinusoid_comes_close_to_the_certified_gamma() {
             x = &a * &x + &sys.b1 * w;
         }
         let ratio = zz / ww;
-        assert!(ratio < gamma * gamma, "rule gain: {ratio} ≥ γ² = {}", gamma * gamma);
-        println!("ω = {peak_w:.4} rad/sample: Σzᵀz/Σw² = {ratio:.1}, γ² = {:.1}", gamma * gamma);
+        assert!(
+            ratio < gamma * gamma,
+            "rule gain: {ratio} ≥ γ² = {}",
+            gamma * gamma
+        );
+        println!(
+            "ω = {peak_w:.4} rad/sample: Σzᵀz/Σw² = {ratio:.1}, γ² = {:.1}",
+            gamma * gamma
+        );
         worst_share = worst_share.max(ratio / (gamma * gamma));
     }
-    assert!(worst_share > 0.5, "the worst sinusoid reaches only {worst_share} γ²");
+    assert!(
+        worst_share > 0.5,
+        "the worst sinusoid reaches only {worst_share} γ²"
+    );
 }

@@ -121,9 +121,11 @@ impl CartPendulum {
         let pole = desc.require_link(&pole_joint.child.link)?;
 
         let poses = desc.forward_kinematics(&Default::default());
-        let rail = (desc.pose_in(&poses, &cart_joint.parent.link)? * pose_of(&cart_joint.origin)).rotation
+        let rail = (desc.pose_in(&poses, &cart_joint.parent.link)? * pose_of(&cart_joint.origin))
+            .rotation
             * joint_axis(cart_joint);
-        let hinge_frame = desc.pose_in(&poses, &pole_joint.parent.link)? * pose_of(&pole_joint.origin);
+        let hinge_frame =
+            desc.pose_in(&poses, &pole_joint.parent.link)? * pose_of(&pole_joint.origin);
         let hinge = hinge_frame.rotation * joint_axis(pole_joint);
         let up = Vector3::z();
         if rail.dot(&up).abs() > AXIS_TOL {

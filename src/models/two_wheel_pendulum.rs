@@ -138,7 +138,11 @@ impl TwoWheelPendulum {
         }
         // The planar base's sliders move with the axle: their mass adds to the wheels'.
         for name in ["base_x", "base_z"] {
-            wheel_mass += desc.require_link(&joint(name).child.link)?.inertial.mass.value;
+            wheel_mass += desc
+                .require_link(&joint(name).child.link)?
+                .inertial
+                .mass
+                .value;
         }
         let carried: Vec<&str> = [
             "base_x",

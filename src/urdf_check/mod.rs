@@ -111,7 +111,10 @@ fn check_prefixes(at: &Locator, source: &str) -> Result<()> {
             names.push((end_at, source.get(end_at..).unwrap_or("")));
         }
         for a in n.attributes() {
-            names.push((a.range_qname().start, source.get(a.range_qname()).unwrap_or("")));
+            names.push((
+                a.range_qname().start,
+                source.get(a.range_qname()).unwrap_or(""),
+            ));
         }
         if let Some((pos, _)) = names.iter().find(|(_, name)| name.starts_with(':')) {
             return Err(Error::input(
@@ -157,7 +160,10 @@ pub(crate) fn is_tag(n: Node, tag: &str) -> bool {
 }
 
 /// The element children of `n` named `tag`.
-pub(crate) fn children<'a, 'i>(n: Node<'a, 'i>, tag: &'a str) -> impl Iterator<Item = Node<'a, 'i>> {
+pub(crate) fn children<'a, 'i>(
+    n: Node<'a, 'i>,
+    tag: &'a str,
+) -> impl Iterator<Item = Node<'a, 'i>> {
     n.children().filter(move |c| is_tag(*c, tag))
 }
 

@@ -131,7 +131,12 @@ fn attrs(k: Kind) -> Vec<Attr> {
             opt("soft_lower_limit", 1, LENGTH, "m or rad"),
             opt("soft_upper_limit", 1, LENGTH, "m or rad"),
             opt("k_position", 1, Rule::NonNegative(RATE_MAX), "1/s"),
-            req("k_velocity", 1, Rule::NonNegative(FORCE_MAX), "N·s/m or N·m·s/rad"),
+            req(
+                "k_velocity",
+                1,
+                Rule::NonNegative(FORCE_MAX),
+                "N·s/m or N·m·s/rad",
+            ),
         ],
         LoopParent | LoopChild => vec![req("xyz", 3, LENGTH, "m")],
         _ => vec![],
@@ -177,7 +182,9 @@ fn check_attr(at: &Locator, n: Node, a: &Attr) -> Result<()> {
     let tokens: Vec<&str> = text.split_whitespace().collect();
     let mut values = Vec::with_capacity(tokens.len());
     for t in &tokens {
-        let v: f64 = t.parse().map_err(|_| bad(format!("`{t}` is not a number")))?;
+        let v: f64 = t
+            .parse()
+            .map_err(|_| bad(format!("`{t}` is not a number")))?;
         if !v.is_finite() {
             return Err(bad(format!("`{t}` is not a finite number")));
         }

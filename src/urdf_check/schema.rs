@@ -169,7 +169,7 @@ fn check_text(at: &Locator, n: Node, k: Kind) -> Result<()> {
                     at.node(n),
                     format!("{whose} has no `{attr}` attribute"),
                     format!("add {attr}=\"…\" to the <{tag}> element"),
-                ))
+                ));
             }
             Some(v) if !may_be_empty && v.trim().is_empty() => {
                 return Err(Error::input(
@@ -226,15 +226,28 @@ fn check_children(at: &Locator, n: Node, k: Kind) -> Result<()> {
     }
     if k == Kind::Geometry {
         // urdf-rs reads the geometry as one enum value: any text or second element breaks it.
-        if let Some(t) = n.children().find(|c| c.is_text() && !c.text().unwrap_or("").trim().is_empty()) {
+        if let Some(t) = n
+            .children()
+            .find(|c| c.is_text() && !c.text().unwrap_or("").trim().is_empty())
+        {
             return Err(Error::input(
                 at.node(t),
-                format!("<geometry> of {} holds the text {:?}", owner(n), t.text().unwrap_or("").trim()),
-                format!("a <geometry> holds exactly one of <{}> and no text", SHAPES.join(">, <")),
+                format!(
+                    "<geometry> of {} holds the text {:?}",
+                    owner(n),
+                    t.text().unwrap_or("").trim()
+                ),
+                format!(
+                    "a <geometry> holds exactly one of <{}> and no text",
+                    SHAPES.join(">, <")
+                ),
             ));
         }
         let shapes: Vec<Node> = n.children().filter(|c| c.is_element()).collect();
-        if let Some(other) = shapes.iter().find(|c| !SHAPES.iter().any(|s| is_tag(**c, s))) {
+        if let Some(other) = shapes
+            .iter()
+            .find(|c| !SHAPES.iter().any(|s| is_tag(**c, s)))
+        {
             return Err(Error::input(
                 at.node(*other),
                 format!(
@@ -242,7 +255,10 @@ fn check_children(at: &Locator, n: Node, k: Kind) -> Result<()> {
                     owner(n),
                     other.tag_name().name()
                 ),
-                format!("a <geometry> holds exactly one of <{}>", SHAPES.join(">, <")),
+                format!(
+                    "a <geometry> holds exactly one of <{}>",
+                    SHAPES.join(">, <")
+                ),
             ));
         }
         if shapes.len() != 1 {
@@ -253,7 +269,10 @@ fn check_children(at: &Locator, n: Node, k: Kind) -> Result<()> {
                     owner(n),
                     shapes.len()
                 ),
-                format!("give each <geometry> exactly one of <{}>", SHAPES.join(">, <")),
+                format!(
+                    "give each <geometry> exactly one of <{}>",
+                    SHAPES.join(">, <")
+                ),
             ));
         }
     }

@@ -90,7 +90,10 @@ fn parents<'j, 'a, 'i>(
             if !links.contains_key(name) {
                 return Err(Error::input(
                     at.attr(end, "link"),
-                    format!("joint `{}` refers to a link `{name}` that does not exist", j.name),
+                    format!(
+                        "joint `{}` refers to a link `{name}` that does not exist",
+                        j.name
+                    ),
                     "add the <link> or correct the joint's <parent>/<child> link=\"…\"",
                 ));
             }
@@ -172,8 +175,10 @@ fn check_reachable(
             }
         }
     }
-    let mut unreached: Vec<(&&str, &Node)> =
-        links.iter().filter(|(n, _)| !reached.contains(**n)).collect();
+    let mut unreached: Vec<(&&str, &Node)> = links
+        .iter()
+        .filter(|(n, _)| !reached.contains(**n))
+        .collect();
     unreached.sort_by_key(|(_, n)| n.range().start);
     match unreached.first() {
         Some((name, _)) => Err(cycle_error(at, parent_of, name)),

@@ -47,7 +47,12 @@ impl Key {
     }
 
     fn file(self, dir: &Path) -> PathBuf {
-        let hex: String = self.0.finalize().iter().map(|b| format!("{b:02x}")).collect();
+        let hex: String = self
+            .0
+            .finalize()
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
         dir.join(format!("{hex}.lmi"))
     }
 }

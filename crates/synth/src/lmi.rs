@@ -661,7 +661,13 @@ impl Problem {
         }
         // ½ xᵀ P x with P = 2ρ I: the proximal term ρ‖x‖² (clarabel takes the upper triangle).
         let p = if rho > 0.0 {
-            CscMatrix::new(n, n, (0..=n).collect(), (0..n).collect(), vec![2.0 * rho; n])
+            CscMatrix::new(
+                n,
+                n,
+                (0..=n).collect(),
+                (0..n).collect(),
+                vec![2.0 * rho; n],
+            )
         } else {
             CscMatrix::zeros((n, n))
         };
@@ -814,7 +820,11 @@ fn cache_key(
     settings: &DefaultSettings<f64>,
 ) -> cache::Key {
     let mut key = cache::Key::default();
-    key.text(concat!("loopsim lmi ", env!("CARGO_PKG_VERSION"), " clarabel 0.11"));
+    key.text(concat!(
+        "loopsim lmi ",
+        env!("CARGO_PKG_VERSION"),
+        " clarabel 0.11"
+    ));
     for m in [a, p] {
         key.ints(&[m.m, m.n]);
         key.ints(&m.colptr);
