@@ -55,15 +55,8 @@ fn loopsim(args: &[&str], cwd: &Path) -> Outcome {
 /// A temp dir laid out as the repo (urdf/, scenarios/gains/) with the bundled scenario `name`
 /// edited (each edit must match) written as scenarios/s.toml; returns the dir and the text.
 fn workspace(name: &str, edits: &[(&str, &str)]) -> (tempfile::TempDir, String) {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = common::repo_copy();
     let repo = common::repo();
-    for sub in ["urdf", "scenarios/gains"] {
-        std::fs::create_dir_all(dir.path().join(sub)).unwrap();
-        for e in std::fs::read_dir(repo.join(sub)).unwrap() {
-            let e = e.unwrap();
-            std::fs::copy(e.path(), dir.path().join(sub).join(e.file_name())).unwrap();
-        }
-    }
     let mut s = std::fs::read_to_string(repo.join("scenarios").join(name)).unwrap();
     for (a, b) in edits {
         assert!(s.contains(a), "edit `{a}` does not match {name}");

@@ -115,16 +115,7 @@ fn corpus() -> Vec<(String, String)> {
 
 /// A temp dir laid out as the repo (urdf/, scenarios/gains/) for mutated scenarios.
 fn workspace() -> tempfile::TempDir {
-    let dir = tempfile::tempdir().unwrap();
-    let repo = common::repo();
-    for sub in ["urdf", "scenarios/gains"] {
-        std::fs::create_dir_all(dir.path().join(sub)).unwrap();
-        for e in std::fs::read_dir(repo.join(sub)).unwrap() {
-            let e = e.unwrap();
-            std::fs::copy(e.path(), dir.path().join(sub).join(e.file_name())).unwrap();
-        }
-    }
-    dir
+    common::repo_copy()
 }
 
 /// One step of a path into a TOML document.

@@ -8,15 +8,8 @@ use std::process::Command;
 
 /// A temporary copy of a bundled scenario (edited) beside the URDF and a gains file (given text).
 fn workspace(scenario: &str, edits: &[(&str, &str)], gains: &str) -> tempfile::TempDir {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = common::repo_copy();
     let repo = common::repo();
-    std::fs::create_dir_all(dir.path().join("urdf")).unwrap();
-    std::fs::create_dir_all(dir.path().join("scenarios/gains")).unwrap();
-    std::fs::copy(
-        repo.join("urdf/cart_pendulum.urdf"),
-        dir.path().join("urdf/cart_pendulum.urdf"),
-    )
-    .unwrap();
     let mut text = std::fs::read_to_string(repo.join("scenarios").join(scenario)).unwrap();
     for (from, to) in edits {
         assert!(

@@ -49,3 +49,17 @@ pub fn build_error(name: &str, from: &str, to: &str) -> String {
         .unwrap_err()
         .to_string()
 }
+
+/// A temp dir laid out as the repo for edited scenarios: copies of `urdf/` and
+/// `scenarios/gains/`, so that a scenario written to `scenarios/` finds what it names.
+pub fn repo_copy() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    for sub in ["urdf", "scenarios/gains"] {
+        std::fs::create_dir_all(dir.path().join(sub)).unwrap();
+        for e in std::fs::read_dir(repo().join(sub)).unwrap() {
+            let e = e.unwrap();
+            std::fs::copy(e.path(), dir.path().join(sub).join(e.file_name())).unwrap();
+        }
+    }
+    dir
+}
