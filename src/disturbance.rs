@@ -326,10 +326,16 @@ impl Disturbance {
     /// The generalized-force vector (one entry per layout joint) at step `k`.
     pub fn forces(&self, k: usize, n_joints: usize) -> Vec<f64> {
         let mut q = vec![0.0; n_joints];
+        self.forces_into(k, &mut q);
+        q
+    }
+
+    /// [`Self::forces`] into a buffer of one entry per joint (no allocation).
+    pub fn forces_into(&self, k: usize, q: &mut [f64]) {
+        q.fill(0.0);
         if let Channel::Joint(j) = self.channel {
             q[j] = self.values.get(k).copied().unwrap_or(0.0);
         }
-        q
     }
 
     /// The state jump E·v(k) due at step `k` (at the start of each hold period), if any.

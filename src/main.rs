@@ -22,14 +22,22 @@ enum Command {
         /// The scenario file (TOML).
         scenario: PathBuf,
         /// Where to save the recording (.rrd); overrides the scenario's [recording] path.
+        /// `none`: save nothing.
         #[arg(long, value_name = "FILE.rrd")]
         out: Option<PathBuf>,
-        /// Stream to a running rerun viewer (default URL: the stock viewer's local address).
+        /// Stream to a running rerun viewer while the run goes (default URL: the stock
+        /// viewer's local address).
         #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = loopsim::record::DEFAULT_VIEWER_URL)]
         connect: Option<String>,
-        /// With --connect: do not also save the scenario's [recording] file.
-        #[arg(long, requires = "connect")]
+        /// Do not save the scenario's [recording] file (with --connect: only stream; alone: no
+        /// recording at all, for pure throughput).
+        #[arg(long, conflicts_with = "out")]
         no_save: bool,
+        /// Pace the run at FACTOR × wall-clock time (1 = real time; 0.5 = half speed), for
+        /// watching it live with --connect. Pacing changes no number.
+        #[arg(long, value_name = "FACTOR", num_args = 0..=1, default_missing_value = "1",
+              value_parser = parse_realtime)]
+        realtime: Option<f64>,
     },
     /// Solve a controller/estimator design problem (LQR, H∞, H2, pole regions, PDC, Kalman).
     Synth {
@@ -423,7 +431,8 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             out,
             connect,
             no_save,
-        } => cmd_run(&scenario, out, connect.as_deref(), no_save),
+            realtime,
+        } => cmd_run(&scenario, out, connect.as_deref(), no_save, realtime),
         Command::Reproduce { paper, options } => cmd_reproduce(paper, &options),
         Command::Study(o) => cmd_deprecated("study", Paper::TwoWheel, &o),
         Command::Drive(o) => cmd_deprecated("drive", Paper::Motor, &o),
@@ -460,14 +469,21 @@ fn cmd_run(
     out: Option<PathBuf>,
     connect: Option<&str>,
     no_save: bool,
+    realtime: Option<f64>,
 ) -> loopsim::Result<ExitCode> {
     let s = Scenario::load(scenario)?;
-    let file = if no_save {
+    let file = if no_save || out.as_deref() == Some(Path::new("none")) {
         None
     } else {
         out.or_else(|| s.file.recording.path.clone())
     };
-    let report = loopsim::runner::run_with_outputs(&s, file.as_deref(), connect)?;
+    let outputs = loopsim::runner::RunOutputs {
+        recording: file.as_deref(),
+        viewer: connect,
+        keep_traces: false,
+        realtime,
+    };
+    let report = loopsim::runner::run(&s, &outputs)?;
     print!("{}", report.summary());
     for w in &report.warnings {
         eprintln!("warning: {w}");
@@ -481,6 +497,16 @@ fn cmd_run(
         return Ok(ExitCode::from(1));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A `--realtime` factor: a finite number > 0.
+fn parse_realtime(text: &str) -> std::result::Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(f) if f.is_finite() && f > 0.0 => Ok(f),
+        _ => Err(format!(
+            "`{text}` is not a pace factor; give a number > 0 (1 = real time, 2 = twice as fast)"
+        )),
+    }
 }
 
 /// `loopsim synth`: solves a design spec and writes its gains file.

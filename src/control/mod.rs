@@ -26,6 +26,12 @@ pub trait Controller: Send + Sync {
     /// The control input for the state `x` measured at time `t_s`.
     fn update(&mut self, t_s: f64, x: &DVector<f64>) -> DVector<f64>;
 
+    /// [`Self::update`] into `u` (the loop's entry point; overridden by laws that can compute
+    /// without allocating).
+    fn update_into(&mut self, t_s: f64, x: &DVector<f64>, u: &mut DVector<f64>) {
+        u.copy_from(&self.update(t_s, x));
+    }
+
     /// A fresh copy, so that each plant runs its own closed loop.
     fn clone_box(&self) -> Box<dyn Controller>;
 

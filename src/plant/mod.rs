@@ -51,6 +51,21 @@ pub trait Plant: Send {
     /// per [`Layout::joints`] entry) held over it.
     fn step_forced(&mut self, u: &DVector<f64>, q: &[f64]) -> DVector<f64>;
 
+    /// [`Self::step`] (or [`Self::step_forced`] with `forces`), writing what was applied into
+    /// `applied`: the loop's entry point. Plants override it to step without allocating.
+    fn step_into(&mut self, u: &DVector<f64>, forces: Option<&[f64]>, applied: &mut DVector<f64>) {
+        let a = match forces {
+            Some(q) => self.step_forced(u, q),
+            None => self.step(u),
+        };
+        applied.copy_from(&a);
+    }
+
+    /// [`Self::state`] into a vector of the state's size (overridden to avoid the allocation).
+    fn state_into(&self, x: &mut DVector<f64>) {
+        x.copy_from(&self.state());
+    }
+
     /// Adds `dx` to the state (a model-only disturbance such as the affine T-S pendulum
     /// paper's E v(k)); plants with no such notion refuse with the reason.
     fn jump_state(&mut self, dx: &DVector<f64>) -> Result<(), String> {
@@ -66,6 +81,17 @@ pub trait Plant: Send {
         Vec::new()
     }
 
-    /// World poses of the URDF links, for the 3-D scene.
+    /// World poses of the URDF links, for the 3-D scene, sorted by link name.
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)>;
+
+    /// The links [`Self::link_poses_into`] writes, in its order (asked once per run).
+    fn link_names(&self) -> Vec<String> {
+        self.link_poses().into_iter().map(|(n, _)| n).collect()
+    }
+
+    /// The poses of [`Self::link_poses`] without their names, into a reused buffer.
+    fn link_poses_into(&self, out: &mut Vec<Isometry3<f64>>) {
+        out.clear();
+        out.extend(self.link_poses().into_iter().map(|(_, p)| p));
+    }
 }

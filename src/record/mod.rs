@@ -54,6 +54,9 @@ fn color(plant: PlantKind) -> rerun::Color {
 pub struct Recorder {
     file: Option<(RecordingStream, PathBuf)>,
     viewer: Option<(RecordingStream, String)>,
+    /// The first logging failure of each sink (reported when the run ends).
+    file_failure: Option<String>,
+    viewer_failure: Option<String>,
 }
 
 /// How long to wait for a live viewer to take the data before warning that it may be missing.
@@ -102,26 +105,92 @@ impl Recorder {
         Ok(())
     }
 
-    /// Logs `traces` (one per plant) to every sink and flushes them. Returns warnings (a viewer
-    /// that did not take the data in time); a failing file is an error.
-    pub fn write(
-        self,
+    /// Whether any sink is open (a run without one records nothing and computes no poses).
+    pub fn is_active(&self) -> bool {
+        self.file.is_some() || self.viewer.is_some()
+    }
+
+    /// The open sinks.
+    fn streams(&self) -> impl Iterator<Item = &RecordingStream> {
+        self.file
+            .iter()
+            .map(|(r, _)| r)
+            .chain(self.viewer.iter().map(|(r, _)| r))
+    }
+
+    /// Runs one logging step on every sink, keeping its first failure for [`Self::finish`].
+    fn each(&mut self, mut step: impl FnMut(&RecordingStream) -> LogResult) {
+        let mut failures = Vec::new();
+        for (i, rec) in self.streams().enumerate() {
+            if let Err(e) = step(rec) {
+                failures.push((i, e.to_string()));
+            }
+        }
+        for (i, e) in failures {
+            let slot = if i == 0 && self.file.is_some() {
+                &mut self.file_failure
+            } else {
+                &mut self.viewer_failure
+            };
+            slot.get_or_insert(e);
+        }
+    }
+
+    /// Logs what precedes the samples: the scenario text, the version, the layout and blueprint,
+    /// the view coordinates and each plant's shapes.
+    pub fn begin(
+        &mut self,
         scenario_text: &str,
         robot: &RobotDescription,
-        traces: &[Trace],
-    ) -> Result<Vec<String>> {
+        layout: &Layout,
+        plants: &[PlantKind],
+    ) {
+        self.each(|rec| log_header(rec, scenario_text, layout, robot, plants));
+    }
+
+    /// Logs one chunk of one plant's samples (poses and series).
+    pub fn chunk(&mut self, chunk: &Trace) {
+        self.each(|rec| {
+            log_link_poses(rec, chunk)?;
+            log_series(rec, chunk)
+        });
+    }
+
+    /// Logs the physics − analytic differences of two chunks that share their samples.
+    pub fn diff_chunk(&mut self, physics: &Trace, analytic: &Trace) {
+        self.each(|rec| log_diff(rec, physics, analytic));
+    }
+
+    /// Logs what a run leaves at its end: the planar paths and the divergences.
+    pub fn end(&mut self, paths: &[PathTracker], summaries: &[crate::metrics::PlantSummary]) {
+        self.each(|rec| {
+            for p in paths {
+                p.log(rec)?;
+            }
+            for s in summaries {
+                log_divergence(rec, s)?;
+            }
+            Ok(())
+        });
+    }
+
+    /// Flushes every sink. Returns warnings (a viewer that did not take the data in time); a
+    /// failing file is an error.
+    pub fn finish(self) -> Result<Vec<String>> {
         let mut warnings = Vec::new();
         if let Some((rec, path)) = &self.file {
-            log_all(rec, scenario_text, robot, traces).map_err(|e| rec_err(path, e))?;
+            if let Some(e) = &self.file_failure {
+                return Err(rec_err(path, e));
+            }
             rec.flush_blocking().map_err(|e| rec_err(path, e))?;
         }
         if let Some((rec, url)) = &self.viewer {
-            let sent = log_all(rec, scenario_text, robot, traces)
-                .map_err(|e| e.to_string())
-                .and_then(|_| {
-                    rec.flush_with_timeout(VIEWER_FLUSH)
-                        .map_err(|e| e.to_string())
-                });
+            let sent = match &self.viewer_failure {
+                Some(e) => Err(e.clone()),
+                None => rec
+                    .flush_with_timeout(VIEWER_FLUSH)
+                    .map_err(|e| e.to_string()),
+            };
             if let Err(e) = sent {
                 warnings.push(format!(
                     "no rerun viewer took the stream at {url} within {} s ({e}); start one with `rerun` (pip install rerun-sdk==0.36.3) and run again",
@@ -131,6 +200,41 @@ impl Recorder {
         }
         Ok(warnings)
     }
+
+    /// Logs whole `traces` (one per plant) to every sink and flushes them.
+    pub fn write(
+        mut self,
+        scenario_text: &str,
+        robot: &RobotDescription,
+        traces: &[Trace],
+    ) -> Result<Vec<String>> {
+        if let Some(t) = traces.first() {
+            let layout = Layout {
+                states: t.state_names.clone(),
+                inputs: t.input_names.clone(),
+            };
+            let plants: Vec<PlantKind> = traces.iter().map(|t| t.plant).collect();
+            self.begin(scenario_text, robot, &layout, &plants);
+        }
+        let mut paths = Vec::new();
+        for t in traces {
+            self.chunk(t);
+            let mut p = PathTracker::new(t.plant);
+            p.feed(t);
+            paths.push(p);
+        }
+        let physics = traces.iter().find(|t| t.plant == PlantKind::Physics);
+        let analytic = traces.iter().find(|t| t.plant == PlantKind::Analytic);
+        if let (Some(p), Some(a)) = (physics, analytic) {
+            self.diff_chunk(p, a);
+        }
+        let summaries: Vec<_> = traces
+            .iter()
+            .map(crate::metrics::PlantSummary::of)
+            .collect();
+        self.end(&paths, &summaries);
+        self.finish()
+    }
 }
 
 /// The stock viewer's default gRPC proxy address.
@@ -139,22 +243,18 @@ pub const DEFAULT_VIEWER_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
 /// What the logging steps return.
 type LogResult = std::result::Result<(), Box<dyn std::error::Error>>;
 
-/// A trace's link poses, one transform column per link (sorted by name).
+/// A trace's link poses, one transform column per link.
 fn log_link_poses(rec: &RecordingStream, trace: &Trace) -> LogResult {
+    if trace.poses.is_empty() {
+        return Ok(());
+    }
     let plant = trace.plant.name();
-    // Link poses, one column per link.
-    let mut links: Vec<&str> = trace
-        .poses
-        .first()
-        .map(|p| p.iter().map(|(n, _)| n.as_str()).collect())
-        .unwrap_or_default();
-    links.sort();
-    for (li, link) in links.iter().enumerate() {
+    for (li, link) in trace.link_names.iter().enumerate() {
         let translations: Vec<[f32; 3]> = trace
             .poses
             .iter()
             .map(|p| {
-                let t = p[li].1.translation.vector;
+                let t = p[li].translation.vector;
                 [t.x as f32, t.y as f32, t.z as f32]
             })
             .collect();
@@ -162,7 +262,7 @@ fn log_link_poses(rec: &RecordingStream, trace: &Trace) -> LogResult {
             .poses
             .iter()
             .map(|p| {
-                let q = p[li].1.rotation.into_inner();
+                let q = p[li].rotation.into_inner();
                 rerun::Quaternion::from_xyzw([q.i as f32, q.j as f32, q.k as f32, q.w as f32])
             })
             .collect();
@@ -181,48 +281,89 @@ fn log_link_poses(rec: &RecordingStream, trace: &Trace) -> LogResult {
     Ok(())
 }
 
-/// A planar robot's platform path (states x_p, y_p) and the desired one (x_d, y_d), drawn whole
-/// above the plane.
-fn log_paths(rec: &RecordingStream, trace: &Trace) -> LogResult {
-    let plant = trace.plant.name();
-    let column = |name: &str| {
-        trace
-            .state_names
-            .iter()
-            .position(|n| n == name)
-            .map(|i| &trace.states[i])
-            .or_else(|| {
-                trace
-                    .signals
-                    .iter()
-                    .find(|(n, _)| n == name)
-                    .map(|(_, v)| v)
-            })
-    };
-    for (x, y, path, rgb) in [
-        (
-            "x_p",
-            "y_p",
-            format!("world/{plant}/platform_path"),
-            color(trace.plant),
-        ),
-        (
-            "x_d",
-            "y_d",
-            "world/desired_path".to_string(),
-            rerun::Color::from_rgb(230, 160, 30),
-        ),
-    ] {
-        if let (Some(xs), Some(ys)) = (column(x), column(y)) {
-            let strip: Vec<[f32; 3]> = xs
-                .iter()
-                .zip(ys)
-                .map(|(x, y)| [*x as f32, *y as f32, 0.07])
-                .collect();
-            rec.log_static(path, &rerun::LineStrips3D::new([strip]).with_colors([rgb]))?;
+/// A planar robot's platform path (states x_p, y_p) and the desired one (x_d, y_d), collected
+/// while the run goes and drawn whole above the plane at its end. Memory stays bounded: past
+/// [`PathTracker::MAX_POINTS`] points every other one is dropped and the stride doubles.
+#[derive(Clone, Debug)]
+pub struct PathTracker {
+    plant: PlantKind,
+    actual: Vec<[f32; 3]>,
+    desired: Vec<[f32; 3]>,
+    stride: usize,
+    seen: usize,
+}
+
+impl PathTracker {
+    pub const MAX_POINTS: usize = 20_000;
+
+    pub fn new(plant: PlantKind) -> Self {
+        Self {
+            plant,
+            actual: Vec::new(),
+            desired: Vec::new(),
+            stride: 1,
+            seen: 0,
         }
     }
-    Ok(())
+
+    /// Adds a chunk's samples of x_p, y_p (states or signals) and x_d, y_d.
+    pub fn feed(&mut self, t: &Trace) {
+        let column = |name: &str| {
+            t.state_names
+                .iter()
+                .position(|n| n == name)
+                .map(|i| &t.states[i])
+                .or_else(|| t.signals.iter().find(|(n, _)| n == name).map(|(_, v)| v))
+        };
+        let (actual, desired) = (
+            column("x_p").zip(column("y_p")),
+            column("x_d").zip(column("y_d")),
+        );
+        if actual.is_none() && desired.is_none() {
+            return;
+        }
+        for k in 0..t.t_s.len() {
+            if self.seen.is_multiple_of(self.stride) {
+                if let Some((xs, ys)) = actual {
+                    self.actual.push([xs[k] as f32, ys[k] as f32, 0.07]);
+                }
+                if let Some((xs, ys)) = desired {
+                    self.desired.push([xs[k] as f32, ys[k] as f32, 0.07]);
+                }
+            }
+            self.seen += 1;
+            if self.actual.len().max(self.desired.len()) > Self::MAX_POINTS {
+                self.stride *= 2;
+                for v in [&mut self.actual, &mut self.desired] {
+                    *v = v.iter().step_by(2).copied().collect();
+                }
+            }
+        }
+    }
+
+    fn log(&self, rec: &RecordingStream) -> LogResult {
+        let plant = self.plant.name();
+        for (strip, path, rgb) in [
+            (
+                &self.actual,
+                format!("world/{plant}/platform_path"),
+                color(self.plant),
+            ),
+            (
+                &self.desired,
+                "world/desired_path".to_string(),
+                rerun::Color::from_rgb(230, 160, 30),
+            ),
+        ] {
+            if !strip.is_empty() {
+                rec.log_static(
+                    path,
+                    &rerun::LineStrips3D::new([strip.clone()]).with_colors([rgb]),
+                )?;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// A trace's time series: states, applied inputs and commands, the disturbance, and the
@@ -282,13 +423,14 @@ fn log_series(rec: &RecordingStream, trace: &Trace) -> LogResult {
     Ok(())
 }
 
-/// The whole recording: the scenario text, the layout and blueprint, every trace (shapes, poses,
-/// paths, series, divergence) and the physics − model differences.
-fn log_all(
+/// What precedes the samples: the scenario text, the version, the layout and blueprint, the
+/// view coordinates and the shapes of each plant.
+fn log_header(
     rec: &RecordingStream,
     scenario_text: &str,
+    layout: &Layout,
     robot: &RobotDescription,
-    traces: &[Trace],
+    plants: &[PlantKind],
 ) -> LogResult {
     rec.log_static(
         "meta/scenario",
@@ -298,56 +440,56 @@ fn log_all(
         "meta/loopsim",
         &rerun::TextDocument::new(format!("loopsim {}", env!("CARGO_PKG_VERSION"))),
     )?;
-    if let Some(t) = traces.first() {
-        let layout = Layout {
-            states: t.state_names.clone(),
-            inputs: t.input_names.clone(),
-        };
-        rec.log_static(
-            "meta/layout",
-            &rerun::TextDocument::new(toml::to_string(&layout)?),
-        )?;
-        let activation = rerun::blueprint::BlueprintActivation {
-            make_active: true,
-            make_default: true,
-        };
-        blueprint(&layout).send(rec, activation)?;
-    }
+    rec.log_static(
+        "meta/layout",
+        &rerun::TextDocument::new(toml::to_string(layout)?),
+    )?;
+    let activation = rerun::blueprint::BlueprintActivation {
+        make_active: true,
+        make_default: true,
+    };
+    blueprint(layout).send(rec, activation)?;
     rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
-
-    for trace in traces {
-        let plant = trace.plant.name();
-        log_shapes(rec, robot, trace.plant)?;
-        log_link_poses(rec, trace)?;
-        log_paths(rec, trace)?;
-        log_series(rec, trace)?;
-        if let Some(d) = &trace.divergence {
-            rec.set_duration_secs(TIMELINE, d.time_s);
-            rec.log(
-                "events",
-                &rerun::TextLog::new(format!(
-                    "{plant} diverged at t = {:.6} s: {}",
-                    d.time_s, d.reason
-                ))
-                .with_level(rerun::TextLogLevel::ERROR),
-            )?;
-        }
+    for plant in plants {
+        log_shapes(rec, robot, *plant)?;
     }
-    let physics = traces.iter().find(|t| t.plant == PlantKind::Physics);
-    let analytic = traces.iter().find(|t| t.plant == PlantKind::Analytic);
-    if let (Some(p), Some(a)) = (physics, analytic) {
-        let n = p.t_s.len().min(a.t_s.len());
-        for (i, name) in p.state_names.iter().enumerate() {
-            let diff = state_difference(p, a, i);
-            rec.send_columns(
-                format!("series/diff/state/{name}"),
-                [TimeColumn::new_duration_secs(
-                    TIMELINE,
-                    p.t_s[..n].iter().copied(),
-                )],
-                rerun::Scalars::new(diff).columns_of_unit_batches()?,
-            )?;
-        }
+    Ok(())
+}
+
+/// The physics − analytic difference per state over the samples two chunks share.
+fn log_diff(rec: &RecordingStream, p: &Trace, a: &Trace) -> LogResult {
+    let n = p.t_s.len().min(a.t_s.len());
+    if n == 0 {
+        return Ok(());
+    }
+    for (i, name) in p.state_names.iter().enumerate() {
+        let diff = state_difference(p, a, i);
+        rec.send_columns(
+            format!("series/diff/state/{name}"),
+            [TimeColumn::new_duration_secs(
+                TIMELINE,
+                p.t_s[..n].iter().copied(),
+            )],
+            rerun::Scalars::new(diff).columns_of_unit_batches()?,
+        )?;
+    }
+    Ok(())
+}
+
+/// A plant's divergence as an error event at its time.
+fn log_divergence(rec: &RecordingStream, s: &crate::metrics::PlantSummary) -> LogResult {
+    if let Some(d) = &s.divergence {
+        rec.set_duration_secs(TIMELINE, d.time_s);
+        rec.log(
+            "events",
+            &rerun::TextLog::new(format!(
+                "{} diverged at t = {:.6} s: {}",
+                s.plant.name(),
+                d.time_s,
+                d.reason
+            ))
+            .with_level(rerun::TextLogLevel::ERROR),
+        )?;
     }
     Ok(())
 }

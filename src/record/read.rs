@@ -221,7 +221,9 @@ impl RecordingContents {
                 states: values("state", &layout.states),
                 commands: values("command", &layout.inputs),
                 inputs: values("input", &layout.inputs),
+                link_names: Vec::new(),
                 poses: Vec::new(),
+                keep_poses: false,
                 divergence: None,
                 disturbance: self
                     .scalars

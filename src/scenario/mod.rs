@@ -340,6 +340,7 @@ impl Setup {
             actuator_delay_steps: self.actuator_delay_steps,
             noise: self.noise.clone(),
             noise_seed: self.noise_seed,
+            realtime: None,
         }
     }
 }

@@ -1,4 +1,12 @@
-//! Numbers computed from traces: physics-vs-model differences, peaks, final values.
+//! Numbers computed from traces: physics-vs-model differences, peaks, final values. The ones a
+//! run summary prints are computed incrementally ([`PlantSummary`], [`StateDiffs`]), so that a
+//! streamed run needs no buffered history; the whole-trace functions here use the same code.
+
+mod diff;
+mod summary;
+
+pub use diff::StateDiffs;
+pub use summary::{PlantSummary, SLIP_M_S};
 
 use crate::sim::Trace;
 
@@ -13,26 +21,9 @@ pub struct SeriesDiff {
 
 /// Per-state max |a − b| over the common samples (the traces must share the time grid).
 pub fn max_state_differences(a: &Trace, b: &Trace) -> Vec<SeriesDiff> {
-    let n = a.t_s.len().min(b.t_s.len());
-    a.state_names
-        .iter()
-        .enumerate()
-        .map(|(i, name)| {
-            let (mut max_abs, mut at_s) = (0.0_f64, 0.0);
-            for k in 0..n {
-                let d = (a.states[i][k] - b.states[i][k]).abs();
-                if d > max_abs || d.is_nan() {
-                    max_abs = d;
-                    at_s = a.t_s[k];
-                }
-            }
-            SeriesDiff {
-                name: name.clone(),
-                max_abs,
-                at_s,
-            }
-        })
-        .collect()
+    let mut diffs = StateDiffs::new(&a.state_names);
+    diffs.feed(a, b);
+    diffs.result()
 }
 
 /// The series a − b for state `i` over the common samples.
@@ -44,14 +35,7 @@ pub fn state_difference(a: &Trace, b: &Trace, i: usize) -> Vec<f64> {
 /// The disturbance attenuation of a run: ∫ xᵀx dt / ∫ d² dt over the recorded samples (S = I;
 /// state and disturbance in their SI units). None without a disturbance or with d ≡ 0.
 pub fn attenuation(t: &Trace) -> Option<f64> {
-    if t.disturbance.is_empty() {
-        return None;
-    }
-    let xx: f64 = (0..t.t_s.len())
-        .map(|k| t.states.iter().map(|s| s[k] * s[k]).sum::<f64>())
-        .sum();
-    let dd: f64 = t.disturbance.iter().map(|d| d * d).sum();
-    (dd > 0.0).then(|| xx / dd)
+    PlantSummary::of(t).attenuation()
 }
 
 /// The indices of Farooqui and Tiwari 2022 over a run's recorded samples: εe = √mean(e²) of one

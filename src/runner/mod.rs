@@ -1,10 +1,13 @@
 //! Runs a scenario: builds the plants, runs each in its own closed loop (in parallel threads;
-//! the results do not depend on the thread count), compares them and saves the recording.
+//! the results do not depend on the thread count), compares them and records them. Samples are
+//! streamed ([`stream`]): the recording and the summary grow while the run goes.
+
+mod stream;
 
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::metrics::{attenuation, max_state_differences, SeriesDiff};
+use crate::metrics::{PlantSummary, SeriesDiff};
 use crate::plant::analytic::AnalyticPlant;
 use crate::plant::physics::PhysicsSettings;
 use crate::plant::{Plant, PlantKind};
@@ -13,12 +16,18 @@ use crate::scenario::{Scenario, Setup};
 use crate::sensing::Sensing;
 use crate::sim::{run_loop, LoopOptions, Trace};
 
+pub use crate::metrics::SLIP_M_S;
+
 /// What a run produced.
 #[derive(Clone, Debug)]
 pub struct RunReport {
     pub name: String,
     pub controller: String,
     pub dt_s: f64,
+    /// Per plant, what its summary says (always there).
+    pub plants: Vec<PlantSummary>,
+    /// Per plant, the whole trace, when the run was asked to keep it
+    /// ([`RunOutputs::keep_traces`]; empty otherwise).
     pub traces: Vec<Trace>,
     /// Physics − analytic per state, when both ran.
     pub diffs: Option<Vec<SeriesDiff>>,
@@ -37,11 +46,11 @@ impl RunReport {
 
     /// Every plant's divergence, in plant order, each with its own time, step and reason.
     pub fn divergences(&self) -> Vec<Error> {
-        self.traces
+        self.plants
             .iter()
-            .filter_map(|t| {
-                t.divergence.as_ref().map(|d| Error::Diverged {
-                    plant: t.plant.name().into(),
+            .filter_map(|p| {
+                p.divergence.as_ref().map(|d| Error::Diverged {
+                    plant: p.plant.name().into(),
                     time_s: d.time_s,
                     step: d.step,
                     reason: d.reason.clone(),
@@ -57,24 +66,24 @@ impl RunReport {
     /// A short human-readable summary.
     pub fn summary(&self) -> String {
         let mut s = format!("scenario   {}\ncontroller {}\n", self.name, self.controller);
-        for t in &self.traces {
-            let end = t.t_s.last().copied().unwrap_or(0.0);
+        for p in &self.plants {
             s += &format!(
-                "{:<10} {} steps of {} s to t = {end:.3} s\n",
-                t.plant.name(),
-                t.steps,
-                self.dt_s
+                "{:<10} {} steps of {} s to t = {:.3} s\n",
+                p.plant.name(),
+                p.steps,
+                self.dt_s,
+                p.end_s
             );
-            s += &plant_metrics(t);
+            s += &p.text();
         }
         if let Some(diffs) = &self.diffs {
             s += &diff_metrics(diffs);
         }
-        for t in &self.traces {
-            if let Some(a) = attenuation(t) {
+        for p in &self.plants {
+            if let Some(a) = p.attenuation() {
                 s += &format!(
                     "attenuation ∫xᵀx dt / ∫d² dt on {}: {a:.4e}\n",
-                    t.plant.name()
+                    p.plant.name()
                 );
             }
         }
@@ -95,45 +104,8 @@ impl RunReport {
 
 /// The final state and peak input of one trace, as `run` and `inspect` print them.
 pub fn plant_metrics(t: &Trace) -> String {
-    let fin: Vec<String> = t
-        .state_names
-        .iter()
-        .zip(t.final_state())
-        .map(|(n, v)| format!("{n} = {v:.6}"))
-        .collect();
-    let peak: Vec<String> = t
-        .input_names
-        .iter()
-        .zip(t.peak_input())
-        .map(|(n, v)| format!("{n} {v:.4}"))
-        .collect();
-    let mut s = format!(
-        "           final: {}\n           peak |input|: {}\n",
-        fin.join(", "),
-        peak.join(", ")
-    );
-    if let Some(e) = crate::metrics::sensor_rms(t, "estimate_error") {
-        s += &format!("           tilt estimate error: RMS {e:.3e} rad\n");
-    }
-    if let Some((_, slip)) = t.plant_signals.iter().find(|(n, _)| n == "contact_slip") {
-        let (k, peak) =
-            slip.iter().enumerate().fold(
-                (0, 0.0),
-                |best, (k, v)| if *v > best.1 { (k, *v) } else { best },
-            );
-        let slipping = slip.iter().filter(|v| **v > SLIP_M_S).count();
-        s += &format!(
-            "           contact slip: peak {peak:.3e} m/s (at t = {:.3} s), above {SLIP_M_S} m/s in {:.1} % of samples\n",
-            t.t_s.get(k).copied().unwrap_or(0.0),
-            100.0 * slipping as f64 / slip.len().max(1) as f64
-        );
-    }
-    s
+    PlantSummary::of(t).text()
 }
-
-/// Contact speed above which a wheel counts as slipping, m/s (rapier's soft contacts creep at
-/// about 1e-4 m/s while rolling).
-pub const SLIP_M_S: f64 = 1e-3;
 
 /// The physics − analytic differences, as `run` and `inspect` print them.
 pub fn diff_metrics(diffs: &[SeriesDiff]) -> String {
@@ -147,48 +119,80 @@ pub fn diff_metrics(diffs: &[SeriesDiff]) -> String {
     s
 }
 
-/// Runs the scenario and saves the recording at `recording` (none if `None`).
+/// What a run writes and keeps besides its summary.
+#[derive(Clone, Debug, Default)]
+pub struct RunOutputs<'a> {
+    /// Save the recording here.
+    pub recording: Option<&'a Path>,
+    /// Stream the recording to a viewer at this gRPC proxy URL.
+    pub viewer: Option<&'a str>,
+    /// Keep every plant's whole trace in the report (for expectations and analyses; memory then
+    /// grows with the run).
+    pub keep_traces: bool,
+    /// Pace the run at this many simulated seconds per wall-clock second.
+    pub realtime: Option<f64>,
+}
+
+/// Runs the scenario and saves the recording at `recording` (none if `None`), keeping the traces.
 pub fn run_recording_to(scenario: &Scenario, recording: Option<&Path>) -> Result<RunReport> {
     run_with_outputs(scenario, recording, None)
 }
 
 /// Runs the scenario, saving to `recording` and streaming to the viewer at `viewer` (either,
-/// both or neither).
+/// both or neither), keeping the traces.
 pub fn run_with_outputs(
     scenario: &Scenario,
     recording: Option<&Path>,
     viewer: Option<&str>,
 ) -> Result<RunReport> {
+    run(
+        scenario,
+        &RunOutputs {
+            recording,
+            viewer,
+            keep_traces: true,
+            realtime: None,
+        },
+    )
+}
+
+/// Runs the scenario with the given outputs: the plants' samples stream to the recording and the
+/// summary while the run goes.
+pub fn run(scenario: &Scenario, outputs: &RunOutputs) -> Result<RunReport> {
     let setup = scenario.build()?;
-    if let Some(p) = recording {
+    if let Some(p) = outputs.recording {
         check_output_path(scenario, p)?;
     }
     let mut recorder = Recorder::default();
-    if let Some(p) = recording {
+    if let Some(p) = outputs.recording {
         recorder.add_file(p, &scenario.name())?;
     }
-    if let Some(url) = viewer {
+    if let Some(url) = outputs.viewer {
         recorder.add_viewer(url, &scenario.name())?;
     }
     let f = &scenario.file;
-    let opts = setup.loop_options(f);
-    let traces = run_scenario_plants(scenario, &setup, &opts)?;
-    let diffs = match (
-        traces.iter().find(|t| t.plant == PlantKind::Physics),
-        traces.iter().find(|t| t.plant == PlantKind::Analytic),
-    ) {
-        (Some(p), Some(a)) => Some(max_state_differences(p, a)),
-        _ => None,
-    };
-    let warnings = recorder.write(&scenario.source, &setup.robot, &traces)?;
+    let mut opts = setup.loop_options(f);
+    opts.realtime = outputs.realtime;
+    let streamed = stream::run_streaming(
+        &stream::StreamRun {
+            scenario,
+            setup: &setup,
+            settings: &f.physics_settings(),
+            opts: &opts,
+            keep_traces: outputs.keep_traces,
+        },
+        &mut recorder,
+    )?;
+    let warnings = recorder.finish()?;
     Ok(RunReport {
         name: scenario.name(),
         controller: setup.controller.describe(),
         dt_s: f.physics.dt_s,
-        traces,
-        diffs,
-        recording: recording.map(Path::to_path_buf),
-        viewer: viewer.map(str::to_string),
+        plants: streamed.summaries,
+        traces: streamed.traces,
+        diffs: streamed.diffs,
+        recording: outputs.recording.map(Path::to_path_buf),
+        viewer: outputs.viewer.map(str::to_string),
         warnings,
     })
 }
@@ -225,14 +229,19 @@ pub fn run_scenario_plants(
     opts: &LoopOptions,
 ) -> Result<Vec<Trace>> {
     let settings = scenario.file.physics_settings();
-    run_plants(setup, &settings, opts).map_err(|e| match e {
+    run_plants(setup, &settings, opts).map_err(|e| physics_fault(scenario, e))
+}
+
+/// A plant that cannot be built from a valid setup is a fault of the scenario's `[physics]`.
+fn physics_fault(scenario: &Scenario, e: Error) -> Error {
+    match e {
         Error::Design { message, help } => Error::Input {
             location: scenario.locate(&["physics", "joints"]),
             message,
             help,
         },
         other => other,
-    })
+    }
 }
 
 /// Builds each plant in its own thread and runs its closed loop there.

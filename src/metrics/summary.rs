@@ -1,0 +1,166 @@
+//! What a run summary says about one plant, accumulated sample by sample: final state, peak
+//! inputs, the divergence, the tilt-estimate error, contact slip and the disturbance attenuation.
+
+use crate::plant::PlantKind;
+use crate::sim::{Divergence, Trace};
+
+/// Contact speed above which a wheel counts as slipping, m/s (rapier's soft contacts creep at
+/// about 1e-4 m/s while rolling).
+pub const SLIP_M_S: f64 = 1e-3;
+
+/// The running summary of one plant's samples, fed chunk by chunk in time order.
+#[derive(Clone, Debug)]
+pub struct PlantSummary {
+    pub plant: PlantKind,
+    pub state_names: Vec<String>,
+    pub input_names: Vec<String>,
+    /// Physics steps taken.
+    pub steps: usize,
+    pub samples: usize,
+    /// Time of the last sample, s.
+    pub end_s: f64,
+    pub final_state: Vec<f64>,
+    /// Largest |applied input| per input.
+    pub peak_input: Vec<f64>,
+    pub divergence: Option<Divergence>,
+    /// Σ e², samples of the sensors' `estimate_error`, when the run has it.
+    estimate_error: Option<(f64, usize)>,
+    slip: Option<Slip>,
+    /// Σ xᵀx and Σ d² over the samples, when the run has a disturbance.
+    attenuation: Option<(f64, f64)>,
+}
+
+/// Contact slip over the run.
+#[derive(Clone, Copy, Debug)]
+struct Slip {
+    peak_m_s: f64,
+    at_s: f64,
+    above: usize,
+    samples: usize,
+}
+
+impl PlantSummary {
+    /// An empty summary with the names of `t` (a trace or the first chunk of one).
+    pub fn new(t: &Trace) -> Self {
+        Self {
+            plant: t.plant,
+            state_names: t.state_names.clone(),
+            input_names: t.input_names.clone(),
+            steps: 0,
+            samples: 0,
+            end_s: 0.0,
+            final_state: vec![f64::NAN; t.state_names.len()],
+            peak_input: vec![0.0; t.input_names.len()],
+            divergence: None,
+            estimate_error: None,
+            slip: None,
+            attenuation: None,
+        }
+    }
+
+    /// The summary of a whole trace.
+    pub fn of(t: &Trace) -> Self {
+        let mut s = Self::new(t);
+        s.feed(t);
+        s
+    }
+
+    /// Adds the next chunk of samples (the last chunk carries the step count and divergence).
+    pub fn feed(&mut self, t: &Trace) {
+        self.samples += t.t_s.len();
+        if let Some(&end) = t.t_s.last() {
+            self.end_s = end;
+            for (f, col) in self.final_state.iter_mut().zip(&t.states) {
+                *f = col.last().copied().unwrap_or(f64::NAN);
+            }
+        }
+        for (p, col) in self.peak_input.iter_mut().zip(&t.inputs) {
+            *p = col.iter().fold(*p, |m, v| m.max(v.abs()));
+        }
+        self.steps = self.steps.max(t.steps);
+        if t.divergence.is_some() {
+            self.divergence = t.divergence.clone();
+        }
+        self.feed_signals(t);
+        if !t.disturbance.is_empty() {
+            // Summed sample by sample, so that chunked and whole traces give the same bits.
+            let (xx, dd) = self.attenuation.get_or_insert((0.0, 0.0));
+            for k in 0..t.t_s.len() {
+                *xx += t.states.iter().map(|s| s[k] * s[k]).sum::<f64>();
+            }
+            for d in &t.disturbance {
+                *dd += d * d;
+            }
+        }
+    }
+
+    fn feed_signals(&mut self, t: &Trace) {
+        if let Some((_, e)) = t.sensor_signals.iter().find(|(n, _)| n == "estimate_error") {
+            let (sum, n) = self.estimate_error.get_or_insert((0.0, 0));
+            *sum = e.iter().map(|x| x * x).fold(*sum, |acc, v| acc + v);
+            *n += e.len();
+        }
+        if let Some((_, slip)) = t.plant_signals.iter().find(|(n, _)| n == "contact_slip") {
+            let s = self.slip.get_or_insert(Slip {
+                peak_m_s: 0.0,
+                at_s: t.t_s.first().copied().unwrap_or(0.0),
+                above: 0,
+                samples: 0,
+            });
+            for (k, v) in slip.iter().enumerate() {
+                if *v > s.peak_m_s {
+                    s.peak_m_s = *v;
+                    s.at_s = t.t_s.get(k).copied().unwrap_or(0.0);
+                }
+            }
+            s.above += slip.iter().filter(|v| **v > SLIP_M_S).count();
+            s.samples += slip.len();
+        }
+    }
+
+    /// RMS of the sensors' tilt-estimate error, rad.
+    pub fn estimate_error_rms(&self) -> Option<f64> {
+        self.estimate_error
+            .map(|(sum, n)| (sum / n.max(1) as f64).sqrt())
+    }
+
+    /// ∫ xᵀx dt / ∫ d² dt over the recorded samples; None without a disturbance or with d ≡ 0.
+    pub fn attenuation(&self) -> Option<f64> {
+        let (xx, dd) = self.attenuation?;
+        (dd > 0.0).then(|| xx / dd)
+    }
+
+    /// The final state and peak input, and the estimate error and slip when the run has them,
+    /// as `run` and `inspect` print them.
+    pub fn text(&self) -> String {
+        let fin: Vec<String> = self
+            .state_names
+            .iter()
+            .zip(&self.final_state)
+            .map(|(n, v)| format!("{n} = {v:.6}"))
+            .collect();
+        let peak: Vec<String> = self
+            .input_names
+            .iter()
+            .zip(&self.peak_input)
+            .map(|(n, v)| format!("{n} {v:.4}"))
+            .collect();
+        let mut s = format!(
+            "           final: {}\n           peak |input|: {}\n",
+            fin.join(", "),
+            peak.join(", ")
+        );
+        if let Some(e) = self.estimate_error_rms() {
+            s += &format!("           tilt estimate error: RMS {e:.3e} rad\n");
+        }
+        if let Some(slip) = &self.slip {
+            s += &format!(
+                "           contact slip: peak {:.3e} m/s (at t = {:.3} s), above {SLIP_M_S} m/s in {:.1} % of samples\n",
+                slip.peak_m_s,
+                slip.at_s,
+                100.0 * slip.above as f64 / slip.samples.max(1) as f64
+            );
+        }
+        s
+    }
+}

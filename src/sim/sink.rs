@@ -1,0 +1,51 @@
+//! Where the loop's samples go: a whole [`Trace`](super::Trace) in memory, chunks streamed to a
+//! recording while the run goes, or both.
+
+use nalgebra::{DVector, Isometry3};
+
+use super::Divergence;
+
+/// One recorded sample of one closed loop: the state at `t_s`, the command and the input applied
+/// over the step from it, and what the plant, controller and sensors report there.
+pub struct Sample<'a> {
+    pub t_s: f64,
+    pub x: &'a DVector<f64>,
+    pub cmd: &'a DVector<f64>,
+    pub applied: &'a DVector<f64>,
+    pub disturbance: Option<f64>,
+    /// Link poses in the plant's [`link_names`](crate::plant::Plant::link_names) order (empty
+    /// when the sink wants none).
+    pub poses: &'a [Isometry3<f64>],
+    pub controller: &'a [(String, f64)],
+    pub plant: &'a [(String, f64)],
+    pub sensors: &'a [(String, f64)],
+}
+
+/// A consumer of a run's samples.
+pub trait SampleSink {
+    /// Whether samples should carry link poses (forward kinematics is skipped otherwise).
+    fn wants_poses(&self) -> bool;
+
+    /// One recorded sample, in time order.
+    fn sample(&mut self, s: &Sample<'_>);
+
+    /// The run ended after `steps` physics steps, early if `divergence` says why.
+    fn finish(&mut self, steps: usize, divergence: Option<Divergence>);
+}
+
+/// Both sinks get every sample.
+impl<A: SampleSink, B: SampleSink> SampleSink for (A, B) {
+    fn wants_poses(&self) -> bool {
+        self.0.wants_poses() || self.1.wants_poses()
+    }
+
+    fn sample(&mut self, s: &Sample<'_>) {
+        self.0.sample(s);
+        self.1.sample(s);
+    }
+
+    fn finish(&mut self, steps: usize, divergence: Option<Divergence>) {
+        self.0.finish(steps, divergence.clone());
+        self.1.finish(steps, divergence);
+    }
+}
