@@ -14,6 +14,7 @@ pub mod expect;
 pub mod fuzzy;
 pub mod gains;
 pub mod inspect;
+pub mod kinematics;
 pub mod metrics;
 pub mod models;
 pub mod papers;

@@ -327,7 +327,7 @@ pub fn pose_of(origin: &urdf_rs::Pose) -> Isometry3<f64> {
 }
 
 /// The child-to-joint-frame motion of a joint at position `q`.
-fn joint_motion(joint: &urdf_rs::Joint, q: f64) -> Isometry3<f64> {
+pub fn joint_motion(joint: &urdf_rs::Joint, q: f64) -> Isometry3<f64> {
     match joint_kind(joint) {
         JointKind::Prismatic => Isometry3::from_parts(
             Translation3::from(joint_axis(joint) * q),

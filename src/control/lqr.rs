@@ -34,6 +34,8 @@ pub struct Lqr {
     /// The linearisation used (continuous A, B).
     pub a: DMatrix<f64>,
     pub b: DMatrix<f64>,
+    /// x − x₀ and K (x − x₀), kept between updates so that an update allocates nothing.
+    scratch: (DVector<f64>, DVector<f64>),
 }
 
 impl Lqr {
@@ -68,6 +70,7 @@ impl Lqr {
             riccati,
             a,
             b,
+            scratch: Default::default(),
         })
     }
 }
@@ -84,6 +87,20 @@ impl Controller for Lqr {
 
     fn update(&mut self, _t_s: f64, x: &DVector<f64>) -> DVector<f64> {
         &self.u0 - &self.k * (x - &self.x0)
+    }
+
+    /// u = u₀ − K (x − x₀) with the arithmetic of [`Self::update`] (the same bits).
+    fn update_into(&mut self, _t_s: f64, x: &DVector<f64>, u: &mut DVector<f64>) {
+        let (dx, kdx) = &mut self.scratch;
+        if dx.len() != x.len() {
+            *dx = DVector::zeros(x.len());
+            *kdx = DVector::zeros(self.k.nrows());
+        }
+        dx.copy_from(x);
+        *dx -= &self.x0;
+        self.k.mul_to(dx, kdx);
+        u.copy_from(&self.u0);
+        *u -= &*kdx;
     }
 
     fn clone_box(&self) -> Box<dyn Controller> {

@@ -294,6 +294,18 @@ impl Model for CartPendulum {
     /// q = [extra force on the cart (N), torque on the hinge (N·m)], added to the generalized
     /// forces of x and θ.
     fn derivative_forced(&self, x: &DVector<f64>, u: &DVector<f64>, q: &[f64]) -> DVector<f64> {
+        let mut dx = DVector::zeros(4);
+        self.derivative_into(x, u, q, &mut dx);
+        dx
+    }
+
+    fn derivative_into(
+        &self,
+        x: &DVector<f64>,
+        u: &DVector<f64>,
+        q: &[f64],
+        dx: &mut DVector<f64>,
+    ) {
         let p = &self.params;
         let (s, c) = x[2].sin_cos();
         let ml = p.pole_mass * p.pole_com;
@@ -303,11 +315,19 @@ impl Model for CartPendulum {
         let f1 = u[0] + q[0] - p.cart_damping * x[1] + ml * s * x[3] * x[3];
         let f2 = ml * p.gravity * s - p.pole_damping * x[3] + q[1];
         let det = m11 * m22 - m12 * m12;
-        DVector::from_vec(vec![
-            x[1],
-            (m22 * f1 - m12 * f2) / det,
-            x[3],
-            (m11 * f2 - m12 * f1) / det,
-        ])
+        dx[0] = x[1];
+        dx[1] = (m22 * f1 - m12 * f2) / det;
+        dx[2] = x[3];
+        dx[3] = (m11 * f2 - m12 * f1) / det;
+    }
+
+    fn limit_input_into(
+        &self,
+        _x: &DVector<f64>,
+        u: &DVector<f64>,
+        _dt_s: f64,
+        out: &mut DVector<f64>,
+    ) {
+        self.layout().saturate_into(u, out);
     }
 }

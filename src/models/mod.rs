@@ -98,6 +98,13 @@ impl Layout {
         out
     }
 
+    /// [`Self::saturate`] into `out` (no allocation).
+    pub fn saturate_into(&self, u: &DVector<f64>, out: &mut DVector<f64>) {
+        for ((o, v), i) in out.iter_mut().zip(u.iter()).zip(&self.inputs) {
+            *o = v.clamp(-i.limit, i.limit);
+        }
+    }
+
     /// Clamps each input to its actuator limit.
     pub fn saturate(&self, u: &DVector<f64>) -> DVector<f64> {
         DVector::from_iterator(
@@ -122,6 +129,29 @@ pub trait Model: Send + Sync {
     /// layout's joints, in the order of [`Layout::joints`]: disturbances act through this.
     fn derivative_forced(&self, x: &DVector<f64>, u: &DVector<f64>, q: &[f64]) -> DVector<f64>;
 
+    /// [`Self::derivative_forced`] into `dx` (overridden by models that can compute it without
+    /// allocating; the numbers must be the same bits).
+    fn derivative_into(
+        &self,
+        x: &DVector<f64>,
+        u: &DVector<f64>,
+        q: &[f64],
+        dx: &mut DVector<f64>,
+    ) {
+        dx.copy_from(&self.derivative_forced(x, u, q));
+    }
+
+    /// [`Self::limit_input`] into `out` (overridden where it can be done without allocating).
+    fn limit_input_into(
+        &self,
+        x: &DVector<f64>,
+        u: &DVector<f64>,
+        dt_s: f64,
+        out: &mut DVector<f64>,
+    ) {
+        out.copy_from(&self.limit_input(x, u, dt_s));
+    }
+
     /// The input a plant applies over a step of `dt_s` from state `x` for the command `u`: the
     /// actuator limits (by default each input clamped to its bound).
     fn limit_input(&self, x: &DVector<f64>, u: &DVector<f64>, dt_s: f64) -> DVector<f64> {
@@ -144,6 +174,21 @@ pub trait Model: Send + Sync {
             .filter(|(s, _)| s.quantity == Quantity::Position)
             .map(|(s, v)| (s.joint.clone(), *v))
             .collect()
+    }
+
+    /// Where [`Self::joint_positions`] takes each joint's position from: (joint, state index),
+    /// when it is a plain copy of position states (the default); `None` for models that compute
+    /// them (those overriding `joint_positions` must return `None`).
+    fn joint_position_states(&self) -> Option<Vec<(String, usize)>> {
+        Some(
+            self.layout()
+                .states
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| s.quantity == Quantity::Position)
+                .map(|(i, s)| (s.joint.clone(), i))
+                .collect(),
+        )
     }
 
     /// Quantities of the model worth recording at state `x` (name, value), such as a T-S plant's
@@ -180,6 +225,55 @@ pub fn rk4_step_forced(
     let k3 = model.derivative_forced(&(x + &k2 * (dt / 2.0)), u, q);
     let k4 = model.derivative_forced(&(x + &k3 * dt), u, q);
     x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0)
+}
+
+/// The stages of [`rk4_step_into`], allocated once per plant.
+#[derive(Clone, Debug)]
+pub struct Rk4Work {
+    k: [DVector<f64>; 4],
+    stage: DVector<f64>,
+}
+
+impl Rk4Work {
+    pub fn new(n: usize) -> Self {
+        Self {
+            k: std::array::from_fn(|_| DVector::zeros(n)),
+            stage: DVector::zeros(n),
+        }
+    }
+}
+
+/// [`rk4_step_forced`] in place: `x` becomes the state after the step, with the same arithmetic
+/// in the same order (the same bits) and no allocation when the model overrides
+/// [`Model::derivative_into`].
+pub fn rk4_step_into(
+    model: &dyn Model,
+    x: &mut DVector<f64>,
+    u: &DVector<f64>,
+    q: &[f64],
+    dt: f64,
+    w: &mut Rk4Work,
+) {
+    let [k1, k2, k3, k4] = &mut w.k;
+    let stage = &mut w.stage;
+    model.derivative_into(x, u, q, k1);
+    let half = dt / 2.0;
+    for ((s, xi), ki) in stage.iter_mut().zip(x.iter()).zip(k1.iter()) {
+        *s = xi + ki * half;
+    }
+    model.derivative_into(stage, u, q, k2);
+    for ((s, xi), ki) in stage.iter_mut().zip(x.iter()).zip(k2.iter()) {
+        *s = xi + ki * half;
+    }
+    model.derivative_into(stage, u, q, k3);
+    for ((s, xi), ki) in stage.iter_mut().zip(x.iter()).zip(k3.iter()) {
+        *s = xi + ki * dt;
+    }
+    model.derivative_into(stage, u, q, k4);
+    let sixth = dt / 6.0;
+    for i in 0..x.len() {
+        x[i] += (k1[i] + k2[i] * 2.0 + k3[i] * 2.0 + k4[i]) * sixth;
+    }
 }
 
 /// One forward-Euler step, x⁺ = x + T f(x, u): the discretisation the cart-pendulum paper uses.

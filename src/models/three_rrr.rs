@@ -379,6 +379,10 @@ impl Model for ThreeRrr {
             .expect("the home pose was checked reachable")
     }
 
+    fn joint_position_states(&self) -> Option<Vec<(String, usize)>> {
+        None
+    }
+
     /// The URDF joint angles of the tree: base qᵢ, elbow βᵢ − qᵢ, platform φ − β₁.
     fn joint_positions(&self, z: &DVector<f64>) -> HashMap<String, f64> {
         let mut out = HashMap::new();

@@ -6,7 +6,8 @@ use std::sync::Arc;
 use nalgebra::{DVector, Isometry3};
 
 use super::{Plant, PlantKind};
-use crate::models::{rk4_step_forced, Layout, Model};
+use crate::kinematics::KinematicPlan;
+use crate::models::{rk4_step_forced, rk4_step_into, Layout, Model, Rk4Work};
 use crate::perturbation::Perturbation;
 use crate::robot::RobotDescription;
 
@@ -20,6 +21,12 @@ pub struct AnalyticPlant {
     perturbation: Option<Perturbation>,
     /// The last `delay_steps` states for a delayed-state perturbation, oldest first.
     history: VecDeque<DVector<f64>>,
+    /// RK4 stages and zero generalized forces, for stepping without allocation.
+    work: Rk4Work,
+    no_forces: Vec<f64>,
+    /// Forward kinematics by index, when the model's joint positions are plain state copies:
+    /// the plan, the state index of each of its joints, and a buffer of their positions.
+    drawing: Option<(KinematicPlan, Vec<usize>, Vec<f64>)>,
 }
 
 impl AnalyticPlant {
@@ -29,7 +36,19 @@ impl AnalyticPlant {
         x0: DVector<f64>,
         dt_s: f64,
     ) -> Self {
+        let drawing = model.joint_position_states().map(|js| {
+            let names: Vec<String> = js.iter().map(|(j, _)| j.clone()).collect();
+            let plan = KinematicPlan::new(&robot, &names);
+            (
+                plan,
+                js.iter().map(|(_, i)| *i).collect(),
+                vec![0.0; js.len()],
+            )
+        });
         Self {
+            drawing,
+            work: Rk4Work::new(x0.len()),
+            no_forces: vec![0.0; model.layout().joint_count()],
             model,
             robot,
             x: x0,
@@ -66,6 +85,29 @@ impl Plant for AnalyticPlant {
 
     fn state(&self) -> DVector<f64> {
         self.x.clone()
+    }
+
+    fn state_into(&self, x: &mut DVector<f64>) {
+        x.copy_from(&self.x);
+    }
+
+    fn step_into(&mut self, u: &DVector<f64>, forces: Option<&[f64]>, applied: &mut DVector<f64>) {
+        if self.perturbation.is_some() {
+            let a = self.step_forced(u, forces.unwrap_or(&self.no_forces.clone()));
+            applied.copy_from(&a);
+            return;
+        }
+        self.model.limit_input_into(&self.x, u, self.dt_s, applied);
+        let q = forces.unwrap_or(&self.no_forces);
+        rk4_step_into(
+            self.model.as_ref(),
+            &mut self.x,
+            applied,
+            q,
+            self.dt_s,
+            &mut self.work,
+        );
+        self.steps += 1;
     }
 
     fn step_forced(&mut self, u: &DVector<f64>, q: &[f64]) -> DVector<f64> {
@@ -110,5 +152,27 @@ impl Plant for AnalyticPlant {
         let mut poses: Vec<_> = self.robot.forward_kinematics(&q).into_iter().collect();
         poses.sort_by(|a, b| a.0.cmp(&b.0));
         poses
+    }
+
+    fn link_names(&self) -> Vec<String> {
+        match &self.drawing {
+            Some((plan, _, _)) => plan.link_names(),
+            None => self.link_poses().into_iter().map(|(n, _)| n).collect(),
+        }
+    }
+
+    fn link_poses_into(&mut self, out: &mut Vec<Isometry3<f64>>) {
+        match &mut self.drawing {
+            Some((plan, states, q)) => {
+                for (qi, &i) in q.iter_mut().zip(states.iter()) {
+                    *qi = self.x[i];
+                }
+                plan.poses_into(q, out);
+            }
+            None => {
+                out.clear();
+                out.extend(self.link_poses().into_iter().map(|(_, p)| p));
+            }
+        }
     }
 }

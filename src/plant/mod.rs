@@ -90,7 +90,7 @@ pub trait Plant: Send {
     }
 
     /// The poses of [`Self::link_poses`] without their names, into a reused buffer.
-    fn link_poses_into(&self, out: &mut Vec<Isometry3<f64>>) {
+    fn link_poses_into(&mut self, out: &mut Vec<Isometry3<f64>>) {
         out.clear();
         out.extend(self.link_poses().into_iter().map(|(_, p)| p));
     }

@@ -35,17 +35,32 @@ fn bad_file(path: &Path, message: String) -> Error {
 /// Decodes every chunk of the recording at `path`. A file that is not a complete rerun stream
 /// (cut anywhere, or not an `.rrd` at all) is an error saying so.
 pub fn read_recording(path: &Path) -> Result<RecordingContents> {
+    decode(path, true)
+}
+
+/// Decodes the whole messages of a recording that is still being written (a live stream saved
+/// by `rerun --save`, a run still going): what it holds so far, with no end-of-stream check.
+pub fn read_partial_recording(path: &Path) -> Result<RecordingContents> {
+    decode(path, false)
+}
+
+fn decode(path: &Path, complete: bool) -> Result<RecordingContents> {
     let bytes = std::fs::read(path).map_err(|e| Error::io("cannot open recording", path, e))?;
     check_header(path, &bytes)?;
     let mut out = RecordingContents::default();
     let mut messages = DecoderApp::decode_lazy(bytes.as_slice());
     for msg in &mut messages {
-        let msg = msg.map_err(|e| {
-            bad_file(
-                path,
-                format!("the recording is truncated or corrupt: cannot decode it ({e})"),
-            )
-        })?;
+        let msg = match msg {
+            Ok(m) => m,
+            // A message cut at the end of a file still being written.
+            Err(_) if !complete => break,
+            Err(e) => {
+                return Err(bad_file(
+                    path,
+                    format!("the recording is truncated or corrupt: cannot decode it ({e})"),
+                ))
+            }
+        };
         if let LogMsg::ArrowMsg(store, arrow) = msg {
             if !store.is_recording() {
                 // The viewer layout (blueprint) is a store of its own, holding no data of the run.
@@ -57,9 +72,11 @@ pub fn read_recording(path: &Path) -> Result<RecordingContents> {
             out.add_chunk(&chunk);
         }
     }
-    let consumed = messages.num_bytes_processed() as usize;
-    let manifests = messages.rrd_manifests().map(|m| m.len()).unwrap_or(0);
-    check_complete(path, &bytes, consumed, manifests)?;
+    if complete {
+        let consumed = messages.num_bytes_processed() as usize;
+        let manifests = messages.rrd_manifests().map(|m| m.len()).unwrap_or(0);
+        check_complete(path, &bytes, consumed, manifests)?;
+    }
     for series in out.scalars.values_mut() {
         series.sort_by_key(|(t, _)| *t);
     }

@@ -69,6 +69,7 @@ impl Scenario {
                 "record every n-th step with n ≥ 1",
             ));
         }
+        self.check_every_s()?;
         if f.run.plants.is_empty() {
             return Err(Error::input(
                 self.locate(&["run", "plants"]),
@@ -155,5 +156,46 @@ impl Scenario {
                 limits::WORK_BUDGET / iterations
             ),
         ))
+    }
+}
+
+impl Scenario {
+    /// `[recording] every_s`: alone (not with `every`), at least one step, and a whole number of
+    /// physics steps (to 1e-9 relative, so that 0.01 s over 0.001 s counts as 10).
+    fn check_every_s(&self) -> Result<()> {
+        let f = &self.file;
+        let Some(every_s) = f.recording.every_s else {
+            return Ok(());
+        };
+        let at = self.locate(&["recording", "every_s"]);
+        if self.find(&["recording", "every"]).is_some() {
+            return Err(Error::input(
+                at,
+                "both recording.every and recording.every_s are set",
+                "give one: every (physics steps) or every_s (seconds)",
+            ));
+        }
+        let dt = f.physics.dt_s;
+        let ratio = every_s / dt;
+        if ratio < 1.0 - 1e-9 {
+            return Err(Error::input(
+                at,
+                format!(
+                    "recording.every_s = {every_s} is shorter than the physics step (dt_s = {dt})"
+                ),
+                format!("a run records at most once per step: every_s ≥ {dt}"),
+            ));
+        }
+        if (ratio - ratio.round()).abs() > 1e-9 * ratio {
+            let near = (ratio.round().max(1.0)) * dt;
+            return Err(Error::input(
+                at,
+                format!(
+                    "recording.every_s = {every_s} is not a whole number of physics steps (dt_s = {dt})"
+                ),
+                format!("use a multiple of the step, e.g. every_s = {near}"),
+            ));
+        }
+        Ok(())
     }
 }

@@ -51,7 +51,7 @@ impl Scenario {
             period,
         )?;
         self.check_memory(&limits::MemoryEstimate {
-            samples: (steps / f.recording.every) as f64 + 2.0, // the first and last always
+            samples: (steps / f.recording.every_steps(f.physics.dt_s)) as f64 + 2.0, // the first and last always
             series: self.series_per_plant(model, &built.robot, controller),
             plants: plants.len() as f64,
             per_step_values: f.disturbance.is_some() as u8 as f64,

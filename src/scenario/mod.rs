@@ -283,6 +283,19 @@ pub struct RecordingSection {
     /// Record every n-th physics step.
     #[serde(default = "default_every")]
     pub every: usize,
+    /// Record a sample every this many seconds (a whole number of physics steps; instead of
+    /// `every`). Decimates what is recorded, not what is simulated.
+    pub every_s: Option<f64>,
+}
+
+impl RecordingSection {
+    /// The physics steps between recorded samples (`every_s` over the step, or `every`).
+    pub fn every_steps(&self, dt_s: f64) -> usize {
+        match self.every_s {
+            Some(s) => (s / dt_s).round().max(1.0) as usize,
+            None => self.every,
+        }
+    }
 }
 
 fn default_every() -> usize {
@@ -294,6 +307,7 @@ impl Default for RecordingSection {
         Self {
             path: None,
             every: default_every(),
+            every_s: None,
         }
     }
 }
@@ -334,7 +348,7 @@ impl Setup {
     pub fn loop_options(&self, f: &ScenarioFile) -> crate::sim::LoopOptions {
         crate::sim::LoopOptions {
             steps: self.steps,
-            record_every: f.recording.every,
+            record_every: f.recording.every_steps(f.physics.dt_s),
             state_bound: f.run.state_bound,
             sensor_delay_steps: self.sensor_delay_steps,
             actuator_delay_steps: self.actuator_delay_steps,
