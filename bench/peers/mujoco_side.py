@@ -116,7 +116,9 @@ def urdf_joints(path):
 
 def _close(what, got, want, problems):
     got, want = np.asarray(got, float), np.asarray(want, float)
-    scale = max(1.0, float(np.max(np.abs(want)))) if want.size else 1.0
+    # Relative to the largest entry (an inertia tensor's off-diagonal zeros are held to its
+    # diagonal's scale); an all-zero quantity must be zero to 1e-15.
+    scale = max(float(np.max(np.abs(want), initial=0.0)), 1e-15 / CHECK_RTOL)
     if got.shape != want.shape or np.max(np.abs(got - want), initial=0.0) > CHECK_RTOL * scale:
         problems.append(f"{what}: MuJoCo has {got.tolist()}, the URDF says {want.tolist()}")
 
