@@ -176,10 +176,16 @@ fn a_run_beyond_the_work_budget_says_its_numbers_and_what_to_change() {
     );
 }
 
+/// What `loopsim test` says about scenarios/s.toml in `dir`: exit code and its output.
+fn test_command(dir: &Path) -> Outcome {
+    loopsim(&["test", "scenarios/s.toml"], dir)
+}
+
 #[test]
-fn a_recording_beyond_the_memory_budget_is_rejected_with_the_every_that_fits() {
-    // 2e4 s at 1 ms: 2e7 samples × 37 series × 2 plants × 8 bytes = 11.3 GiB against 512 MiB;
-    // the work (8e7 iteration-steps) is inside its budget.
+fn keeping_traces_beyond_the_memory_budget_is_rejected_with_the_every_that_fits() {
+    // 2e4 s at 1 ms: 2e7 samples × 37 series × 2 plants × 8 bytes = 11.3 GiB against 512 MiB
+    // for a run that keeps its traces (`loopsim test`); the work (8e7 iteration-steps) is inside
+    // its budget. `loopsim run` streams its samples, so the scenario itself is valid.
     let edits = [
         ("duration_s = 5.0", "duration_s = 2e4"),
         (
@@ -188,39 +194,30 @@ fn a_recording_beyond_the_memory_budget_is_rejected_with_the_every_that_fits() {
         ),
     ];
     let (dir, s) = workspace("cart_pendulum_lqr.toml", &edits);
-    let at = format!("scenarios/s.toml:{}", position(&s, "every = ", "1"));
-    let o = loopsim(&["validate", "scenarios/s.toml"], dir.path());
-    let e = assert_input_error(
-        &o,
-        &at,
-        "recorded samples × 37 series × 2 plant(s) × 8 bytes",
-        "set [recording] every = 23 (or more)",
-    );
-    assert!(
-        e.contains("the run would hold 11292 MiB") && e.contains("the budget is 512 MiB"),
-        "{e}"
-    );
-    // The suggested `every` fits: validate passes with it.
-    let (dir, _) = workspace(
-        "cart_pendulum_lqr.toml",
-        &[
-            edits[0],
-            (
-                "path = \"cart_pendulum_lqr.rrd\"",
-                "path = \"x.rrd\"\nevery = 23",
-            ),
-        ],
-    );
     let o = loopsim(&["validate", "scenarios/s.toml"], dir.path());
     assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let at = format!("scenarios/s.toml:{}", position(&s, "every = ", "1"));
+    let o = test_command(dir.path());
+    assert_eq!(o.code, Some(2), "{}\n{}", o.stdout, o.stderr);
+    let e = &o.stdout;
+    assert!(
+        e.contains(&format!("error: {at}: the run would hold 11292 MiB"))
+            && e.contains("recorded samples × 37 series × 2 plant(s) × 8 bytes")
+            && e.contains("the budget is 512 MiB"),
+        "{e}"
+    );
+    assert!(
+        e.contains("help: set [recording] every = 23 (or more)"),
+        "{e}"
+    );
+    assert!(e.contains("`loopsim run` streams its samples"), "{e}");
     // Without `every` in the file the error sits at the duration.
     let (dir, s) = workspace("cart_pendulum_lqr.toml", &edits[..1]);
     let at = format!("scenarios/s.toml:{}", position(&s, "duration_s", "2e4"));
-    assert_input_error(
-        &loopsim(&["validate", "scenarios/s.toml"], dir.path()),
-        &at,
-        "MiB",
-        "every = 23",
+    let e = test_command(dir.path()).stdout;
+    assert!(
+        e.contains(&format!("error: {at}: ")) && e.contains("every = 23"),
+        "{e}"
     );
 }
 

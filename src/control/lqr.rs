@@ -34,8 +34,8 @@ pub struct Lqr {
     /// The linearisation used (continuous A, B).
     pub a: DMatrix<f64>,
     pub b: DMatrix<f64>,
-    /// x − x₀ and K (x − x₀), kept between updates so that an update allocates nothing.
-    scratch: (DVector<f64>, DVector<f64>),
+    /// Kept between updates so that an update allocates nothing.
+    scratch: super::state_feedback::AffineScratch,
 }
 
 impl Lqr {
@@ -91,16 +91,7 @@ impl Controller for Lqr {
 
     /// u = u₀ − K (x − x₀) with the arithmetic of [`Self::update`] (the same bits).
     fn update_into(&mut self, _t_s: f64, x: &DVector<f64>, u: &mut DVector<f64>) {
-        let (dx, kdx) = &mut self.scratch;
-        if dx.len() != x.len() {
-            *dx = DVector::zeros(x.len());
-            *kdx = DVector::zeros(self.k.nrows());
-        }
-        dx.copy_from(x);
-        *dx -= &self.x0;
-        self.k.mul_to(dx, kdx);
-        u.copy_from(&self.u0);
-        *u -= &*kdx;
+        self.scratch.apply(&self.k, &self.x0, &self.u0, x, u);
     }
 
     fn clone_box(&self) -> Box<dyn Controller> {

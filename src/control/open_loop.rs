@@ -23,6 +23,10 @@ impl Controller for ConstantInput {
         self.u.clone()
     }
 
+    fn update_into(&mut self, _t_s: f64, _x: &DVector<f64>, u: &mut DVector<f64>) {
+        u.copy_from(&self.u);
+    }
+
     fn clone_box(&self) -> Box<dyn Controller> {
         Box::new(self.clone())
     }

@@ -50,6 +50,7 @@ impl ControllerSpec for StateFeedbackSection {
             x0,
             u0: DVector::zeros(m),
             period_s: self.period_s,
+            scratch: Default::default(),
         }))
     }
 }

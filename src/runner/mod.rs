@@ -160,6 +160,9 @@ pub fn run_with_outputs(
 /// summary while the run goes.
 pub fn run(scenario: &Scenario, outputs: &RunOutputs) -> Result<RunReport> {
     let setup = scenario.build()?;
+    if outputs.keep_traces {
+        scenario.check_kept_traces(&setup)?;
+    }
     if let Some(p) = outputs.recording {
         check_output_path(scenario, p)?;
     }
@@ -228,6 +231,7 @@ pub fn run_scenario_plants(
     setup: &Setup,
     opts: &LoopOptions,
 ) -> Result<Vec<Trace>> {
+    scenario.check_kept_traces(setup)?;
     let settings = scenario.file.physics_settings();
     run_plants(setup, &settings, opts).map_err(|e| physics_fault(scenario, e))
 }

@@ -24,6 +24,7 @@ pub(super) struct LoopParts {
     pub perturbation: Option<Perturbation>,
     pub sensing: Option<crate::sensing::SensingSpec>,
     pub noise: Vec<(usize, f64)>,
+    pub memory: limits::MemoryEstimate,
 }
 
 impl Scenario {
@@ -50,7 +51,7 @@ impl Scenario {
             "actuator",
             period,
         )?;
-        self.check_memory(&limits::MemoryEstimate {
+        let memory = limits::MemoryEstimate {
             samples: (steps / f.recording.every_steps(f.physics.dt_s)) as f64 + 2.0, // the first and last always
             series: self.series_per_plant(model, &built.robot, controller),
             plants: plants.len() as f64,
@@ -59,6 +60,12 @@ impl Scenario {
             buffer_values: ((sensor_delay_steps + 2) * model.state_dim()
                 + (actuator_delay_steps + 1) * model.input_dim()
                 + self.state_delay_steps() * model.state_dim()) as f64,
+        };
+        // What any run holds (a streamed run keeps no samples; one that keeps its traces is
+        // checked with them by `check_kept_traces`).
+        self.check_memory(&limits::MemoryEstimate {
+            samples: 0.0,
+            ..memory
         })?;
         let disturbance = f
             .disturbance
@@ -82,7 +89,13 @@ impl Scenario {
             perturbation,
             sensing,
             noise: self.noise(model)?,
+            memory,
         })
+    }
+
+    /// A run that keeps its whole traces must fit them in the memory budget.
+    pub fn check_kept_traces(&self, setup: &super::Setup) -> Result<()> {
+        self.check_memory(&setup.memory)
     }
 
     /// `[disturbance]` on the model's joint (both plants) or as a state jump (analytic only),
@@ -463,7 +476,14 @@ impl Scenario {
                 m.steps,
                 mib(limits::MEMORY_BUDGET_BYTES)
             ),
-            format!("{every}shorten [run] duration_s or lengthen [physics] dt_s"),
+            format!(
+                "{every}shorten [run] duration_s or lengthen [physics] dt_s{}",
+                if m.samples > 0.0 {
+                    " (`loopsim run` streams its samples and holds none of them)"
+                } else {
+                    ""
+                }
+            ),
         ))
     }
 

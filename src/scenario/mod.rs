@@ -341,6 +341,9 @@ pub struct Setup {
     /// Measurement noise (state index, standard deviation) and its seed.
     pub noise: Vec<(usize, f64)>,
     pub noise_seed: u64,
+    /// What the run holds in memory if it keeps its traces (checked by
+    /// [`Scenario::check_kept_traces`]).
+    pub memory: limits::MemoryEstimate,
 }
 
 impl Setup {
@@ -453,6 +456,7 @@ impl Scenario {
         };
         Ok(Setup {
             noise: parts.noise,
+            memory: parts.memory,
             noise_seed: self.file.noise.as_ref().map_or(0, |n| n.seed),
             x0,
             controller,
