@@ -144,6 +144,18 @@ impl Sensing {
     }
 
     /// The last readings, for the recording.
+    /// The names of [`Self::signals`].
+    pub fn signal_names(&self) -> Vec<String> {
+        self.signals().into_iter().map(|(n, _)| n).collect()
+    }
+
+    /// The values of [`Self::signals`], into a reused buffer.
+    pub fn signal_values(&self, out: &mut Vec<f64>) {
+        let [gyro, z, est, truth] = self.last;
+        out.clear();
+        out.extend([gyro, z, est, est - truth]);
+    }
+
     pub fn signals(&self) -> Vec<(String, f64)> {
         let [gyro, z, est, truth] = self.last;
         vec![

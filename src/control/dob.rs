@@ -182,6 +182,11 @@ impl Controller for DisturbanceObserver {
         Box::new(self.clone())
     }
 
+    fn signal_values(&self, out: &mut Vec<f64>) {
+        self.inner.signal_values(out);
+        out.extend(self.d_hat.iter().copied());
+    }
+
     fn signals(&self) -> Vec<(String, f64)> {
         let mut s = self.inner.signals();
         s.extend(

@@ -46,4 +46,16 @@ pub trait Controller: Send + Sync {
     fn signals(&self) -> Vec<(String, f64)> {
         Vec::new()
     }
+
+    /// The names of [`Self::signals`] (asked when a run starts recording them).
+    fn signal_names(&self) -> Vec<String> {
+        self.signals().into_iter().map(|(n, _)| n).collect()
+    }
+
+    /// The values of [`Self::signals`] in the order of [`Self::signal_names`], into a reused
+    /// buffer (overridden by controllers with signals, so that recording allocates nothing).
+    fn signal_values(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend(self.signals().into_iter().map(|(_, v)| v));
+    }
 }

@@ -69,6 +69,11 @@ impl Controller for Pdc {
         Box::new(self.clone())
     }
 
+    fn signal_values(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend((0..self.gains.len()).map(|i| self.last_weights.get(i).copied().unwrap_or(0.0)));
+    }
+
     fn signals(&self) -> Vec<(String, f64)> {
         (0..self.gains.len())
             .map(|i| {

@@ -117,4 +117,9 @@ impl Controller for Pid {
     fn signals(&self) -> Vec<(String, f64)> {
         vec![("integral".into(), self.integral)]
     }
+
+    fn signal_values(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.push(self.integral);
+    }
 }

@@ -81,6 +81,18 @@ pub trait Plant: Send {
         Vec::new()
     }
 
+    /// The names of [`Self::signals`] (asked when a run starts recording them).
+    fn signal_names(&self) -> Vec<String> {
+        self.signals().into_iter().map(|(n, _)| n).collect()
+    }
+
+    /// The values of [`Self::signals`] in the order of [`Self::signal_names`], into a reused
+    /// buffer.
+    fn signal_values(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend(self.signals().into_iter().map(|(_, v)| v));
+    }
+
     /// World poses of the URDF links, for the 3-D scene, sorted by link name.
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)>;
 

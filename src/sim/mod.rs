@@ -16,7 +16,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-pub use sink::{Sample, SampleSink};
+pub use sink::{Sample, SampleSink, SignalNames};
 pub use trace::Trace;
 
 use crate::control::Controller;
@@ -149,7 +149,11 @@ struct LoopState<'a> {
     seen: Fifo,
     forces: Vec<f64>,
     poses: Vec<Isometry3<f64>>,
-    plant_signals: Vec<(String, f64)>,
+    /// The signal values of the sample being recorded, and their names.
+    controller_signals: Vec<f64>,
+    plant_signals: Vec<f64>,
+    sensor_signals: Vec<f64>,
+    names: SignalNames,
     pacer: Option<Pacer>,
 }
 
@@ -180,7 +184,10 @@ impl<'a> LoopState<'a> {
             seen: Fifo::new(opts.sensor_delay_steps + 3),
             forces: vec![0.0; n_joints],
             poses: Vec::new(),
+            controller_signals: Vec::new(),
             plant_signals: Vec::new(),
+            sensor_signals: Vec::new(),
+            names: SignalNames::default(),
             pacer: opts.realtime.map(|factor| Pacer {
                 start: Instant::now(),
                 factor,
@@ -242,13 +249,13 @@ impl<'a> LoopState<'a> {
     }
 
     /// Records the sample at `t` (the plant's own signals and poses taken before its step).
-    fn emit(&self, sink: &mut dyn SampleSink, t: f64, disturbance: Option<f64>) {
-        let controller = self.controller.signals();
-        let sensors = self
-            .sensing
-            .as_ref()
-            .map(Sensing::signals)
-            .unwrap_or_default();
+    fn emit(&mut self, sink: &mut dyn SampleSink, t: f64, disturbance: Option<f64>) {
+        self.controller.signal_values(&mut self.controller_signals);
+        match &self.sensing {
+            Some(s) => s.signal_values(&mut self.sensor_signals),
+            None => self.sensor_signals.clear(),
+        }
+        self.name_signals();
         sink.sample(&Sample {
             t_s: t,
             x: &self.x,
@@ -256,10 +263,29 @@ impl<'a> LoopState<'a> {
             applied: &self.applied,
             disturbance,
             poses: &self.poses,
-            controller: &controller,
+            names: &self.names,
+            controller: &self.controller_signals,
             plant: &self.plant_signals,
-            sensors: &sensors,
+            sensors: &self.sensor_signals,
         });
+    }
+
+    /// Asks for the signals' names when a group's length does not match its names (the first
+    /// sample, and a controller whose signals appear later): no string work otherwise.
+    fn name_signals(&mut self) {
+        if self.names.controller.len() != self.controller_signals.len() {
+            self.names.controller = self.controller.signal_names();
+        }
+        if self.names.plant.len() != self.plant_signals.len() {
+            self.names.plant = self.plant.signal_names();
+        }
+        if self.names.sensors.len() != self.sensor_signals.len() {
+            self.names.sensors = self
+                .sensing
+                .as_ref()
+                .map(Sensing::signal_names)
+                .unwrap_or_default();
+        }
     }
 
     /// Takes the plant's poses and signals at the current state, for a sample.
@@ -267,7 +293,7 @@ impl<'a> LoopState<'a> {
         if sink.wants_poses() {
             self.plant.link_poses_into(&mut self.poses);
         }
-        self.plant_signals = self.plant.signals();
+        self.plant.signal_values(&mut self.plant_signals);
     }
 
     /// Records the last sample and ends the run, early when `why` says why.

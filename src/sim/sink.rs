@@ -16,9 +16,23 @@ pub struct Sample<'a> {
     /// Link poses in the plant's [`link_names`](crate::plant::Plant::link_names) order (empty
     /// when the sink wants none).
     pub poses: &'a [Isometry3<f64>],
-    pub controller: &'a [(String, f64)],
-    pub plant: &'a [(String, f64)],
-    pub sensors: &'a [(String, f64)],
+    /// The names of the three signal groups below (the same for every sample of a run, unless a
+    /// group's length changes).
+    pub names: &'a SignalNames,
+    /// The controller's internal signals, in `names.controller` order.
+    pub controller: &'a [f64],
+    /// The plant's own measurements (contact slip), in `names.plant` order.
+    pub plant: &'a [f64],
+    /// Sensor readings and estimates, in `names.sensors` order.
+    pub sensors: &'a [f64],
+}
+
+/// The names of a run's recorded signals, per group.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SignalNames {
+    pub controller: Vec<String>,
+    pub plant: Vec<String>,
+    pub sensors: Vec<String>,
 }
 
 /// A consumer of a run's samples.

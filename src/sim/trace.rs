@@ -122,14 +122,11 @@ impl Trace {
 }
 
 /// Appends one sample of named values to named columns (created on the first sample).
-fn append_columns(columns: &mut Vec<(String, Vec<f64>)>, values: &[(String, f64)]) {
+fn append_columns(columns: &mut Vec<(String, Vec<f64>)>, names: &[String], values: &[f64]) {
     if columns.is_empty() {
-        *columns = values
-            .iter()
-            .map(|(n, _)| (n.clone(), Vec::new()))
-            .collect();
+        *columns = names.iter().map(|n| (n.clone(), Vec::new())).collect();
     }
-    for ((_, col), (_, v)) in columns.iter_mut().zip(values) {
+    for ((_, col), v) in columns.iter_mut().zip(values) {
         col.push(*v);
     }
 }
@@ -143,9 +140,9 @@ impl SampleSink for Trace {
         if let Some(d) = s.disturbance {
             self.disturbance.push(d);
         }
-        append_columns(&mut self.signals, s.controller);
-        append_columns(&mut self.plant_signals, s.plant);
-        append_columns(&mut self.sensor_signals, s.sensors);
+        append_columns(&mut self.signals, &s.names.controller, s.controller);
+        append_columns(&mut self.plant_signals, &s.names.plant, s.plant);
+        append_columns(&mut self.sensor_signals, &s.names.sensors, s.sensors);
         self.t_s.push(s.t_s);
         for (col, v) in self.states.iter_mut().zip(s.x.iter()) {
             col.push(*v);
