@@ -96,11 +96,9 @@ fn bundled_scenario_runs_and_its_recording_reads_back() {
             5001
         );
     }
-    // The recorded series reproduce the printed summary: the initial tilt and the max |Δθ|.
-    assert_eq!(
-        rec.scalars["series/physics/state/theta"][0].1,
-        0.3f32 as f64
-    );
+    // The recorded series reproduce the printed summary: the initial tilt (exactly 0.3: the
+    // physics is f64) and the max |Δθ|.
+    assert_eq!(rec.scalars["series/physics/state/theta"][0].1, 0.3);
     let max_dtheta = rec.scalars["series/diff/state/theta"]
         .iter()
         .fold(0.0_f64, |m, (_, v)| m.max(v.abs()));

@@ -52,7 +52,7 @@ fn a_violated_expectation_fails_with_the_measured_value() {
         .unwrap();
     assert_eq!(
         failure.attribute("message"),
-        Some("measured 1.110e-4, expected ≤ 1.000e-9")
+        Some("measured 1.109e-4, expected ≤ 1.000e-9")
     );
     assert_eq!(
         failure.parent().unwrap().attribute("name"),

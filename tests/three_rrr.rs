@@ -65,10 +65,10 @@ fn pid_tracks_the_ellipse() {
 }
 
 /// Physics against the constrained model under the same PID (8 s, 1 ms): rapier's multibody
-/// legs with the platform closed by impulse joints. Measured with 16 solver iterations: largest
-/// loop-closure drift 4.8e-7 m (f32 rapier; 6.5e-7 with 4 iterations, 5.3e-7 at 0.5 ms), max
-/// |Δq| physics − analytic 1.1e-4, 3.2e-5, 8.0e-4 rad (4.2e-4, 7.3e-5, 3.0e-3 with 4 iterations;
-/// 4.3e-5, 4.9e-5, 3.3e-4 at 0.5 ms).
+/// legs with the platform closed by impulse joints. Measured with 16 solver iterations in f64:
+/// largest loop-closure drift 1.3e-8 m (f32 rapier floored at 4.8e-7 m), max |Δq| physics −
+/// analytic 1.09e-4, 1.9e-5, 7.9e-4 rad (rapier's first-order step: f32 gave 1.1e-4, 3.2e-5,
+/// 8.0e-4, so the bounds stay).
 #[test]
 fn physics_closes_the_loops_and_agrees_with_the_model() {
     let run = common::run_quiet(&common::scenario("three_rrr_pid.toml", &[]));
@@ -83,8 +83,8 @@ fn physics_closes_the_loops_and_agrees_with_the_model() {
         .find(|(n, _)| n == "closure_drift")
         .unwrap();
     let drift = d.iter().fold(0.0_f64, |m, v| m.max(*v));
-    // The target is 1e-5 m; measured 4.8e-7.
-    assert!(drift < 1e-5, "closure drift {drift} m");
+    // Measured 1.3e-8 m in f64, under the f32 floor of 4.8e-7 m that the bound sits below.
+    assert!(drift < 1e-7, "closure drift {drift} m");
     for (name, bound) in [("q1", 5e-4), ("q2", 2e-4), ("q3", 3e-3)] {
         let dq = common::max_diff(&run, name);
         assert!(dq < bound, "{name}: {dq}");
@@ -262,12 +262,13 @@ fn bad_tracking_input_is_a_located_error() {
 }
 
 /// Physics against the model under the same torque history (constant base torques, 8 s open
-/// loop from rest, the platform moving ~0.2 m): measured max |Δq| 1.2e-4, 1.4e-3, 2.2e-4 rad and
-/// a closure drift of at most 5.1e-7 m.
+/// loop from rest, the platform moving ~0.2 m): measured in f64 max |Δq| 3.6e-6, 2.1e-5, 8.8e-6
+/// rad and a closure drift of at most 1.0e-10 m (f32: 1.2e-4, 1.4e-3, 2.2e-4 rad and 5.1e-7 m,
+/// mostly rounding: the bounds are tightened to about twice the f64 measurements).
 #[test]
 fn physics_and_model_agree_under_the_same_torques() {
     let run = common::run_quiet(&common::scenario("three_rrr_open_loop.toml", &[]));
-    for (name, bound) in [("q1", 5e-4), ("q2", 5e-3), ("q3", 1e-3)] {
+    for (name, bound) in [("q1", 1e-5), ("q2", 5e-5), ("q3", 2e-5)] {
         let dq = common::max_diff(&run, name);
         assert!(dq < bound, "{name}: {dq}");
     }
@@ -282,7 +283,7 @@ fn physics_and_model_agree_under_the_same_torques() {
         .find(|(n, _)| n == "closure_drift")
         .unwrap();
     let drift = d.iter().fold(0.0_f64, |m, v| m.max(*v));
-    assert!(drift < 1e-5, "closure drift {drift} m");
+    assert!(drift < 1e-9, "closure drift {drift} m");
 }
 
 /// The reproduction report of Salas et al. (2019) on the PID scenario: its citation first, one

@@ -47,9 +47,10 @@ fn paper_variant_linearisation_matches_the_reference_formulas() {
 }
 
 /// Under the 100 Hz LQR from 0.1 rad, the rapier robot (impulse joints, 16 iterations) follows the
-/// twin with the motor's reaction torque: max |Δtilt| = 4.18e-3 rad over 5 s, against 7.98e-3 for
-/// the paper's input map (whose gap opens in the first 20 ms, when the reaction matters most).
-/// The wheels roll: contact slip above 1 mm/s in 0.6 % of samples, peak 2.2 mm/s.
+/// twin with the motor's reaction torque: max |Δtilt| = 4.75e-3 rad over 5 s (4.18e-3 in f32),
+/// against a larger gap for the paper's input map (which opens in the first 20 ms, when the
+/// reaction matters most). The wheels roll: in f64 no sample slips above 1 mm/s, peak 0.26 mm/s
+/// (in f32: 0.6 % of samples, peak 2.2 mm/s).
 #[test]
 fn physics_agrees_with_the_reaction_variant_and_the_wheels_roll() {
     let reaction = common::run_quiet(&common::scenario("two_wheel_lqr.toml", &[]));
@@ -61,7 +62,7 @@ fn physics_agrees_with_the_reaction_variant_and_the_wheels_roll() {
         common::max_diff(&reaction, "tilt"),
         common::max_diff(&paper, "tilt"),
     );
-    // Threshold from the measured 4.18e-3 with 40 % margin (f32 physics, contact noise).
+    // Threshold from the measured 4.75e-3 with 25 % margin (contact noise: f32 gave 4.18e-3).
     assert!(dr < 6e-3, "reaction variant: {dr}");
     assert!(dp > 1.5 * dr, "paper variant {dp} vs reaction {dr}");
     let physics = reaction
@@ -76,22 +77,44 @@ fn physics_agrees_with_the_reaction_variant_and_the_wheels_roll() {
         .unwrap();
     let slipping = slip.iter().filter(|v| **v > 1e-3).count() as f64 / slip.len() as f64;
     let peak = slip.iter().copied().fold(0.0, f64::max);
+    // Tightened for f64 (measured 0 % and 2.6e-4 m/s; f32 needed 2 % and 1e-2 m/s).
     assert!(
-        slipping < 0.02 && peak < 1e-2,
+        slipping < 0.005 && peak < 1e-3,
         "slip {slipping}, peak {peak}"
     );
 }
 
-/// The multibody backend's contacts carry no friction in rapier 0.36: the same robot released
-/// from 0.05 rad falls as if the floor were frictionless (loopsim's reason for the impulse
-/// backend). Measured: slip above 1 mm/s in 98 % of samples, against 0 % with impulse joints.
+/// The share of samples whose contact slip exceeds 1 mm/s on the physics plant of the two-wheel
+/// LQR scenario with the given joint backend and edits.
+fn slipping_share(backend: &str, edits: &[(&str, &str)]) -> f64 {
+    let joints = format!("joints = \"{backend}\"");
+    let mut all = vec![("joints = \"impulse\"", joints.as_str())];
+    all.extend_from_slice(edits);
+    let run = common::run_quiet(&common::scenario("two_wheel_lqr.toml", &all));
+    let t = run
+        .traces
+        .iter()
+        .find(|t| t.plant == loopsim::plant::PlantKind::Physics)
+        .unwrap();
+    let (_, slip) = t
+        .plant_signals
+        .iter()
+        .find(|(n, _)| n == "contact_slip")
+        .unwrap();
+    slip.iter().filter(|v| **v > 1e-3).count() as f64 / slip.len() as f64
+}
+
+/// The multibody backend's contacts: in f32 rapier they carried no friction (a passive release
+/// from 0.05 rad slid as on ice, slip above 1 mm/s in 98 % of samples); in f64 the same release
+/// rolls as with impulse joints (measured 0 % on both over 50 ms, peak slip 2.7e-5 m/s), but under
+/// the LQR over 5 s the multibody wheels still slip above 1 mm/s in 12.5 % of samples against 0.0 %
+/// with impulse joints — why the bundled wheeled scenarios keep the impulse backend.
 #[test]
-fn multibody_contacts_slip_and_impulse_joints_roll() {
+fn multibody_contacts_roll_in_f64_but_slip_more_than_impulse_joints() {
     let passive = |backend: &str| {
-        let run = common::run_quiet(&common::scenario(
-            "two_wheel_lqr.toml",
+        slipping_share(
+            backend,
             &[
-                ("joints = \"impulse\"", &format!("joints = \"{backend}\"")),
                 ("duration_s = 5.0", "duration_s = 0.05"),
                 ("tilt = 0.1", "tilt = 0.05"),
                 (
@@ -99,24 +122,22 @@ fn multibody_contacts_slip_and_impulse_joints_roll() {
                     "kind = \"constant\"\nperiod_s = 0.01\nu = [0.0]",
                 ),
             ],
-        ));
-        let t = run
-            .traces
-            .iter()
-            .find(|t| t.plant == loopsim::plant::PlantKind::Physics)
-            .unwrap()
-            .clone();
-        let (_, slip) = t
-            .plant_signals
-            .iter()
-            .find(|(n, _)| n == "contact_slip")
-            .unwrap();
-        slip.iter().filter(|v| **v > 1e-3).count() as f64 / slip.len() as f64
+        )
     };
     let (multibody, impulse) = (passive("multibody"), passive("impulse"));
+    // Both measured 0: a share of 5 % would be 2–3 slipping samples of 50.
     assert!(
-        multibody > 0.5 && impulse < 0.05,
-        "multibody {multibody}, impulse {impulse}"
+        multibody < 0.05 && impulse < 0.05,
+        "passive release: multibody {multibody}, impulse {impulse}"
+    );
+    let (multibody, impulse) = (
+        slipping_share("multibody", &[]),
+        slipping_share("impulse", &[]),
+    );
+    // Measured 12.5 % and 0.0 %: the bounds sit at ~1/2 and far above the measurements.
+    assert!(
+        multibody > 0.06 && impulse < 0.01,
+        "under LQR: multibody {multibody}, impulse {impulse}"
     );
 }
 

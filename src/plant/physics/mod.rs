@@ -1,18 +1,23 @@
-//! The rapier3d plant: the URDF loaded by rapier3d-urdf as one multibody (reduced coordinates).
+//! The rapier plant (f64): the URDF as one multibody (reduced coordinates) or as rigid bodies
+//! held by impulse joints, built by [`urdf_world`].
 //!
-//! What the loader drops is applied here: joint `<dynamics damping friction>` per degree of
-//! freedom, `<limit effort>` as input saturation, and the initial joint coordinates and
-//! velocities. rapier's own default damping of 0.1 on every angular degree of freedom is zeroed
+//! What the rapier world does not take from the URDF is applied here: joint
+//! `<dynamics damping friction>` per degree of freedom, `<limit effort>` as input saturation, and
+//! the initial joint coordinates and velocities. rapier's own default damping of 0.1 on every angular degree of freedom is zeroed
 //! so that only the URDF's damping acts. Inputs are joint efforts, applied as equal and opposite
 //! forces (prismatic) or torques (revolute) on the joint's child and parent bodies.
 
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use nalgebra::{DVector, Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
-use rapier3d::prelude::*;
-use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+use nalgebra::{DVector, Isometry3, Vector3};
+use rapier3d_f64::prelude::*;
 
+pub mod urdf_world;
+
+use self::urdf_world::{
+    from_vector as from_vec, to_iso, to_pose as from_iso, to_vector as to_vec, JointBodies,
+};
 use super::{Plant, PlantKind};
 use crate::error::{Error, Result};
 use crate::models::{Layout, Quantity};
@@ -37,9 +42,10 @@ pub struct PhysicsSettings {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum JointBackend {
-    /// One multibody in reduced coordinates: joints hold exactly (no drift). In rapier 0.36 its
-    /// contacts carry no friction (measured: a wheel on a floor turns at 3–20 % of its rolling
-    /// rate whatever the friction coefficient), so use it for robots that do not roll.
+    /// One multibody in reduced coordinates: joints hold exactly (no drift). Its floor contacts
+    /// hold less well than the impulse backend's (measured on the two-wheel robot under LQR: slip
+    /// above 1 mm/s in 12.5 % of samples against none; in f32 rapier they carried no friction at
+    /// all), so prefer the impulse backend for robots that roll.
     #[default]
     Multibody,
     /// Rigid bodies held by impulse joints (iterative constraints, small drift): contacts with
@@ -95,7 +101,7 @@ pub struct PhysicsPlant {
 fn apply_effort(bodies: &mut RigidBodySet, joint: &MbJoint, effort: f64) {
     let parent_rot = to_iso(bodies[joint.parent].position()).rotation;
     let axis = parent_rot * joint.axis_in_parent * effort;
-    let v = Vector::new(axis.x as Real, axis.y as Real, axis.z as Real);
+    let v = to_vec(&axis);
     let parent_dynamic = bodies[joint.parent].is_dynamic();
     match joint.kind {
         JointKind::Prismatic => {
@@ -113,147 +119,58 @@ fn apply_effort(bodies: &mut RigidBodySet, joint: &MbJoint, effort: f64) {
     }
 }
 
-fn to_iso(p: &Pose) -> Isometry3<f64> {
-    let t = p.translation;
-    let r = p.rotation;
-    Isometry3::from_parts(
-        Translation3::new(t.x as f64, t.y as f64, t.z as f64),
-        UnitQuaternion::from_quaternion(Quaternion::new(
-            r.w as f64, r.x as f64, r.y as f64, r.z as f64,
-        )),
-    )
-}
-
-/// Per URDF joint (loader order): the rapier multibody link id (if any) and the parent and child
-/// bodies.
-type Entry = (Option<usize>, RigidBodyHandle, RigidBodyHandle);
-
-/// What inserting the robot gives: the body of every link, one [`Entry`] per joint and the
-/// multibody's root joint (multibody backend).
-type Inserted = (
-    Vec<RigidBodyHandle>,
-    Vec<Entry>,
-    Option<MultibodyJointHandle>,
-);
-
-/// The loader options: fixed roots, no joint collisions, every URDF link a body, and the floor's
-/// friction on the robot's colliders.
-fn loader_options(settings: &PhysicsSettings) -> UrdfLoaderOptions {
-    let mut options = UrdfLoaderOptions {
-        make_roots_fixed: true,
-        enable_joint_collisions: false,
-        // Keep every URDF link a body: joint frames and effort axes are taken from the URDF
-        // `<origin>` of each joint, which merging empty links would re-attach elsewhere.
-        squeeze_empty_fixed_links: false,
-        rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
-        ..Default::default()
-    };
-    if let Some(mu) = settings.floor_friction {
-        options.collider_blueprint = ColliderBuilder::default().density(0.0).friction(mu as Real);
-    }
-    options
-}
-
 /// A world with the settings' gravity (along −z), step and solver iterations, and the floor's
 /// collider when the scene has one.
 fn new_world(settings: &PhysicsSettings) -> (PhysicsWorld, Option<ColliderHandle>) {
     let mut world = PhysicsWorld::new();
-    world.gravity = Vector::new(0.0, 0.0, -settings.gravity_m_s2 as Real);
-    world.integration_parameters.dt = settings.dt_s as Real;
+    world.gravity = Vector::new(0.0, 0.0, -settings.gravity_m_s2);
+    world.integration_parameters.dt = settings.dt_s;
     world.integration_parameters.num_solver_iterations = settings.solver_iterations.max(1);
     let floor = settings.floor_friction.map(|mu| {
         world.colliders.insert(
             // A 1 km × 20 m slab whose top face is z = 0.
             ColliderBuilder::cuboid(1000.0, 10.0, 0.5)
                 .translation(Vector::new(0.0, 0.0, -0.5))
-                .friction(mu as Real)
+                .friction(mu)
                 .build(),
         )
     });
     (world, floor)
 }
 
-/// Inserts the robot with the settings' joint backend (the impulse backend refuses massless links
-/// and joint dynamics it would not apply).
-fn insert_robot(
-    robot: &RobotDescription,
-    urdf_robot: UrdfRobot,
-    world: &mut PhysicsWorld,
-    backend: JointBackend,
-) -> Result<Inserted> {
-    Ok(match backend {
-        JointBackend::Multibody => {
-            let handles = urdf_robot.insert_using_multibody_joints(
-                &mut world.bodies,
-                &mut world.colliders,
-                &mut world.multibody_joints,
-                UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
-            );
-            let mut root = None;
-            let entries = handles
-                .joints
-                .iter()
-                .map(|h| {
-                    let link = h.joint.and_then(|j| {
-                        root.get_or_insert(j);
-                        world.multibody_joints.get(j).map(|(_, l)| l)
-                    });
-                    (link, h.link1, h.link2)
-                })
-                .collect();
-            (
-                handles.links.iter().map(|l| l.body).collect(),
-                entries,
-                root,
-            )
+/// Refuses what the impulse-joint backend cannot simulate: massless moving links and joint
+/// dynamics it would not apply.
+fn check_impulse_backend(robot: &RobotDescription) -> Result<()> {
+    let root = robot.root_link();
+    if let Some(link) = robot
+        .urdf
+        .links
+        .iter()
+        .find(|l| l.name != root && l.inertial.mass.value <= 0.0)
+    {
+        return Err(Error::input(
+            robot.link_location(&link.name),
+            format!("link `{}` has no mass, which rapier's impulse joints cannot move", link.name),
+            "give every link but the root a small <inertial> mass, or use [physics] joints = \"multibody\"",
+        ));
+    }
+    for joint in &robot.urdf.joints {
+        let d = robot.dynamics_of(joint);
+        if d.damping != 0.0 || d.friction != 0.0 {
+            return Err(Error::input(
+                robot.joint_location(&joint.name),
+                format!("joint `{}` has damping or friction, which the impulse-joint backend does not apply", joint.name),
+                "use [physics] joints = \"multibody\", or remove <dynamics> from the joint",
+            ));
         }
-        JointBackend::Impulse => {
-            let root = robot.root_link();
-            if let Some(link) = robot
-                .urdf
-                .links
-                .iter()
-                .find(|l| l.name != root && l.inertial.mass.value <= 0.0)
-            {
-                return Err(Error::input(
-                    robot.link_location(&link.name),
-                    format!("link `{}` has no mass, which rapier's impulse joints cannot move", link.name),
-                    "give every link but the root a small <inertial> mass, or use [physics] joints = \"multibody\"",
-                ));
-            }
-            for joint in &robot.urdf.joints {
-                let d = robot.dynamics_of(joint);
-                if d.damping != 0.0 || d.friction != 0.0 {
-                    return Err(Error::input(
-                            robot.joint_location(&joint.name),
-                            format!("joint `{}` has damping or friction, which the impulse-joint backend does not apply", joint.name),
-                            "use [physics] joints = \"multibody\", or remove <dynamics> from the joint",
-                        ));
-                }
-            }
-            let handles = urdf_robot.insert_using_impulse_joints(
-                &mut world.bodies,
-                &mut world.colliders,
-                &mut world.impulse_joints,
-            );
-            let entries = handles
-                .joints
-                .iter()
-                .map(|h| (None, h.link1, h.link2))
-                .collect();
-            (
-                handles.links.iter().map(|l| l.body).collect(),
-                entries,
-                None,
-            )
-        }
-    })
+    }
+    Ok(())
 }
 
 /// The rapier side of the URDF joint `joint_name`: its bodies, axis, frame and (multibody) DoF.
 fn lookup_joint(
     robot: &RobotDescription,
-    by_name: &HashMap<&str, &Entry>,
+    by_name: &HashMap<&str, &JointBodies>,
     multibody: bool,
     joint_name: &str,
 ) -> Result<MbJoint> {
@@ -264,9 +181,13 @@ fn lookup_joint(
             "name the joints as the model expects",
         )
     })?;
-    let &&(link_id, parent, child) = by_name
+    let &&JointBodies {
+        parent,
+        child,
+        mb_link: link_id,
+    } = by_name
         .get(joint_name)
-        .filter(|e| !multibody || e.0.is_some())
+        .filter(|e| !multibody || e.mb_link.is_some())
         .ok_or_else(|| {
             Error::input(
                 robot.joint_location(joint_name),
@@ -317,10 +238,9 @@ fn insert_closures(
                 "close the loop between two links that carry mass",
             ));
         };
-        let v = |x: &Vector3<f64>| Vector::new(x.x as Real, x.y as Real, x.z as Real);
-        let joint = RevoluteJointBuilder::new(v(&c.axis))
-            .local_anchor1(v(&c.parent_xyz))
-            .local_anchor2(v(&c.child_xyz));
+        let joint = RevoluteJointBuilder::new(to_vec(&c.axis))
+            .local_anchor1(to_vec(&c.parent_xyz))
+            .local_anchor2(to_vec(&c.child_xyz));
         world.impulse_joints.insert(a, b, joint, true);
         closures.push((a, c.parent_xyz, b, c.child_xyz));
     }
@@ -333,7 +253,7 @@ fn apply_joint_dynamics(
     robot: &RobotDescription,
     world: &mut PhysicsWorld,
     mb_root: Option<MultibodyJointHandle>,
-    by_name: &HashMap<&str, &Entry>,
+    by_name: &HashMap<&str, &JointBodies>,
 ) {
     if let Some(mb_handle) = mb_root {
         let (mb, _) = world
@@ -348,13 +268,13 @@ fn apply_joint_dynamics(
             if joint_kind(joint) == JointKind::Fixed {
                 continue;
             }
-            let Some(Some(link_id)) = by_name.get(joint.name.as_str()).map(|e| e.0) else {
+            let Some(Some(link_id)) = by_name.get(joint.name.as_str()).map(|e| e.mb_link) else {
                 continue;
             };
             let dof = mb.link(link_id).expect("link").assembly_id();
             let d = robot.dynamics_of(joint);
-            mb.damping_mut()[dof] = d.damping as Real;
-            mb.frictions_mut()[dof] = d.friction as Real;
+            mb.damping_mut()[dof] = d.damping;
+            mb.frictions_mut()[dof] = d.friction;
         }
     }
 }
@@ -380,28 +300,30 @@ impl PhysicsPlant {
                 help: Some("actuator states are integrated by the actuated plant around it".into()),
             });
         }
-        let options = loader_options(settings);
-        let mesh_dir = robot.path.parent().unwrap_or(std::path::Path::new("."));
-        let urdf_robot = UrdfRobot::from_robot(&robot.urdf, options, mesh_dir);
-        let link_names: Vec<String> = urdf_robot
+        if settings.joints == JointBackend::Impulse {
+            check_impulse_backend(robot)?;
+        }
+        let (mut world, floor) = new_world(settings);
+        let bodies = urdf_world::insert_robot(
+            &robot.urdf,
+            &mut world,
+            settings.joints,
+            settings.floor_friction,
+        );
+        let mb_root = bodies.multibody;
+        let links: Vec<(String, RigidBodyHandle)> = robot
+            .urdf
             .links
             .iter()
-            .map(|l| robot.urdf.links[l.urdf_link_index].name.clone())
+            .map(|l| l.name.clone())
+            .zip(bodies.links)
             .collect();
-        let joint_names: Vec<String> = urdf_robot
+        let by_name: HashMap<&str, &JointBodies> = robot
+            .urdf
             .joints
             .iter()
-            .map(|j| robot.urdf.joints[j.urdf_joint_index].name.clone())
-            .collect();
-        let (mut world, floor) = new_world(settings);
-        let (link_bodies, entries, mb_root) =
-            insert_robot(robot, urdf_robot, &mut world, settings.joints)?;
-        let links: Vec<(String, RigidBodyHandle)> =
-            link_names.into_iter().zip(link_bodies).collect();
-        let by_name: HashMap<&str, &Entry> = joint_names
-            .iter()
-            .map(String::as_str)
-            .zip(entries.iter())
+            .map(|j| j.name.as_str())
+            .zip(bodies.joints.iter())
             .collect();
         let multibody = settings.joints == JointBackend::Multibody;
         let lookup = |joint_name: &str| lookup_joint(robot, &by_name, multibody, joint_name);
@@ -477,7 +399,7 @@ impl PhysicsPlant {
             .mb
             .expect("multibody joints carry their link");
         let dof = mb.link(link_id).expect("link").assembly_id();
-        mb.armature_mut()[dof] += kg_m2 as Real;
+        mb.armature_mut()[dof] += kg_m2;
         Ok(())
     }
 
@@ -504,8 +426,8 @@ impl PhysicsPlant {
             let (link_id, coord) = joint.mb.expect("multibody joint");
             let link = mb.link(link_id).expect("link");
             let (dof, current) = (link.assembly_id(), link.joint().coords()[coord]);
-            disp[dof] = *q as Real - current;
-            mb.generalized_velocity_mut()[dof] = *qd as Real;
+            disp[dof] = *q - current;
+            mb.generalized_velocity_mut()[dof] = *qd;
         }
         mb.apply_displacements(&disp);
         mb.forward_kinematics(&self.world.bodies, false);
@@ -536,7 +458,7 @@ impl PhysicsPlant {
             .fold(0.0, f64::max)
     }
 
-    /// Sets joint coordinates and velocities (the loader resets coordinates to zero).
+    /// Sets joint coordinates and velocities (the world is built at coordinates zero).
     pub fn set_state(&mut self, x: &DVector<f64>) {
         match self.mb_handle {
             Some(h) => self.set_state_multibody(h, x),
@@ -564,8 +486,8 @@ impl PhysicsPlant {
                 (link.assembly_id(), link.joint().coords()[coord])
             };
             match var.quantity {
-                Quantity::Position => disp[dof] = *value as Real - current,
-                Quantity::Velocity => mb.generalized_velocity_mut()[dof] = *value as Real,
+                Quantity::Position => disp[dof] = *value - current,
+                Quantity::Velocity => mb.generalized_velocity_mut()[dof] = *value,
                 // Refused by `new`: the physics holds joint coordinates only.
                 Quantity::Internal => {}
             }
@@ -628,8 +550,7 @@ impl PhysicsPlant {
                 continue;
             }
             let local_com = body.mass_properties().local_mprops.local_com;
-            let com = pose
-                * nalgebra::Point3::new(local_com.x as f64, local_com.y as f64, local_com.z as f64);
+            let com = pose * nalgebra::Point3::new(local_com.x, local_com.y, local_com.z);
             let v_com = v + w.cross(&(com.coords - pose.translation.vector));
             body.set_position(from_iso(pose), true);
             body.set_linvel(to_vec(&v_com), true);
@@ -679,23 +600,6 @@ impl PhysicsPlant {
     }
 }
 
-fn to_vec(v: &Vector3<f64>) -> Vector {
-    Vector::new(v.x as Real, v.y as Real, v.z as Real)
-}
-
-fn from_vec(v: Vector) -> Vector3<f64> {
-    Vector3::new(v.x as f64, v.y as f64, v.z as f64)
-}
-
-fn from_iso(p: &Isometry3<f64>) -> Pose {
-    let t = p.translation.vector;
-    let r = p.rotation;
-    Pose::from_parts(
-        to_vec(&t),
-        Rotation::from_xyzw(r.i as Real, r.j as Real, r.k as Real, r.w as Real),
-    )
-}
-
 impl Plant for PhysicsPlant {
     fn kind(&self) -> PlantKind {
         PlantKind::Physics
@@ -725,8 +629,8 @@ impl Plant for PhysicsPlant {
                     (Some(mb), Some((link_id, coord))) => {
                         let link = mb.link(link_id).expect("link");
                         match var.quantity {
-                            Quantity::Position => link.joint().coords()[coord] as f64,
-                            Quantity::Velocity => mb.joint_velocity(link)[0] as f64,
+                            Quantity::Position => link.joint().coords()[coord],
+                            Quantity::Velocity => mb.joint_velocity(link)[0],
                             Quantity::Internal => 0.0,
                         }
                     }
@@ -808,7 +712,7 @@ impl Plant for PhysicsPlant {
                     };
                     let at = collider.position().transform_point(local);
                     let v = self.world.bodies[body].velocity_at_point(at);
-                    slip = slip.max(((v.x * v.x + v.y * v.y) as f64).sqrt());
+                    slip = slip.max((v.x * v.x + v.y * v.y).sqrt());
                     contacts += 1;
                 }
             }

@@ -1,0 +1,273 @@
+//! A URDF robot as rapier bodies, colliders and joints, built from loopsim's own parsed URDF.
+//!
+//! This ports the parts of rapier3d-urdf 0.36.1 (`UrdfRobot::from_robot` and its
+//! `insert_using_multibody_joints` / `insert_using_impulse_joints`, by Sébastien Crozet and the
+//! Dimforge contributors, Apache-2.0) that loopsim used: that crate exists for the f32 build of
+//! rapier only, and loopsim simulates with `rapier3d-f64`. What it builds, as the loader did with
+//! loopsim's options (`make_roots_fixed`, no joint collisions, no squeezing of empty links, the
+//! multibody's self-contacts disabled):
+//! - every URDF link a rigid body carrying the `<inertial>` mass, centre of mass and full inertia
+//!   tensor (off-diagonal terms included; rapier keeps it in principal axes through
+//!   `MassProperties::with_inertia_matrix`); unlike the loader, the `<inertial>` frame's rotation
+//!   is applied (the tensor is rotated into the link frame, I = R I' Rᵀ);
+//! - the root links (no joint's child) fixed, the others dynamic and never asleep;
+//! - colliders of zero density from the `<collision>` boxes, cylinders (z-up), capsules and
+//!   spheres; meshes are skipped, as the loader does without its mesh features;
+//! - each joint with the axes its type locks, the joint frame from `<origin>` and `<axis>` on
+//!   both sides (the same orthonormal frame, so the joint holds at rest), and rapier's position
+//!   limits from `<limit lower upper>` for prismatic and revolute joints;
+//! - every body placed at the joint coordinates 0, root outwards.
+//!
+//! What the loader ignored (`<dynamics>`, effort limits, initial coordinates) the physics plant
+//! applies after this ([`super`]).
+
+use std::collections::{HashMap, HashSet};
+
+use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use rapier3d_f64::prelude::*;
+use urdf_rs::{Geometry, JointType};
+
+use super::JointBackend;
+use crate::robot::pose_of;
+
+/// The rapier side of one URDF joint.
+#[derive(Clone, Copy, Debug)]
+pub struct JointBodies {
+    pub parent: RigidBodyHandle,
+    pub child: RigidBodyHandle,
+    /// Multibody insertion: the joint's link id in its multibody.
+    pub mb_link: Option<usize>,
+}
+
+/// The robot in a rapier world.
+#[derive(Clone, Debug)]
+pub struct RobotBodies {
+    /// One body per URDF link, in the URDF's link order.
+    pub links: Vec<RigidBodyHandle>,
+    /// One entry per URDF joint, in the URDF's joint order.
+    pub joints: Vec<JointBodies>,
+    /// Multibody insertion: the handle of the first joint inserted (it names the multibody).
+    pub multibody: Option<MultibodyJointHandle>,
+}
+
+/// A nalgebra isometry as a rapier pose.
+pub fn to_pose(iso: &Isometry3<f64>) -> Pose {
+    let (t, r) = (iso.translation.vector, iso.rotation);
+    Pose::from_parts(to_vector(&t), Rotation::from_xyzw(r.i, r.j, r.k, r.w))
+}
+
+/// A rapier pose as a nalgebra isometry.
+pub fn to_iso(p: &Pose) -> Isometry3<f64> {
+    let (t, r) = (p.translation, p.rotation);
+    Isometry3::from_parts(
+        Translation3::new(t.x, t.y, t.z),
+        UnitQuaternion::new_unchecked(Quaternion::new(r.w, r.x, r.y, r.z)),
+    )
+}
+
+/// A nalgebra vector as a rapier vector.
+pub fn to_vector(v: &Vector3<f64>) -> Vector {
+    Vector::new(v.x, v.y, v.z)
+}
+
+/// A rapier vector as a nalgebra vector.
+pub fn from_vector(v: Vector) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
+}
+
+/// The rigid body of a link: its `<inertial>` (rotated into the link frame) at `pose`, fixed or
+/// dynamic.
+fn link_body(link: &urdf_rs::Link, pose: &Isometry3<f64>, fixed: bool) -> RigidBody {
+    let inertial = &link.inertial;
+    let frame = pose_of(&inertial.origin);
+    let i = &inertial.inertia;
+    let tensor = Matrix3::new(
+        i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+    );
+    let rot = frame.rotation.to_rotation_matrix();
+    let in_link = rot.matrix() * tensor * rot.matrix().transpose();
+    // Column-major, as glam stores it (the matrix is symmetric either way).
+    let mut cols = [0.0; 9];
+    cols.copy_from_slice(in_link.as_slice());
+    let props = MassProperties::with_inertia_matrix(
+        to_vector(&frame.translation.vector),
+        inertial.mass.value,
+        Matrix::from_cols_array(&cols),
+    );
+    let builder = if fixed {
+        RigidBodyBuilder::fixed()
+    } else {
+        RigidBodyBuilder::dynamic()
+    };
+    builder
+        .can_sleep(false)
+        .additional_mass_properties(props)
+        .pose(to_pose(pose))
+        .build()
+}
+
+/// The colliders of a link's `<collision>` elements (zero density: the mass is the
+/// `<inertial>`'s), with the friction coefficient when given.
+fn link_colliders(link: &urdf_rs::Link, friction: Option<f64>) -> Vec<Collider> {
+    link.collision
+        .iter()
+        .filter_map(|c| {
+            let (shape, local) = match &c.geometry {
+                Geometry::Box { size } if size.0.iter().any(|s| *s != 0.0) => (
+                    SharedShape::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
+                    Pose::IDENTITY,
+                ),
+                // rapier's cylinders are y-up; URDF's are z-up.
+                Geometry::Cylinder { radius, length } => (
+                    SharedShape::cylinder(length / 2.0, *radius),
+                    Pose::rotation(Vector::X * std::f64::consts::FRAC_PI_2),
+                ),
+                Geometry::Capsule { radius, length } => (
+                    SharedShape::capsule_z(length / 2.0, *radius),
+                    Pose::IDENTITY,
+                ),
+                Geometry::Sphere { radius } => (SharedShape::ball(*radius), Pose::IDENTITY),
+                Geometry::Box { .. } | Geometry::Mesh { .. } => return None,
+            };
+            let mut builder = ColliderBuilder::new(shape)
+                .density(0.0)
+                .position(to_pose(&pose_of(&c.origin)) * local);
+            if let Some(mu) = friction {
+                builder = builder.friction(mu);
+            }
+            Some(builder.build())
+        })
+        .collect()
+}
+
+/// The rapier joint of a URDF joint: the axes its type locks, its frame on both sides and its
+/// position limits.
+fn generic_joint(joint: &urdf_rs::Joint) -> GenericJoint {
+    let locked = match joint.joint_type {
+        JointType::Fixed => JointAxesMask::LOCKED_FIXED_AXES,
+        JointType::Continuous | JointType::Revolute => JointAxesMask::LOCKED_REVOLUTE_AXES,
+        JointType::Floating => JointAxesMask::empty(),
+        JointType::Planar => JointAxesMask::ANG_AXES | JointAxesMask::LIN_X,
+        JointType::Prismatic => JointAxesMask::LOCKED_PRISMATIC_AXES,
+        JointType::Spherical => JointAxesMask::LOCKED_SPHERICAL_AXES,
+    };
+    let to_parent = to_pose(&pose_of(&joint.origin));
+    let a = joint.axis.xyz.0;
+    let axis = Vector::new(a[0], a[1], a[2]).normalize_or_zero();
+    let mut builder = GenericJointBuilder::new(locked).contacts_enabled(false);
+    builder = if axis == Vector::ZERO {
+        builder.local_frame1(to_parent).local_frame2(Pose::IDENTITY)
+    } else {
+        // One frame built from the axis on both sides: independent bases would leave the joint
+        // unsatisfied at rest.
+        let basis = Pose::from_rotation(GenericJoint::complete_ang_frame(axis));
+        builder.local_frame1(to_parent * basis).local_frame2(basis)
+    };
+    let limits = [joint.limit.lower, joint.limit.upper];
+    match joint.joint_type {
+        JointType::Prismatic => builder.limits(JointAxis::LinX, limits),
+        JointType::Revolute => builder.limits(JointAxis::AngX, limits),
+        _ => builder,
+    }
+    .build()
+}
+
+/// The link poses at joint coordinates 0 (root links at the identity), root outwards.
+fn zero_poses(robot: &urdf_rs::Robot) -> HashMap<&str, Isometry3<f64>> {
+    let children: HashSet<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
+    let mut poses: HashMap<&str, Isometry3<f64>> = robot
+        .links
+        .iter()
+        .filter(|l| !children.contains(l.name.as_str()))
+        .map(|l| (l.name.as_str(), Isometry3::identity()))
+        .collect();
+    let mut progress = true;
+    while progress {
+        progress = false;
+        for joint in &robot.joints {
+            let child = joint.child.link.as_str();
+            if poses.contains_key(child) {
+                continue;
+            }
+            if let Some(parent) = poses.get(joint.parent.link.as_str()).copied() {
+                poses.insert(child, parent * pose_of(&joint.origin));
+                progress = true;
+            }
+        }
+    }
+    poses
+}
+
+/// Inserts the robot into `world`: bodies and colliders in link order, then the joints in joint
+/// order. `friction` is set on every collider (the floor's coefficient, when there is a floor).
+/// The URDF must be a tree whose joints name existing links ([`crate::urdf_check`] and
+/// [`crate::robot::RobotDescription`] checked it).
+pub fn insert_robot(
+    robot: &urdf_rs::Robot,
+    world: &mut PhysicsWorld,
+    backend: JointBackend,
+    friction: Option<f64>,
+) -> RobotBodies {
+    let poses = zero_poses(robot);
+    let children: HashSet<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
+    let mut index = HashMap::new();
+    let mut links = Vec::with_capacity(robot.links.len());
+    for link in &robot.links {
+        let pose = poses
+            .get(link.name.as_str())
+            .copied()
+            .unwrap_or_else(Isometry3::identity);
+        let fixed = !children.contains(link.name.as_str());
+        let body = world.bodies.insert(link_body(link, &pose, fixed));
+        for collider in link_colliders(link, friction) {
+            world
+                .colliders
+                .insert_with_parent(collider, body, &mut world.bodies);
+        }
+        index.insert(link.name.as_str(), body);
+        links.push(body);
+    }
+    let handles: Vec<_> = robot
+        .joints
+        .iter()
+        .map(|joint| {
+            let parent = index[joint.parent.link.as_str()];
+            let child = index[joint.child.link.as_str()];
+            let data = generic_joint(joint);
+            let handle = match backend {
+                JointBackend::Impulse => {
+                    world.impulse_joints.insert(parent, child, data, false);
+                    None
+                }
+                JointBackend::Multibody => {
+                    world.multibody_joints.insert(parent, child, data, false)
+                }
+            };
+            (parent, child, handle)
+        })
+        .collect();
+    // Link ids are read once every joint is in: inserting a joint can merge multibodies and
+    // renumber their links.
+    let mut multibody = None;
+    let joints = handles
+        .into_iter()
+        .map(|(parent, child, handle)| {
+            let mb_link = handle.and_then(|h| {
+                multibody.get_or_insert(h);
+                let (mb, link) = world.multibody_joints.get_mut(h)?;
+                mb.set_self_contacts_enabled(false);
+                Some(link)
+            });
+            JointBodies {
+                parent,
+                child,
+                mb_link,
+            }
+        })
+        .collect();
+    RobotBodies {
+        links,
+        joints,
+        multibody,
+    }
+}
