@@ -101,6 +101,9 @@ impl Recorder {
                     "give the viewer's proxy URL, e.g. {DEFAULT_VIEWER_URL}"
                 )),
             })?;
+        if let Err(why) = probe_viewer(url) {
+            self.viewer_failure = Some(why);
+        }
         self.viewer = Some((rec, url.to_string()));
         Ok(())
     }
@@ -110,12 +113,13 @@ impl Recorder {
         self.file.is_some() || self.viewer.is_some()
     }
 
-    /// The open sinks.
+    /// The open sinks (a viewer that failed takes nothing more: rerun would buffer it all).
     fn streams(&self) -> impl Iterator<Item = &RecordingStream> {
+        let viewer = self.viewer.iter().filter(|_| self.viewer_failure.is_none());
         self.file
             .iter()
             .map(|(r, _)| r)
-            .chain(self.viewer.iter().map(|(r, _)| r))
+            .chain(viewer.map(|(r, _)| r))
     }
 
     /// Runs one logging step on every sink, keeping its first failure for [`Self::finish`].
@@ -177,6 +181,12 @@ impl Recorder {
     /// Flushes every sink. Returns warnings (a viewer that did not take the data in time); a
     /// failing file is an error.
     pub fn finish(self) -> Result<Vec<String>> {
+        self.finish_streamed().map(|(w, _)| w)
+    }
+
+    /// [`Self::finish`], also saying whether a viewer took the stream.
+    pub fn finish_streamed(self) -> Result<(Vec<String>, bool)> {
+        let mut streamed = false;
         let mut warnings = Vec::new();
         if let Some((rec, path)) = &self.file {
             if let Some(e) = &self.file_failure {
@@ -184,21 +194,22 @@ impl Recorder {
             }
             rec.flush_blocking().map_err(|e| rec_err(path, e))?;
         }
-        if let Some((rec, url)) = &self.viewer {
-            let sent = match &self.viewer_failure {
-                Some(e) => Err(e.clone()),
-                None => rec
-                    .flush_with_timeout(VIEWER_FLUSH)
-                    .map_err(|e| e.to_string()),
+        if let Some((rec, url)) = self.viewer {
+            let sent = match self.viewer_failure {
+                Some(e) => Err(e),
+                None => flush_within(&rec, VIEWER_FLUSH),
             };
             if let Err(e) = sent {
                 warnings.push(format!(
-                    "no rerun viewer took the stream at {url} within {} s ({e}); start one with `rerun` (pip install rerun-sdk==0.36.3) and run again",
-                    VIEWER_FLUSH.as_secs()
+                    "no rerun viewer took the stream at {url} ({e}); start one with `rerun` (pip install rerun-sdk==0.36.3) and run again"
                 ));
+                // Dropping the stream would wait for the viewer again: leave it to the exit.
+                std::mem::forget(rec);
+            } else {
+                streamed = true;
             }
         }
-        Ok(warnings)
+        Ok((warnings, streamed))
     }
 
     /// Logs whole `traces` (one per plant) to every sink and flushes them.
@@ -234,6 +245,49 @@ impl Recorder {
             .collect();
         self.end(&paths, &summaries);
         self.finish()
+    }
+}
+
+/// Whether something listens at the viewer URL's host and port (`rerun+http://HOST:PORT/…`),
+/// so that a run does not buffer its whole recording for a viewer that is not there. A URL
+/// whose address cannot be read is left to rerun.
+fn probe_viewer(url: &str) -> std::result::Result<(), String> {
+    use std::net::{TcpStream, ToSocketAddrs};
+    let Some(authority) = url
+        .split_once("://")
+        .and_then(|(_, rest)| rest.split('/').next())
+    else {
+        return Ok(());
+    };
+    let Ok(mut addrs) = authority.to_socket_addrs() else {
+        return Ok(());
+    };
+    let timeout = std::time::Duration::from_secs(1);
+    if addrs.any(|a| TcpStream::connect_timeout(&a, timeout).is_ok()) {
+        Ok(())
+    } else {
+        Err(format!("nothing listens at {authority}"))
+    }
+}
+
+/// Flushes a viewer stream, giving up after `timeout` (rerun's own flush can block on a full
+/// gRPC buffer when the viewer went away).
+fn flush_within(
+    rec: &RecordingStream,
+    timeout: std::time::Duration,
+) -> std::result::Result<(), String> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    let stream = rec.clone();
+    std::thread::spawn(move || {
+        let _ = tx.send(
+            stream
+                .flush_with_timeout(timeout)
+                .map_err(|e| e.to_string()),
+        );
+    });
+    match rx.recv_timeout(timeout + std::time::Duration::from_secs(1)) {
+        Ok(result) => result,
+        Err(_) => Err(format!("it took nothing within {} s", timeout.as_secs())),
     }
 }
 

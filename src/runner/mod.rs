@@ -186,7 +186,7 @@ pub fn run(scenario: &Scenario, outputs: &RunOutputs) -> Result<RunReport> {
         },
         &mut recorder,
     )?;
-    let warnings = recorder.finish()?;
+    let (warnings, reached_viewer) = recorder.finish_streamed()?;
     Ok(RunReport {
         name: scenario.name(),
         controller: setup.controller.describe(),
@@ -195,7 +195,10 @@ pub fn run(scenario: &Scenario, outputs: &RunOutputs) -> Result<RunReport> {
         traces: streamed.traces,
         diffs: streamed.diffs,
         recording: outputs.recording.map(Path::to_path_buf),
-        viewer: outputs.viewer.map(str::to_string),
+        viewer: outputs
+            .viewer
+            .filter(|_| reached_viewer)
+            .map(str::to_string),
         warnings,
     })
 }
