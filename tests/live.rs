@@ -119,3 +119,38 @@ fn a_paced_run_reaches_the_viewer_before_it_ends() {
         "a run paced at real time took less than its 6 s"
     );
 }
+
+/// With no viewer at the address, a long run streams nothing, warns and ends: before the viewer
+/// was probed, rerun buffered the whole run for it and its final flush never returned.
+#[test]
+fn a_long_run_towards_no_viewer_warns_and_ends() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scenario = dir.path().join("long.toml");
+    let text = std::fs::read_to_string(root.join("scenarios/cart_pendulum_lqr.toml"))
+        .unwrap()
+        .replace("../urdf/", &format!("{}/urdf/", root.display()))
+        .replace("duration_s = 5.0", "duration_s = 100.0")
+        .replace(
+            "plants = [\"physics\", \"analytic\"]",
+            "plants = [\"analytic\"]",
+        );
+    std::fs::write(&scenario, text).unwrap();
+    let url = format!("rerun+http://127.0.0.1:{}/proxy", free_port());
+    let started = Instant::now();
+    let o = Command::new(env!("CARGO_BIN_EXE_loopsim"))
+        .arg("run")
+        .arg(&scenario)
+        .args(["--no-save", "--connect", &url])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("warning: no rerun viewer took the stream") && err.contains("nothing listens"),
+        "{err}"
+    );
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("streamed"));
+    // 100 000 analytic steps take well under a second; a minute means it waited for the viewer.
+    assert!(started.elapsed() < Duration::from_secs(60));
+}
