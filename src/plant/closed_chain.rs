@@ -19,6 +19,8 @@ pub struct ThreeRrrPhysics {
     model: Arc<ThreeRrr>,
     /// The last β₁, β₂, β₃, φ read (for unwrapping the angles read from poses).
     last: Cell<[f64; 4]>,
+    /// The link indices of distal_1, distal_2, distal_3 and the platform in `inner`.
+    bodies: [usize; 4],
 }
 
 /// The joint-coordinate part of the model's layout (what the rapier plant holds).
@@ -62,10 +64,22 @@ impl ThreeRrrPhysics {
         }
         joints.push(("platform_1".into(), z0[8] - z0[3], z0[17] - z0[12]));
         inner.set_joint_coordinates(&joints)?;
+        let index = |name: &str| {
+            inner
+                .link_index(name)
+                .ok_or_else(|| format!("the URDF has no link `{name}`"))
+        };
+        let bodies = [
+            index("distal_1")?,
+            index("distal_2")?,
+            index("distal_3")?,
+            index("platform")?,
+        ];
         Ok(Self {
             inner,
             model,
             last: Cell::new([z0[3], z0[4], z0[5], z0[8]]),
+            bodies,
         })
     }
 
@@ -76,17 +90,11 @@ impl ThreeRrrPhysics {
         for i in 0..3 {
             z[i] = sub[i];
             z[9 + i] = sub[3 + i];
-            let (pose, _, w) = self
-                .inner
-                .body_state(&format!("distal_{}", i + 1))
-                .expect("the URDF has the distal links");
+            let (pose, _, w) = self.inner.body_state_at(self.bodies[i]);
             z[3 + i] = unwrap(angle(&pose), last[i]);
             z[12 + i] = w.z;
         }
-        let (pose, v, w) = self
-            .inner
-            .body_state("platform")
-            .expect("the URDF has the platform");
+        let (pose, v, w) = self.inner.body_state_at(self.bodies[3]);
         let centre = pose * nalgebra::Point3::from(self.model.platform_centre);
         z[6] = centre.x;
         z[7] = centre.y;

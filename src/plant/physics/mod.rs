@@ -56,9 +56,9 @@ pub enum JointBackend {
 /// A URDF joint as seen in the rapier world.
 #[derive(Clone, Debug)]
 struct MbJoint {
-    /// Multibody backend: the link id and the index of the joint's free axis in rapier's joint
-    /// coordinates (0 = LinX, 3 = AngX).
-    mb: Option<(usize, usize)>,
+    /// Multibody backend: the joint's handle (its multibody and link) and the index of its free
+    /// axis in rapier's joint coordinates (0 = LinX, 3 = AngX).
+    mb: Option<(MultibodyJointHandle, usize)>,
     kind: JointKind,
     child: RigidBodyHandle,
     parent: RigidBodyHandle,
@@ -75,8 +75,8 @@ pub struct PhysicsPlant {
     world: PhysicsWorld,
     layout: Layout,
     robot: Arc<RobotDescription>,
-    /// The multibody (multibody backend).
-    mb_handle: Option<MultibodyJointHandle>,
+    /// Multibody backend: one joint handle per multibody (one per branch off a fixed root).
+    multibodies: Vec<MultibodyJointHandle>,
     /// Impulse backend: the unwrapped joint coordinate of each state's joint, updated every step
     /// (a revolute angle read from poses is only known modulo 2π).
     unwrapped: Vec<f64>,
@@ -184,10 +184,10 @@ fn lookup_joint(
     let &&JointBodies {
         parent,
         child,
-        mb_link: link_id,
+        mb: handle,
     } = by_name
         .get(joint_name)
-        .filter(|e| !multibody || e.mb_link.is_some())
+        .filter(|e| !multibody || e.mb.is_some())
         .ok_or_else(|| {
             Error::input(
                 robot.joint_location(joint_name),
@@ -209,7 +209,7 @@ fn lookup_joint(
     };
     let origin = pose_of(&urdf_joint.origin);
     Ok(MbJoint {
-        mb: link_id.map(|l| (l, coord)),
+        mb: handle.map(|h| (h, coord)),
         kind,
         child,
         parent,
@@ -247,35 +247,53 @@ fn insert_closures(
     Ok(closures)
 }
 
-/// The multibody's DoF damping and friction from the URDF `<dynamics>` only (rapier's default
-/// damping zeroed), after the first forward kinematics has settled the fixed root.
+/// The multibodies' DoF damping and friction from the URDF `<dynamics>` only (rapier's default
+/// damping zeroed), after the first forward kinematics has settled the fixed roots.
 fn apply_joint_dynamics(
     robot: &RobotDescription,
     world: &mut PhysicsWorld,
-    mb_root: Option<MultibodyJointHandle>,
+    multibodies: &[MultibodyJointHandle],
     by_name: &HashMap<&str, &JointBodies>,
 ) {
-    if let Some(mb_handle) = mb_root {
-        let (mb, _) = world
-            .multibody_joints
-            .get_mut(mb_handle)
-            .expect("inserted multibody");
+    for h in multibodies {
+        let (mb, _) = world.multibody_joints.get_mut(*h).expect("inserted");
         // The root settles (fixed) on the first forward kinematics; DoF vectors are final
         // after it.
         mb.forward_kinematics(&world.bodies, true);
         mb.damping_mut().fill(0.0);
-        for joint in &robot.urdf.joints {
-            if joint_kind(joint) == JointKind::Fixed {
-                continue;
-            }
-            let Some(Some(link_id)) = by_name.get(joint.name.as_str()).map(|e| e.mb_link) else {
-                continue;
-            };
-            let dof = mb.link(link_id).expect("link").assembly_id();
-            let d = robot.dynamics_of(joint);
-            mb.damping_mut()[dof] = d.damping;
-            mb.frictions_mut()[dof] = d.friction;
+    }
+    for joint in &robot.urdf.joints {
+        if joint_kind(joint) == JointKind::Fixed {
+            continue;
         }
+        let Some(Some(h)) = by_name.get(joint.name.as_str()).map(|e| e.mb) else {
+            continue;
+        };
+        let (mb, link_id) = world.multibody_joints.get_mut(h).expect("inserted");
+        let dof = mb.link(link_id).expect("link").assembly_id();
+        let d = robot.dynamics_of(joint);
+        mb.damping_mut()[dof] = d.damping;
+        mb.frictions_mut()[dof] = d.friction;
+    }
+}
+
+/// Sets one multibody joint's coordinate `coord` to `q` and its rate to `qd` (each if given).
+fn set_dof(
+    world: &mut PhysicsWorld,
+    (handle, coord): (MultibodyJointHandle, usize),
+    q: Option<f64>,
+    qd: Option<f64>,
+) {
+    let (mb, link_id) = world.multibody_joints.get_mut(handle).expect("inserted");
+    let link = mb.link(link_id).expect("link");
+    let (dof, current) = (link.assembly_id(), link.joint().coords()[coord]);
+    if let Some(q) = q {
+        let mut disp = vec![0.0; mb.ndofs()];
+        disp[dof] = q - current;
+        mb.apply_displacements(&disp);
+    }
+    if let Some(qd) = qd {
+        mb.generalized_velocity_mut()[dof] = qd;
     }
 }
 
@@ -310,7 +328,7 @@ impl PhysicsPlant {
             settings.joints,
             settings.floor_friction,
         );
-        let mb_root = bodies.multibody;
+        let multibodies = bodies.multibodies;
         let links: Vec<(String, RigidBodyHandle)> = robot
             .urdf
             .links
@@ -355,20 +373,20 @@ impl PhysicsPlant {
             .map(|j| Ok((j.name.clone(), lookup(&j.name)?)))
             .collect::<Result<HashMap<_, _>>>()?;
         let closures = insert_closures(robot, &links, &mut world)?;
-        if multibody && mb_root.is_none() {
+        if multibody && multibodies.is_empty() {
             return Err(Error::input(
                 robot.locate("<robot"),
                 "the URDF has no moving joint",
                 "add a prismatic or revolute joint",
             ));
         }
-        apply_joint_dynamics(robot, &mut world, mb_root, &by_name);
+        apply_joint_dynamics(robot, &mut world, &multibodies, &by_name);
 
         let mut plant = Self {
             world,
             layout: layout.clone(),
             robot: robot.clone(),
-            mb_handle: mb_root,
+            multibodies,
             unwrapped: vec![0.0; state_joints.len()],
             state_joints,
             input_joints,
@@ -386,18 +404,17 @@ impl PhysicsPlant {
     /// Adds a reflected rotor inertia (kg·m²) to the degree of freedom of the layout joint with
     /// index `joint` (multibody backend only: rigid bodies have no per-joint inertia).
     pub fn add_armature(&mut self, joint: usize, kg_m2: f64) -> std::result::Result<(), String> {
-        let Some((mb, _)) = self
-            .mb_handle
-            .and_then(|h| self.world.multibody_joints.get_mut(h))
-        else {
+        let Some((handle, _)) = self.force_joints[joint].mb else {
             return Err(
                 "a rotor inertia needs the multibody backend (`[physics] joints = \"multibody\"`)"
                     .into(),
             );
         };
-        let (link_id, _) = self.force_joints[joint]
-            .mb
-            .expect("multibody joints carry their link");
+        let (mb, link_id) = self
+            .world
+            .multibody_joints
+            .get_mut(handle)
+            .expect("inserted");
         let dof = mb.link(link_id).expect("link").assembly_id();
         mb.armature_mut()[dof] += kg_m2;
         Ok(())
@@ -409,41 +426,52 @@ impl PhysicsPlant {
         &mut self,
         joints: &[(String, f64, f64)],
     ) -> std::result::Result<(), String> {
-        let Some(handle) = self.mb_handle else {
+        if self.multibodies.is_empty() {
             return Err("closed chains need the multibody backend".into());
-        };
-        let (mb, _) = self
-            .world
-            .multibody_joints
-            .get_mut(handle)
-            .expect("multibody");
-        let mut disp: Vec<Real> = vec![0.0; mb.ndofs()];
+        }
         for (name, q, qd) in joints {
             let joint = self
                 .all_joints
                 .get(name)
                 .ok_or_else(|| format!("no moving joint `{name}`"))?;
-            let (link_id, coord) = joint.mb.expect("multibody joint");
-            let link = mb.link(link_id).expect("link");
-            let (dof, current) = (link.assembly_id(), link.joint().coords()[coord]);
-            disp[dof] = *q - current;
-            mb.generalized_velocity_mut()[dof] = *qd;
+            set_dof(
+                &mut self.world,
+                joint.mb.expect("multibody joint"),
+                Some(*q),
+                Some(*qd),
+            );
         }
-        mb.apply_displacements(&disp);
-        mb.forward_kinematics(&self.world.bodies, false);
-        mb.update_rigid_bodies(&mut self.world.bodies, true);
+        self.place_multibody_links();
         Ok(())
+    }
+
+    /// Multibody backend: the links' bodies at the multibodies' coordinates and rates.
+    fn place_multibody_links(&mut self) {
+        for h in &self.multibodies {
+            let (mb, _) = self.world.multibody_joints.get_mut(*h).expect("inserted");
+            mb.forward_kinematics(&self.world.bodies, false);
+            mb.update_rigid_bodies(&mut self.world.bodies, true);
+        }
     }
 
     /// A link's world pose, centre-of-mass velocity and angular velocity.
     pub fn body_state(&self, link: &str) -> Option<(Isometry3<f64>, Vector3<f64>, Vector3<f64>)> {
-        let (_, h) = self.links.iter().find(|(n, _)| n == link)?;
-        let b = &self.world.bodies[*h];
-        Some((
+        self.link_index(link).map(|i| self.body_state_at(i))
+    }
+
+    /// The index of a link for [`Self::body_state_at`] (resolved once, read every step).
+    pub fn link_index(&self, link: &str) -> Option<usize> {
+        self.links.iter().position(|(n, _)| n == link)
+    }
+
+    /// [`Self::body_state`] of the link with index `i` from [`Self::link_index`].
+    pub fn body_state_at(&self, i: usize) -> (Isometry3<f64>, Vector3<f64>, Vector3<f64>) {
+        let b = &self.world.bodies[self.links[i].1];
+        (
             to_iso(b.position()),
             from_vec(b.linvel()),
             from_vec(b.angvel()),
-        ))
+        )
     }
 
     /// The largest distance (m) between the two sides of a loop closure.
@@ -460,19 +488,14 @@ impl PhysicsPlant {
 
     /// Sets joint coordinates and velocities (the world is built at coordinates zero).
     pub fn set_state(&mut self, x: &DVector<f64>) {
-        match self.mb_handle {
-            Some(h) => self.set_state_multibody(h, x),
-            None => self.set_state_impulse(x),
+        if self.multibodies.is_empty() {
+            self.set_state_impulse(x);
+        } else {
+            self.set_state_multibody(x);
         }
     }
 
-    fn set_state_multibody(&mut self, handle: MultibodyJointHandle, x: &DVector<f64>) {
-        let (mb, _) = self
-            .world
-            .multibody_joints
-            .get_mut(handle)
-            .expect("multibody");
-        let mut disp: Vec<Real> = vec![0.0; mb.ndofs()];
+    fn set_state_multibody(&mut self, x: &DVector<f64>) {
         for ((var, joint), value) in self
             .layout
             .states
@@ -480,21 +503,15 @@ impl PhysicsPlant {
             .zip(&self.state_joints)
             .zip(x.iter())
         {
-            let (link_id, coord) = joint.mb.expect("multibody joint");
-            let (dof, current) = {
-                let link = mb.link(link_id).expect("link");
-                (link.assembly_id(), link.joint().coords()[coord])
-            };
+            let dof = joint.mb.expect("multibody joint");
             match var.quantity {
-                Quantity::Position => disp[dof] = *value - current,
-                Quantity::Velocity => mb.generalized_velocity_mut()[dof] = *value,
+                Quantity::Position => set_dof(&mut self.world, dof, Some(*value), None),
+                Quantity::Velocity => set_dof(&mut self.world, dof, None, Some(*value)),
                 // Refused by `new`: the physics holds joint coordinates only.
                 Quantity::Internal => {}
             }
         }
-        mb.apply_displacements(&disp);
-        mb.forward_kinematics(&self.world.bodies, false);
-        mb.update_rigid_bodies(&mut self.world.bodies, true);
+        self.place_multibody_links();
     }
 
     /// Impulse backend: places every body by the URDF's forward kinematics at the state's joint
@@ -614,10 +631,7 @@ impl Plant for PhysicsPlant {
     }
 
     fn state(&self) -> DVector<f64> {
-        let mb = self
-            .mb_handle
-            .and_then(|h| self.world.multibody_joints.get(h))
-            .map(|(mb, _)| mb);
+        let joints = &self.world.multibody_joints;
         DVector::from_iterator(
             self.layout.states.len(),
             self.layout
@@ -625,8 +639,9 @@ impl Plant for PhysicsPlant {
                 .iter()
                 .zip(&self.state_joints)
                 .zip(&self.unwrapped)
-                .map(|((var, joint), unwrapped)| match (mb, joint.mb) {
-                    (Some(mb), Some((link_id, coord))) => {
+                .map(|((var, joint), unwrapped)| match joint.mb {
+                    Some((handle, coord)) => {
+                        let (mb, link_id) = joints.get(handle).expect("inserted");
                         let link = mb.link(link_id).expect("link");
                         match var.quantity {
                             Quantity::Position => link.joint().coords()[coord],
@@ -634,7 +649,7 @@ impl Plant for PhysicsPlant {
                             Quantity::Internal => 0.0,
                         }
                     }
-                    _ => match (var.quantity, joint.kind) {
+                    None => match (var.quantity, joint.kind) {
                         (Quantity::Position, JointKind::Prismatic) => {
                             self.joint_from_bodies(joint).0
                         }
@@ -665,7 +680,7 @@ impl Plant for PhysicsPlant {
             }
         }
         self.world.step();
-        if self.mb_handle.is_none() {
+        if self.multibodies.is_empty() {
             for i in 0..self.state_joints.len() {
                 if self.layout.states[i].quantity == Quantity::Position {
                     let raw = self.joint_from_bodies(&self.state_joints[i]).0;

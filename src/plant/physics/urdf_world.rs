@@ -16,7 +16,12 @@
 //! - each joint with the axes its type locks, the joint frame from `<origin>` and `<axis>` on
 //!   both sides (the same orthonormal frame, so the joint holds at rest), and rapier's position
 //!   limits from `<limit lower upper>` for prismatic and revolute joints;
-//! - every body placed at the joint coordinates 0, root outwards.
+//! - every body placed at the joint coordinates 0, root outwards;
+//! - with multibody joints, each branch leaving a fixed root its own multibody, hung from a
+//!   massless fixed anchor at the root's pose. rapier assembles one dense mass matrix per
+//!   multibody and factors it at every substep, so the 3-RRR's three legs as one 7-DoF multibody
+//!   cost a 7 × 7 matrix from eight links' Jacobians where the split gives 3 × 3, 2 × 2 and 2 × 2
+//!   (the dynamics are the same: a fixed root couples nothing).
 //!
 //! What the loader ignored (`<dynamics>`, effort limits, initial coordinates) the physics plant
 //! applies after this ([`super`]).
@@ -35,8 +40,8 @@ use crate::robot::pose_of;
 pub struct JointBodies {
     pub parent: RigidBodyHandle,
     pub child: RigidBodyHandle,
-    /// Multibody insertion: the joint's link id in its multibody.
-    pub mb_link: Option<usize>,
+    /// Multibody insertion: the joint's handle (it names its multibody and its link there).
+    pub mb: Option<MultibodyJointHandle>,
 }
 
 /// The robot in a rapier world.
@@ -46,8 +51,8 @@ pub struct RobotBodies {
     pub links: Vec<RigidBodyHandle>,
     /// One entry per URDF joint, in the URDF's joint order.
     pub joints: Vec<JointBodies>,
-    /// Multibody insertion: the handle of the first joint inserted (it names the multibody).
-    pub multibody: Option<MultibodyJointHandle>,
+    /// Multibody insertion: one joint handle per multibody.
+    pub multibodies: Vec<MultibodyJointHandle>,
 }
 
 /// A nalgebra isometry as a rapier pose.
@@ -227,47 +232,109 @@ pub fn insert_robot(
         index.insert(link.name.as_str(), body);
         links.push(body);
     }
-    let handles: Vec<_> = robot
+    let joints = robot
         .joints
         .iter()
         .map(|joint| {
             let parent = index[joint.parent.link.as_str()];
             let child = index[joint.child.link.as_str()];
             let data = generic_joint(joint);
-            let handle = match backend {
+            let mb = match backend {
                 JointBackend::Impulse => {
                     world.impulse_joints.insert(parent, child, data, false);
                     None
                 }
                 JointBackend::Multibody => {
-                    world.multibody_joints.insert(parent, child, data, false)
+                    let from = if world.bodies[parent].is_fixed() {
+                        let anchor =
+                            RigidBodyBuilder::fixed().pose(*world.bodies[parent].position());
+                        world.bodies.insert(anchor.build())
+                    } else {
+                        parent
+                    };
+                    world.multibody_joints.insert(from, child, data, false)
                 }
             };
-            (parent, child, handle)
+            JointBodies { parent, child, mb }
         })
-        .collect();
-    // Link ids are read once every joint is in: inserting a joint can merge multibodies and
-    // renumber their links.
-    let mut multibody = None;
-    let joints = handles
-        .into_iter()
-        .map(|(parent, child, handle)| {
-            let mb_link = handle.and_then(|h| {
-                multibody.get_or_insert(h);
-                let (mb, link) = world.multibody_joints.get_mut(h)?;
-                mb.set_self_contacts_enabled(false);
-                Some(link)
-            });
-            JointBodies {
-                parent,
-                child,
-                mb_link,
-            }
+        .collect::<Vec<_>>();
+    let mut roots = HashSet::new();
+    let multibodies = joints
+        .iter()
+        .filter_map(|j| j.mb)
+        .filter(|h| {
+            let (mb, _) = world.multibody_joints.get_mut(*h).expect("inserted joint");
+            mb.set_self_contacts_enabled(false);
+            roots.insert(mb.root().rigid_body_handle())
         })
         .collect();
     RobotBodies {
         links,
         joints,
-        multibody,
+        multibodies,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::RobotDescription;
+
+    fn load(source: &str) -> RobotDescription {
+        RobotDescription::from_source(std::path::Path::new("test.urdf"), source.to_string())
+            .unwrap()
+    }
+
+    /// A link whose `<inertial>` frame is turned and offset: the body carries the tensor turned
+    /// into the link frame (R I Rᵀ, off-diagonal terms included) about the offset centre of mass.
+    #[test]
+    fn a_rotated_inertial_frame_is_turned_into_the_link_frame() {
+        let robot = load(
+            r#"<robot name="r"><link name="base"/>
+            <link name="arm"><inertial><origin xyz="0.1 0.2 0.3" rpy="0.3 -0.2 0.5"/>
+              <mass value="2.0"/>
+              <inertia ixx="0.4" ixy="0.05" ixz="-0.02" iyy="0.6" iyz="0.03" izz="0.9"/>
+            </inertial></link>
+            <joint name="j" type="continuous"><parent link="base"/><child link="arm"/>
+              <axis xyz="0 0 1"/></joint></robot>"#,
+        );
+        let mut world = PhysicsWorld::new();
+        let bodies = insert_robot(&robot.urdf, &mut world, JointBackend::Multibody, None);
+        // What the pipeline does before the first step: the body's mass from its additional
+        // mass properties and its (zero-density) colliders.
+        let body = &mut world.bodies[bodies.links[1]];
+        body.recompute_mass_properties_from_colliders(&world.colliders);
+        let props = &body.mass_properties().local_mprops;
+        let r = UnitQuaternion::from_euler_angles(0.3, -0.2, 0.5).to_rotation_matrix();
+        let i = Matrix3::new(0.4, 0.05, -0.02, 0.05, 0.6, 0.03, -0.02, 0.03, 0.9);
+        let expected = r.matrix() * i * r.matrix().transpose();
+        let got = Matrix3::from_column_slice(&props.reconstruct_inertia_matrix().to_cols_array());
+        // The eigen-decomposition and its reconstruction round at ~1e-16 of the tensor's size.
+        assert!((got - expected).amax() < 1e-14, "{got} vs {expected}");
+        assert!((props.mass() - 2.0).abs() < 1e-15);
+        let com = from_vector(props.local_com);
+        assert!((com - Vector3::new(0.1, 0.2, 0.3)).amax() < 1e-15, "{com}");
+    }
+
+    /// The 3-RRR's legs hang from the fixed base: three multibodies of 2, 2 and 3 DoFs (leg 1
+    /// carries the platform), not one of 7.
+    #[test]
+    fn each_branch_off_a_fixed_root_is_its_own_multibody() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/three_rrr.urdf");
+        let robot = RobotDescription::load(&path).unwrap();
+        let mut world = PhysicsWorld::new();
+        let bodies = insert_robot(&robot.urdf, &mut world, JointBackend::Multibody, None);
+        let mut dofs: Vec<usize> = bodies
+            .multibodies
+            .iter()
+            .map(|h| {
+                let (mb, _) = world.multibody_joints.get_mut(*h).unwrap();
+                mb.forward_kinematics(&world.bodies, true);
+                mb.ndofs()
+            })
+            .collect();
+        dofs.sort_unstable();
+        assert_eq!(dofs, [2, 2, 3]);
+        assert!(bodies.joints.iter().all(|j| j.mb.is_some()));
     }
 }
