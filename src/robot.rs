@@ -1,8 +1,9 @@
 //! URDF robot descriptions: parsed once with urdf-rs, validated, and shared by the physics plant
 //! and the analytic models so that both see the same numbers.
 //!
-//! rapier3d-urdf ignores joint `<dynamics>` and effort limits; [`JointDynamics`] carries them to
-//! the plants that apply them.
+//! The physics world is built from this description (`src/plant/physics/urdf_world.rs`); joint
+//! `<dynamics>` and effort limits, which rapier's joints do not hold, travel in
+//! [`JointDynamics`] to the plants that apply them.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -19,7 +20,7 @@ pub struct RobotDescription {
     pub urdf: urdf_rs::Robot,
 }
 
-/// What rapier3d-urdf drops from a joint: viscous damping, Coulomb friction, effort limit.
+/// What a rapier joint does not hold: viscous damping, Coulomb friction, effort limit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointDynamics {
     /// Viscous damping, N·s/m (prismatic) or N·m·s/rad (revolute).

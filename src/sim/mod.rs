@@ -205,6 +205,11 @@ impl<'a> LoopState<'a> {
     /// What the controller sees at a sample: the state of `sensor_delay_steps` ago (through the
     /// sensors, which difference it with the one a step before), plus the measurement noise.
     fn measure(&mut self) {
+        if self.sees_now() {
+            self.measured.copy_from(&self.x);
+            self.add_noise();
+            return;
+        }
         let seen = &self.seen.queue;
         let at = seen.len().saturating_sub(self.opts.sensor_delay_steps + 1);
         match self.sensing.as_mut() {
@@ -215,6 +220,15 @@ impl<'a> LoopState<'a> {
             }
             None => self.measured.copy_from(&seen[at]),
         }
+        self.add_noise();
+    }
+
+    /// Without sensors or a sensor delay the controller sees the state itself (no FIFO).
+    fn sees_now(&self) -> bool {
+        self.opts.sensor_delay_steps == 0 && self.sensing.is_none()
+    }
+
+    fn add_noise(&mut self) {
         for &(i, std) in &self.opts.noise {
             let z: f64 = StandardNormal.sample(&mut self.noise_rng);
             self.measured[i] += std * z;
@@ -223,6 +237,9 @@ impl<'a> LoopState<'a> {
 
     /// Keeps the state of `sensor_delay_steps` ago and the one a step before it.
     fn remember(&mut self) {
+        if self.sees_now() {
+            return;
+        }
         self.seen.push(&self.x);
         if self.seen.queue.len() > self.opts.sensor_delay_steps + 2 {
             self.seen.drop_front();
@@ -231,6 +248,13 @@ impl<'a> LoopState<'a> {
 
     /// The command that acts over step `k`: the newest one whose actuator delay has passed.
     fn deliver(&mut self, k: usize) {
+        if self.opts.actuator_delay_steps == 0 {
+            // What is computed at a sample acts at once.
+            if k.is_multiple_of(self.hold) {
+                self.acting.copy_from(&self.cmd);
+            }
+            return;
+        }
         if k.is_multiple_of(self.hold) {
             self.in_flight.push(&self.cmd);
             self.in_flight_at

@@ -1,8 +1,8 @@
 //! Every number a URDF carries: parsed, finite and within physical sanity, at its attribute.
 //!
-//! The bounds keep values inside what the plants can compute with. rapier3d works in single
-//! precision (f32, largest value 3.4e38, 7 digits): a length of 1e6 m already has a resolution of
-//! 6 cm there, and squares and triple products of the bounded values below (the inertia's
+//! The bounds keep values inside what the plants can compute with, and what a recording stores:
+//! the physics is f64, but poses are recorded and drawn in single precision (f32, largest value
+//! 3.4e38, 7 digits), where a length of 1e6 m already has a resolution of 6 cm, and squares and triple products of the bounded values below (the inertia's
 //! eigen-decomposition, m·g·l, I·ω²) stay many orders of magnitude below f32's overflow, while no
 //! real robot comes near any of them. A value past its bound is a typo or a fuzzed file, and
 //! without this check it surfaces as a divergence at step 0 or a NaN in a controller design.
