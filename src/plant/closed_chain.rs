@@ -141,4 +141,12 @@ impl Plant for ThreeRrrPhysics {
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {
         self.inner.link_poses()
     }
+
+    fn link_names(&self) -> Vec<String> {
+        self.inner.link_names()
+    }
+
+    fn link_poses_into(&mut self, out: &mut Vec<Isometry3<f64>>) {
+        self.inner.link_poses_into(out);
+    }
 }

@@ -329,13 +329,15 @@ impl PhysicsPlant {
             settings.floor_friction,
         );
         let multibodies = bodies.multibodies;
-        let links: Vec<(String, RigidBodyHandle)> = robot
+        let mut links: Vec<(String, RigidBodyHandle)> = robot
             .urdf
             .links
             .iter()
             .map(|l| l.name.clone())
             .zip(bodies.links)
             .collect();
+        // Sorted by name once: the order `link_poses` reports them in.
+        links.sort_by(|a, b| a.0.cmp(&b.0));
         let by_name: HashMap<&str, &JointBodies> = robot
             .urdf
             .joints
@@ -631,67 +633,49 @@ impl Plant for PhysicsPlant {
     }
 
     fn state(&self) -> DVector<f64> {
+        let mut x = DVector::zeros(self.layout.states.len());
+        self.state_into(&mut x);
+        x
+    }
+
+    fn state_into(&self, x: &mut DVector<f64>) {
         let joints = &self.world.multibody_joints;
-        DVector::from_iterator(
-            self.layout.states.len(),
-            self.layout
-                .states
-                .iter()
-                .zip(&self.state_joints)
-                .zip(&self.unwrapped)
-                .map(|((var, joint), unwrapped)| match joint.mb {
-                    Some((handle, coord)) => {
-                        let (mb, link_id) = joints.get(handle).expect("inserted");
-                        let link = mb.link(link_id).expect("link");
-                        match var.quantity {
-                            Quantity::Position => link.joint().coords()[coord],
-                            Quantity::Velocity => mb.joint_velocity(link)[0],
-                            Quantity::Internal => 0.0,
-                        }
+        let values = self
+            .layout
+            .states
+            .iter()
+            .zip(&self.state_joints)
+            .zip(&self.unwrapped)
+            .map(|((var, joint), unwrapped)| match joint.mb {
+                Some((handle, coord)) => {
+                    let (mb, link_id) = joints.get(handle).expect("inserted");
+                    let link = mb.link(link_id).expect("link");
+                    match var.quantity {
+                        Quantity::Position => link.joint().coords()[coord],
+                        Quantity::Velocity => mb.joint_velocity(link)[0],
+                        Quantity::Internal => 0.0,
                     }
-                    None => match (var.quantity, joint.kind) {
-                        (Quantity::Position, JointKind::Prismatic) => {
-                            self.joint_from_bodies(joint).0
-                        }
-                        (Quantity::Position, _) => *unwrapped,
-                        (Quantity::Velocity, _) => self.joint_from_bodies(joint).1,
-                        (Quantity::Internal, _) => 0.0,
-                    },
-                }),
-        )
+                }
+                None => match (var.quantity, joint.kind) {
+                    (Quantity::Position, JointKind::Prismatic) => self.joint_from_bodies(joint).0,
+                    (Quantity::Position, _) => *unwrapped,
+                    (Quantity::Velocity, _) => self.joint_from_bodies(joint).1,
+                    (Quantity::Internal, _) => 0.0,
+                },
+            });
+        for (xi, v) in x.iter_mut().zip(values) {
+            *xi = v;
+        }
     }
 
     fn step_forced(&mut self, u: &DVector<f64>, q: &[f64]) -> DVector<f64> {
-        let applied = self.layout.saturate(u);
-        for (_, h) in &self.links {
-            if let Some(rb) = self.world.bodies.get_mut(*h) {
-                rb.reset_forces(false);
-                rb.reset_torques(false);
-            }
-        }
-        for (joints, effort) in self.input_joints.iter().zip(applied.iter()) {
-            for joint in joints {
-                apply_effort(&mut self.world.bodies, joint, *effort / joints.len() as f64);
-            }
-        }
-        for (joint, effort) in self.force_joints.iter().zip(q) {
-            if *effort != 0.0 {
-                apply_effort(&mut self.world.bodies, joint, *effort);
-            }
-        }
-        self.world.step();
-        if self.multibodies.is_empty() {
-            for i in 0..self.state_joints.len() {
-                if self.layout.states[i].quantity == Quantity::Position {
-                    let raw = self.joint_from_bodies(&self.state_joints[i]).0;
-                    let last = self.unwrapped[i];
-                    let turn = std::f64::consts::TAU;
-                    self.unwrapped[i] =
-                        last + (raw - last + turn / 2.0).rem_euclid(turn) - turn / 2.0;
-                }
-            }
-        }
+        let mut applied = DVector::zeros(u.len());
+        self.advance(u, Some(q), &mut applied);
         applied
+    }
+
+    fn step_into(&mut self, u: &DVector<f64>, forces: Option<&[f64]>, applied: &mut DVector<f64>) {
+        self.advance(u, forces, applied);
     }
 
     /// With loop closures: `closure_drift` (m), the largest gap between the two sides of a
@@ -745,5 +729,54 @@ impl Plant for PhysicsPlant {
             .collect();
         poses.sort_by(|a, b| a.0.cmp(&b.0));
         poses
+    }
+
+    fn link_names(&self) -> Vec<String> {
+        self.links.iter().map(|(n, _)| n.clone()).collect()
+    }
+
+    fn link_poses_into(&mut self, out: &mut Vec<Isometry3<f64>>) {
+        out.clear();
+        out.extend(
+            self.links
+                .iter()
+                .map(|(_, h)| to_iso(self.world.bodies[*h].position())),
+        );
+    }
+}
+
+impl PhysicsPlant {
+    /// One step with input `u` (saturated into `applied`) and external forces `q` (none: zero).
+    fn advance(&mut self, u: &DVector<f64>, q: Option<&[f64]>, applied: &mut DVector<f64>) {
+        self.layout.saturate_into(u, applied);
+
+        for (_, h) in &self.links {
+            if let Some(rb) = self.world.bodies.get_mut(*h) {
+                rb.reset_forces(false);
+                rb.reset_torques(false);
+            }
+        }
+        for (joints, effort) in self.input_joints.iter().zip(applied.iter()) {
+            for joint in joints {
+                apply_effort(&mut self.world.bodies, joint, *effort / joints.len() as f64);
+            }
+        }
+        for (joint, effort) in self.force_joints.iter().zip(q.unwrap_or_default()) {
+            if *effort != 0.0 {
+                apply_effort(&mut self.world.bodies, joint, *effort);
+            }
+        }
+        self.world.step();
+        if self.multibodies.is_empty() {
+            for i in 0..self.state_joints.len() {
+                if self.layout.states[i].quantity == Quantity::Position {
+                    let raw = self.joint_from_bodies(&self.state_joints[i]).0;
+                    let last = self.unwrapped[i];
+                    let turn = std::f64::consts::TAU;
+                    self.unwrapped[i] =
+                        last + (raw - last + turn / 2.0).rem_euclid(turn) - turn / 2.0;
+                }
+            }
+        }
     }
 }
