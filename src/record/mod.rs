@@ -57,7 +57,12 @@ pub struct Recorder {
     /// The first logging failure of each sink (reported when the run ends).
     file_failure: Option<String>,
     viewer_failure: Option<String>,
+    /// Chunks logged so far.
+    chunks: usize,
 }
+
+/// Chunks logged between two waits for the sinks (8 × 4096 samples: a few MB of recording).
+const CHUNKS_PER_FLUSH: usize = 8;
 
 /// How long to wait for a live viewer to take the data before warning that it may be missing.
 const VIEWER_FLUSH: std::time::Duration = std::time::Duration::from_secs(3);
@@ -152,12 +157,33 @@ impl Recorder {
         self.each(|rec| log_header(rec, scenario_text, layout, robot, plants));
     }
 
-    /// Logs one chunk of one plant's samples (poses and series).
+    /// Logs one chunk of one plant's samples (poses and series). Every
+    /// [`CHUNKS_PER_FLUSH`] chunks it waits until the sinks have written what they were given,
+    /// so that a run faster than rerun's encoder does not pile the recording up in memory.
     pub fn chunk(&mut self, chunk: &Trace) {
         self.each(|rec| {
             log_link_poses(rec, chunk)?;
             log_series(rec, chunk)
         });
+        self.chunks += 1;
+        if self.chunks.is_multiple_of(CHUNKS_PER_FLUSH) {
+            self.catch_up();
+        }
+    }
+
+    /// Waits for the sinks to take what was logged: the file as long as it takes, a viewer
+    /// at most [`VIEWER_FLUSH`] (one that cannot keep up is dropped, with a warning at the end).
+    fn catch_up(&mut self) {
+        if let Some((rec, _)) = &self.file {
+            if let Err(e) = rec.flush_blocking() {
+                self.file_failure.get_or_insert(e.to_string());
+            }
+        }
+        if let (Some((rec, _)), None) = (&self.viewer, &self.viewer_failure) {
+            if let Err(e) = flush_within(rec, VIEWER_FLUSH) {
+                self.viewer_failure = Some(format!("it did not keep up with the run: {e}"));
+            }
+        }
     }
 
     /// Logs the physics − analytic differences of two chunks that share their samples.
