@@ -708,3 +708,78 @@ fn every_number_of_every_bundled_scenario_is_checked_at_its_value() {
     // 4087 today (821 numbers, 9 of them seeds); the bound only guards against an empty sweep.
     assert!(checked > 3000, "{checked} variants checked");
 }
+
+#[test]
+fn a_recording_interval_that_is_not_a_whole_number_of_steps_is_rejected_at_its_key() {
+    let recording = "path = \"cart_pendulum_lqr.rrd\"";
+    // 10.5 steps of 1 ms.
+    let (dir, s) = workspace(
+        "cart_pendulum_lqr.toml",
+        &[(recording, "path = \"x.rrd\"\nevery_s = 0.0105")],
+    );
+    let at = format!("scenarios/s.toml:{}", position(&s, "every_s", "0.0105"));
+    both_commands(
+        dir.path(),
+        &at,
+        "recording.every_s = 0.0105 is not a whole number of physics steps (dt_s = 0.001)",
+        "every_s = 0.011",
+    );
+    // Shorter than a step.
+    let (dir, s) = workspace(
+        "cart_pendulum_lqr.toml",
+        &[(recording, "path = \"x.rrd\"\nevery_s = 0.0005")],
+    );
+    let at = format!("scenarios/s.toml:{}", position(&s, "every_s", "0.0005"));
+    both_commands(
+        dir.path(),
+        &at,
+        "shorter than the physics step",
+        "every_s ≥ 0.001",
+    );
+    // Both ways of saying it.
+    let (dir, s) = workspace(
+        "cart_pendulum_lqr.toml",
+        &[(recording, "path = \"x.rrd\"\nevery = 2\nevery_s = 0.01")],
+    );
+    let at = format!("scenarios/s.toml:{}", position(&s, "every_s", "0.01"));
+    both_commands(
+        dir.path(),
+        &at,
+        "both recording.every and recording.every_s",
+        "give one",
+    );
+}
+
+#[test]
+fn every_s_decimates_the_recording_not_the_simulation() {
+    let (dir, _) = workspace(
+        "cart_pendulum_lqr.toml",
+        &[(
+            "path = \"cart_pendulum_lqr.rrd\"",
+            "path = \"x.rrd\"\nevery_s = 0.01",
+        )],
+    );
+    let o = loopsim(&["run", "scenarios/s.toml", "--out", "r.rrd"], dir.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    // 5000 steps simulated, a sample every 10 of them (and the last).
+    assert!(o.stdout.contains("5000 steps of 0.001 s"), "{}", o.stdout);
+    let rec = loopsim::record::read::read_recording(&dir.path().join("r.rrd")).unwrap();
+    let theta = &rec.scalars["series/physics/state/theta"];
+    assert_eq!(theta.len(), 501);
+    assert_eq!(theta[1].0, 10_000_000, "the second sample at 10 ms");
+}
+
+#[test]
+fn a_realtime_factor_must_be_a_positive_number() {
+    let (dir, _) = workspace("cart_pendulum_lqr.toml", &[]);
+    for bad in ["0", "-1", "inf", "fast"] {
+        let flag = format!("--realtime={bad}");
+        let o = loopsim(&["run", "scenarios/s.toml", "--no-save", &flag], dir.path());
+        assert_eq!(o.code, Some(2), "{bad}: {}", o.stderr);
+        assert!(
+            o.stderr.contains(&format!("`{bad}` is not a pace factor")),
+            "{bad}: {}",
+            o.stderr
+        );
+    }
+}
