@@ -4,6 +4,7 @@
 //! still running.
 
 use std::net::TcpStream;
+use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -20,6 +21,19 @@ impl Drop for Killed {
     }
 }
 
+/// Kills a child's whole process group when the test ends: the `rerun` on PATH may be a shim
+/// (pyenv, python's entry point) that starts the real binary as its own child.
+struct KilledGroup(Child);
+
+impl Drop for KilledGroup {
+    fn drop(&mut self) {
+        let _ = Command::new("kill")
+            .args(["--", &format!("-{}", self.0.id())])
+            .status();
+        let _ = self.0.wait();
+    }
+}
+
 /// A free local TCP port.
 fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0")
@@ -30,7 +44,7 @@ fn free_port() -> u16 {
 }
 
 /// The stock rerun CLI as a headless gRPC server saving what it receives to `out`.
-fn rerun_server(dir: &Path, port: u16, out: &Path) -> Killed {
+fn rerun_server(dir: &Path, port: u16, out: &Path) -> KilledGroup {
     let child = Command::new("rerun")
         .args(["--port", &port.to_string(), "--save"])
         .arg(out)
@@ -40,6 +54,7 @@ fn rerun_server(dir: &Path, port: u16, out: &Path) -> Killed {
         .env("XDG_CACHE_HOME", dir.join("cache"))
         .stdout(Stdio::null())
         .stderr(Stdio::null())
+        .process_group(0)
         .spawn()
         .expect("the rerun CLI (rerun-sdk 0.36.3) is installed by scripts/setup.sh");
     let up = Instant::now();
@@ -50,7 +65,7 @@ fn rerun_server(dir: &Path, port: u16, out: &Path) -> Killed {
         );
         std::thread::sleep(Duration::from_millis(100));
     }
-    Killed(child)
+    KilledGroup(child)
 }
 
 /// The latest sample time of the analytic θ series in what the server has saved so far, s.
