@@ -47,15 +47,31 @@ impl Trace {
     /// An empty trace of `plant` that keeps link poses.
     pub fn new(plant: &dyn Plant) -> Self {
         let layout = plant.layout();
+        Self::empty(
+            plant.kind(),
+            layout.state_names(),
+            layout.input_names(),
+            plant.link_names(),
+            true,
+        )
+    }
+
+    fn empty(
+        plant: PlantKind,
+        state_names: Vec<String>,
+        input_names: Vec<String>,
+        link_names: Vec<String>,
+        keep_poses: bool,
+    ) -> Self {
         Self {
-            plant: plant.kind(),
-            state_names: layout.state_names(),
-            input_names: layout.input_names(),
+            plant,
             t_s: Vec::new(),
-            states: vec![Vec::new(); layout.states.len()],
-            commands: vec![Vec::new(); layout.inputs.len()],
-            inputs: vec![Vec::new(); layout.inputs.len()],
-            link_names: plant.link_names(),
+            states: vec![Vec::new(); state_names.len()],
+            commands: vec![Vec::new(); input_names.len()],
+            inputs: vec![Vec::new(); input_names.len()],
+            state_names,
+            input_names,
+            link_names,
             poses: Vec::new(),
             divergence: None,
             disturbance: Vec::new(),
@@ -63,7 +79,7 @@ impl Trace {
             plant_signals: Vec::new(),
             sensor_signals: Vec::new(),
             steps: 0,
-            keep_poses: true,
+            keep_poses,
         }
     }
 
@@ -75,24 +91,13 @@ impl Trace {
 
     /// An empty trace with the same plant, names and pose setting (the next chunk of a stream).
     pub fn empty_like(&self) -> Self {
-        Self {
-            plant: self.plant,
-            state_names: self.state_names.clone(),
-            input_names: self.input_names.clone(),
-            t_s: Vec::new(),
-            states: vec![Vec::new(); self.states.len()],
-            commands: vec![Vec::new(); self.commands.len()],
-            inputs: vec![Vec::new(); self.inputs.len()],
-            link_names: self.link_names.clone(),
-            poses: Vec::new(),
-            divergence: None,
-            disturbance: Vec::new(),
-            signals: Vec::new(),
-            plant_signals: Vec::new(),
-            sensor_signals: Vec::new(),
-            steps: 0,
-            keep_poses: self.keep_poses,
-        }
+        Self::empty(
+            self.plant,
+            self.state_names.clone(),
+            self.input_names.clone(),
+            self.link_names.clone(),
+            self.keep_poses,
+        )
     }
 
     /// Recorded samples.
