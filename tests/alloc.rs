@@ -90,13 +90,16 @@ fn per_step(file: &str, plant: PlantKind) -> f64 {
 }
 
 /// The cart-pendulum on its analytic twin under LQR (continuous and sampled designs), a fixed
-/// state feedback and a constant input, every step recorded: no allocation per step.
+/// state feedback, PDC (the paper's gains and loopsim's own) and a constant input, every step
+/// recorded: no allocation per step.
 #[test]
 fn the_analytic_cart_loops_allocate_nothing_per_step() {
     for file in [
         "cart_pendulum_lqr.toml",
         "cart_pendulum_lqr_sampled.toml",
         "cart_pendulum_state_feedback.toml",
+        "cart_pendulum_pdc_own.toml",
+        "cart_pendulum_pdc_paper.toml",
         "cart_pendulum_release.toml",
     ] {
         assert_eq!(per_step(file, PlantKind::Analytic), 0.0, "{file}");

@@ -19,6 +19,8 @@ pub struct Pdc {
     pub premise: usize,
     pub memberships: Memberships,
     pub period_s: f64,
+    /// Fᵢ x of one rule, kept between updates so that an update allocates nothing.
+    pub scratch: DVector<f64>,
 }
 
 impl Pdc {
@@ -63,6 +65,22 @@ impl Controller for Pdc {
             .fold(DVector::zeros(self.gains[0].nrows()), |acc, (f, h)| {
                 acc - f * x * h
             })
+    }
+
+    /// u = −Σ hᵢ Fᵢ x with the arithmetic of [`Self::update`] (the same bits).
+    fn update_into(&mut self, _t_s: f64, x: &DVector<f64>, u: &mut DVector<f64>) {
+        self.memberships
+            .weights_into(x[self.premise], &mut self.last_weights);
+        if self.scratch.len() != u.len() {
+            self.scratch = DVector::zeros(u.len());
+        }
+        u.fill(0.0);
+        for (f, h) in self.gains.iter().zip(&self.last_weights) {
+            f.mul_to(x, &mut self.scratch);
+            for (ui, fxi) in u.iter_mut().zip(self.scratch.iter()) {
+                *ui -= fxi * h;
+            }
+        }
     }
 
     fn clone_box(&self) -> Box<dyn Controller> {

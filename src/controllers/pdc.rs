@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use serde::Deserialize;
 
 use super::ControllerSpec;
@@ -65,6 +65,7 @@ impl ControllerSpec for PdcSection {
             premise,
             memberships: self.memberships.clone(),
             period_s: self.period_s,
+            scratch: DVector::zeros(0),
         }))
     }
 }

@@ -64,59 +64,64 @@ impl Memberships {
 
     /// Normalised weights hᵢ(z) ≥ 0 with Σ hᵢ = 1.
     pub fn weights(&self, z: f64) -> Vec<f64> {
-        let raw: Vec<f64> = match self {
+        let mut w = Vec::new();
+        self.weights_into(z, &mut w);
+        w
+    }
+
+    /// [`Self::weights`] into a reused buffer (no allocation once it has the rules' length).
+    pub fn weights_into(&self, z: f64, w: &mut Vec<f64>) {
+        w.clear();
+        match self {
             Memberships::Triangular { centers } => {
                 let n = centers.len();
-                (0..n)
-                    .map(|i| {
-                        let c = centers[i];
-                        if z <= c {
-                            if i == 0 {
-                                1.0
-                            } else {
-                                ((z - centers[i - 1]) / (c - centers[i - 1])).max(0.0)
-                            }
-                        } else if i == n - 1 {
+                w.extend((0..n).map(|i| {
+                    let c = centers[i];
+                    if z <= c {
+                        if i == 0 {
                             1.0
                         } else {
-                            ((centers[i + 1] - z) / (centers[i + 1] - c)).max(0.0)
+                            ((z - centers[i - 1]) / (c - centers[i - 1])).max(0.0)
                         }
-                    })
-                    .collect()
-            }
-            Memberships::Trapezoidal { corners } => corners
-                .iter()
-                .map(|&[a, b, c, d]| {
-                    if z < a || z > d {
-                        0.0
-                    } else if z < b {
-                        (z - a) / (b - a)
-                    } else if z <= c {
+                    } else if i == n - 1 {
                         1.0
                     } else {
-                        (d - z) / (d - c)
+                        ((centers[i + 1] - z) / (centers[i + 1] - c)).max(0.0)
                     }
-                })
-                .collect(),
-            Memberships::Gaussian { centers, sigmas } => centers
-                .iter()
-                .zip(sigmas)
-                .map(|(c, s)| (-(z - c).powi(2) / (2.0 * s * s)).exp())
-                .collect(),
-        };
-        let sum: f64 = raw.iter().sum();
+                }));
+            }
+            Memberships::Trapezoidal { corners } => w.extend(corners.iter().map(|&[a, b, c, d]| {
+                if z < a || z > d {
+                    0.0
+                } else if z < b {
+                    (z - a) / (b - a)
+                } else if z <= c {
+                    1.0
+                } else {
+                    (d - z) / (d - c)
+                }
+            })),
+            Memberships::Gaussian { centers, sigmas } => w.extend(
+                centers
+                    .iter()
+                    .zip(sigmas)
+                    .map(|(c, s)| (-(z - c).powi(2) / (2.0 * s * s)).exp()),
+            ),
+        }
+        let sum: f64 = w.iter().sum();
         if sum > 0.0 {
-            raw.iter().map(|v| v / sum).collect()
+            for v in w.iter_mut() {
+                *v /= sum;
+            }
         } else {
             // Outside every trapezoid: fall back to the nearest rule.
-            let mut w = vec![0.0; raw.len()];
+            w.fill(0.0);
             if let Memberships::Trapezoidal { corners } = self {
                 let nearest = (0..corners.len())
                     .min_by(|&i, &j| dist(corners[i], z).total_cmp(&dist(corners[j], z)))
                     .unwrap_or(0);
                 w[nearest] = 1.0;
             }
-            w
         }
     }
 }
