@@ -93,7 +93,9 @@ impl Plant for AnalyticPlant {
 
     fn step_into(&mut self, u: &DVector<f64>, forces: Option<&[f64]>, applied: &mut DVector<f64>) {
         if self.perturbation.is_some() {
-            let a = self.step_forced(u, forces.unwrap_or(&self.no_forces.clone()));
+            let zeros = std::mem::take(&mut self.no_forces);
+            let a = self.step_forced(u, forces.unwrap_or(&zeros));
+            self.no_forces = zeros;
             applied.copy_from(&a);
             return;
         }

@@ -204,14 +204,9 @@ impl Recorder {
         });
     }
 
-    /// Flushes every sink. Returns warnings (a viewer that did not take the data in time); a
-    /// failing file is an error.
-    pub fn finish(self) -> Result<Vec<String>> {
-        self.finish_streamed().map(|(w, _)| w)
-    }
-
-    /// [`Self::finish`], also saying whether a viewer took the stream.
-    pub fn finish_streamed(self) -> Result<(Vec<String>, bool)> {
+    /// Flushes every sink. Returns warnings (a viewer that did not take the data in time) and
+    /// whether a viewer took the stream; a failing file is an error.
+    pub fn finish(self) -> Result<(Vec<String>, bool)> {
         let mut streamed = false;
         let mut warnings = Vec::new();
         if let Some((rec, path)) = &self.file {
@@ -236,41 +231,6 @@ impl Recorder {
             }
         }
         Ok((warnings, streamed))
-    }
-
-    /// Logs whole `traces` (one per plant) to every sink and flushes them.
-    pub fn write(
-        mut self,
-        scenario_text: &str,
-        robot: &RobotDescription,
-        traces: &[Trace],
-    ) -> Result<Vec<String>> {
-        if let Some(t) = traces.first() {
-            let layout = Layout {
-                states: t.state_names.clone(),
-                inputs: t.input_names.clone(),
-            };
-            let plants: Vec<PlantKind> = traces.iter().map(|t| t.plant).collect();
-            self.begin(scenario_text, robot, &layout, &plants);
-        }
-        let mut paths = Vec::new();
-        for t in traces {
-            self.chunk(t);
-            let mut p = PathTracker::new(t.plant);
-            p.feed(t);
-            paths.push(p);
-        }
-        let physics = traces.iter().find(|t| t.plant == PlantKind::Physics);
-        let analytic = traces.iter().find(|t| t.plant == PlantKind::Analytic);
-        if let (Some(p), Some(a)) = (physics, analytic) {
-            self.diff_chunk(p, a);
-        }
-        let summaries: Vec<_> = traces
-            .iter()
-            .map(crate::metrics::PlantSummary::of)
-            .collect();
-        self.end(&paths, &summaries);
-        self.finish()
     }
 }
 

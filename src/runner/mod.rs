@@ -186,7 +186,7 @@ pub fn run(scenario: &Scenario, outputs: &RunOutputs) -> Result<RunReport> {
         },
         &mut recorder,
     )?;
-    let (warnings, reached_viewer) = recorder.finish_streamed()?;
+    let (warnings, reached_viewer) = recorder.finish()?;
     Ok(RunReport {
         name: scenario.name(),
         controller: setup.controller.describe(),
