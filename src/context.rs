@@ -71,6 +71,8 @@ pub struct RobotContext<'a> {
     pub gravity_m_s2: f64,
     /// The plants the run steps (a model with no physical counterpart refuses `physics`).
     pub plants: &'a [PlantKind],
+    /// Changes to the robot's URDF numbers (a sweep's), made before either plant reads it.
+    pub urdf_edits: &'a crate::robot::edit::UrdfEdits,
 }
 
 /// What a controller spec needs besides its own section: the robot and model it controls.

@@ -349,9 +349,12 @@ pub fn test_scenario(path: &Path) -> Result<Vec<Check>> {
         return Ok(Vec::new());
     };
     validate(&scenario, &expect)?;
+    // Unique per process and per call: `loopsim test` runs scenarios side by side.
+    static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let tmp = expect.golden.as_ref().map(|_| {
         std::env::temp_dir().join(format!(
-            "loopsim-test-{}-{}.rrd",
+            "loopsim-test-{}-{call}-{}.rrd",
             std::process::id(),
             scenario.name()
         ))
@@ -434,10 +437,12 @@ pub fn collect(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
 }
 
 /// Runs every scenario that has an `[expect]` section (a scenario that does not load is a result
-/// with its error, marked as bad input).
+/// with its error, marked as bad input), side by side as tasks of the current thread pool;
+/// the results are in the order of `files`.
 pub fn run_tests(files: &[PathBuf]) -> Vec<ScenarioResult> {
+    use rayon::prelude::*;
     files
-        .iter()
+        .par_iter()
         .filter(|f| Scenario::load(f).map_or(true, |s| s.file.expect.is_some()))
         .map(|f| match test_scenario(f) {
             Ok(checks) => ScenarioResult {

@@ -79,6 +79,9 @@ enum Command {
         /// Also write the results as JUnit XML.
         #[arg(long, value_name = "FILE.xml")]
         junit: Option<PathBuf>,
+        /// Threads to run scenarios on [default: one per core].
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+        jobs: Option<u16>,
     },
     /// Find the largest initial value of a state from which the loop returns to rest, per plant.
     Region {
@@ -116,11 +119,72 @@ enum Command {
     /// Deprecated: `loopsim reproduce three-rrr`.
     #[command(hide = true)]
     Tracking(PaperOptions),
+    /// Run a sweep: a scenario's values varied along axes (grids, random draws), the runs on all
+    /// cores, one row each in PREFIX.parquet and PREFIX.csv; `loopsim sweep merge` joins shards.
+    Sweep(SweepArgs),
     /// Check a scenario (and its URDF and controller design) without running it.
     Validate {
         /// The scenario file (TOML).
         scenario: PathBuf,
     },
+}
+
+/// `loopsim sweep`'s arguments.
+#[derive(Args, Debug)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    action: Option<SweepAction>,
+    /// The sweep file (TOML; scenarios/sweeps/ has examples).
+    #[arg(required = true)]
+    sweep: Option<PathBuf>,
+    /// Threads to run on [default: one per core].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    jobs: Option<u16>,
+    /// Run only the K-th of N slices (the runs i with i mod N = K), for a cluster job array.
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    shard: Option<loopsim::sweep::Shard>,
+    /// Write PREFIX.parquet and PREFIX.csv [default: the sweep file's name, in the working
+    /// directory; with --shard, NAME.shard-K-of-N].
+    #[arg(long, value_name = "PREFIX")]
+    out: Option<PathBuf>,
+    /// Which runs keep a recording, in PREFIX.runs/run-NNNNNN.rrd.
+    #[arg(long, value_enum, default_value = "none")]
+    record: RecordArg,
+}
+
+#[derive(Subcommand, Debug)]
+enum SweepAction {
+    /// Join shard tables (their .parquet or .csv files, or their prefixes) into the table of the
+    /// whole sweep, written as OUT.parquet and OUT.csv.
+    Merge {
+        /// The merged table's prefix.
+        out: PathBuf,
+        /// The shards' tables.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+    },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum RecordArg {
+    Every,
+    Failed,
+    None,
+}
+
+/// A `--shard K/N`: 0 ≤ K < N.
+fn parse_shard(text: &str) -> std::result::Result<loopsim::sweep::Shard, String> {
+    let bad = || format!("`{text}` is not a shard; give K/N with 0 ≤ K < N, e.g. --shard 0/4");
+    let (k, n) = text.split_once('/').ok_or_else(bad)?;
+    let (index, count) = (
+        k.trim().parse::<usize>().map_err(|_| bad())?,
+        n.trim().parse::<usize>().map_err(|_| bad())?,
+    );
+    if index >= count {
+        return Err(bad());
+    }
+    Ok(loopsim::sweep::Shard { index, count })
 }
 
 /// The papers `loopsim reproduce` knows.
@@ -450,7 +514,7 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             abs_tol,
             rel_tol,
         } => cmd_compare(&a, &b, abs_tol, rel_tol),
-        Command::Test { paths, junit } => cmd_test(paths, junit.as_deref()),
+        Command::Test { paths, junit, jobs } => cmd_test(paths, junit.as_deref(), jobs_or_cores(jobs)),
         Command::Region {
             scenario,
             state,
@@ -460,6 +524,10 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             tol,
         } => cmd_region(&scenario, &state, [band, step, max, tol]),
         Command::Validate { scenario } => cmd_validate(&scenario),
+        Command::Sweep(args) => match args.action {
+            Some(SweepAction::Merge { out, inputs }) => cmd_sweep_merge(&out, &inputs),
+            None => cmd_sweep(&args),
+        },
     }
 }
 
@@ -569,14 +637,14 @@ fn cmd_compare(a: &Path, b: &Path, abs_tol: f64, rel_tol: f64) -> loopsim::Resul
 }
 
 /// `loopsim test`: runs scenarios and checks their [expect] bounds.
-fn cmd_test(paths: Vec<PathBuf>, junit: Option<&Path>) -> loopsim::Result<ExitCode> {
+fn cmd_test(paths: Vec<PathBuf>, junit: Option<&Path>, jobs: usize) -> loopsim::Result<ExitCode> {
     let paths = if paths.is_empty() {
         vec![PathBuf::from("scenarios")]
     } else {
         paths
     };
     let files = loopsim::expect::collect(&paths)?;
-    let results = loopsim::expect::run_tests(&files);
+    let results = loopsim::sweep::pool(jobs)?.install(|| loopsim::expect::run_tests(&files));
     let code = loopsim::expect::exit_code(&paths, &results)?;
     print!("{}", loopsim::expect::report_text(&results));
     if let Some(path) = junit {
@@ -652,4 +720,95 @@ fn cmd_validate(scenario: &Path) -> loopsim::Result<ExitCode> {
         setup.steps, s.file.physics.dt_s, setup.plants
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// `loopsim sweep`: runs a sweep (or one shard), prints its summary, writes its table.
+fn cmd_sweep(args: &SweepArgs) -> loopsim::Result<ExitCode> {
+    use loopsim::sweep::{Record, RunOptions, Sweep};
+    let path = args.sweep.as_deref().expect("clap requires the sweep file");
+    let sweep = Sweep::load(path)?;
+    let jobs = jobs_or_cores(args.jobs);
+    let prefix = args.out.clone().unwrap_or_else(|| {
+        let name = sweep.spec.name();
+        PathBuf::from(match args.shard {
+            Some(s) => format!("{name}.shard-{}-of-{}", s.index, s.count),
+            None => name,
+        })
+    });
+    let record = match args.record {
+        RecordArg::Every => Record::Every,
+        RecordArg::Failed => Record::Failed,
+        RecordArg::None => Record::None,
+    };
+    let record_dir = (record != Record::None).then(|| with_suffix(&prefix, ".runs"));
+    if let Some(dir) = &record_dir {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| loopsim::Error::io("cannot create the recordings' folder", dir, e))?;
+    }
+    let start = std::time::Instant::now();
+    let table = sweep.run(&RunOptions {
+        jobs,
+        shard: args.shard,
+        record,
+        record_dir: record_dir.clone(),
+        progress: true,
+    })?;
+    let elapsed = start.elapsed().as_secs_f64();
+    print!("{}", loopsim::sweep::summary::text(&sweep, &table, elapsed, jobs));
+    write_table(&table, &prefix)?;
+    if let Some(dir) = record_dir {
+        println!("recordings {}", dir.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `PREFIX` + suffix (`runs/a` + `.csv` → `runs/a.csv`).
+fn with_suffix(prefix: &Path, suffix: &str) -> PathBuf {
+    let mut p = prefix.to_path_buf().into_os_string();
+    p.push(suffix);
+    PathBuf::from(p)
+}
+
+/// Writes PREFIX.parquet and PREFIX.csv and says where.
+fn write_table(table: &loopsim::sweep::table::Table, prefix: &Path) -> loopsim::Result<()> {
+    let parquet = with_suffix(prefix, ".parquet");
+    table.write_parquet(&parquet)?;
+    let csv = with_suffix(prefix, ".csv");
+    table.write_csv(&csv)?;
+    println!("written    {} and {}", parquet.display(), csv.display());
+    Ok(())
+}
+
+/// `loopsim sweep merge`: joins shard tables into the whole sweep's table.
+fn cmd_sweep_merge(out: &Path, inputs: &[PathBuf]) -> loopsim::Result<ExitCode> {
+    use loopsim::sweep::table::Table;
+    let mut tables = Vec::new();
+    for input in inputs {
+        let path = match input.extension().and_then(|e| e.to_str()) {
+            Some("parquet" | "csv") => input.clone(),
+            _ => with_suffix(input, ".parquet"),
+        };
+        let table = if path.extension().is_some_and(|e| e == "csv") {
+            Table::read_csv(&path)?
+        } else {
+            Table::read_parquet(&path)?
+        };
+        tables.push((path, table));
+    }
+    let merged = Table::merge(tables)?;
+    let prefix = match out.extension().and_then(|e| e.to_str()) {
+        Some("parquet" | "csv") => out.with_extension(""),
+        _ => out.to_path_buf(),
+    };
+    println!("merged     {} shards, {} runs", inputs.len(), merged.rows());
+    write_table(&merged, &prefix)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `--jobs N`, or one thread per core.
+fn jobs_or_cores(jobs: Option<u16>) -> usize {
+    jobs.map_or_else(
+        || std::thread::available_parallelism().map_or(1, usize::from),
+        usize::from,
+    )
 }

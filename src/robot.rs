@@ -5,6 +5,8 @@
 //! `<dynamics>` and effort limits, which rapier's joints do not hold, travel in
 //! [`JointDynamics`] to the plants that apply them.
 
+pub mod edit;
+
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -44,8 +46,19 @@ pub enum JointKind {
 impl RobotDescription {
     /// Reads, parses and validates a URDF file.
     pub fn load(path: &Path) -> Result<Self> {
+        Self::load_edited(path, &edit::UrdfEdits::default())
+    }
+
+    /// Reads a URDF file, makes the changes `edits` names in its text, then parses and
+    /// validates it.
+    pub fn load_edited(path: &Path, edits: &edit::UrdfEdits) -> Result<Self> {
         let bytes = std::fs::read(path).map_err(|e| Error::io("cannot read URDF", path, e))?;
-        Self::from_source(path, crate::urdf_check::decode(path, bytes)?)
+        let source = crate::urdf_check::decode(path, bytes)?;
+        if edits.is_empty() {
+            return Self::from_source(path, source);
+        }
+        let edited = edits.apply(path, &source)?;
+        Self::from_source(path, edited)
     }
 
     /// Parses and validates URDF text; `path` is used for messages and mesh look-up.

@@ -105,7 +105,7 @@ pub fn load_urdf(cx: &RobotContext, urdf: Option<&Path>) -> Result<Arc<RobotDesc
         ));
     };
     let path = cx.file.resolve(urdf);
-    RobotDescription::load(&path)
+    RobotDescription::load_edited(&path, cx.urdf_edits)
         .map(Arc::new)
         .map_err(|e| named_at(e, cx.file.locate(&["model", "urdf"])))
 }

@@ -2,7 +2,10 @@
 //! the results do not depend on the thread count), compares them and records them. Samples are
 //! streamed ([`stream`]): the recording and the summary grow while the run goes.
 
+pub mod batch;
 mod stream;
+
+pub use batch::run_kept;
 
 use std::path::{Path, PathBuf};
 
@@ -145,6 +148,10 @@ pub fn run_with_outputs(
     recording: Option<&Path>,
     viewer: Option<&str>,
 ) -> Result<RunReport> {
+    // Without a viewer to stream to, the plants run as tasks of the current thread pool.
+    if viewer.is_none() {
+        return run_kept(scenario, recording);
+    }
     run(
         scenario,
         &RunOutputs {
@@ -251,35 +258,28 @@ fn physics_fault(scenario: &Scenario, e: Error) -> Error {
     }
 }
 
-/// Builds each plant in its own thread and runs its closed loop there.
+/// Builds each plant and runs its closed loop, the plants as tasks of the current thread pool.
 pub fn run_plants(
     setup: &Setup,
     settings: &PhysicsSettings,
     opts: &LoopOptions,
 ) -> Result<Vec<Trace>> {
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = setup
-            .plants
-            .iter()
-            .map(|&kind| {
-                let mut controller = setup.controller.clone_box();
-                scope.spawn(move || -> Result<Trace> {
-                    let mut plant = build_plant(kind, setup, settings)?;
-                    Ok(run_loop(
-                        plant.as_mut(),
-                        controller.as_mut(),
-                        opts,
-                        setup.disturbance.as_ref(),
-                        setup.sensing.clone().map(Sensing::new),
-                    ))
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("plant thread panicked"))
-            .collect()
-    })
+    use rayon::prelude::*;
+    setup
+        .plants
+        .par_iter()
+        .map(|&kind| -> Result<Trace> {
+            let mut controller = setup.controller.clone_box();
+            let mut plant = build_plant(kind, setup, settings)?;
+            Ok(run_loop(
+                plant.as_mut(),
+                controller.as_mut(),
+                opts,
+                setup.disturbance.as_ref(),
+                setup.sensing.clone().map(Sensing::new),
+            ))
+        })
+        .collect()
 }
 
 /// A plant of the given kind at the setup's initial state.

@@ -17,6 +17,7 @@ use crate::error::{Error, Location, Result};
 use crate::models::Model;
 use crate::perturbation::Perturbation;
 use crate::plant::PlantKind;
+use crate::robot::edit::UrdfEdits;
 use crate::robot::RobotDescription;
 use crate::robots::{BuiltRobot, PhysicsSide};
 
@@ -320,6 +321,8 @@ pub struct Scenario {
     pub path: PathBuf,
     pub source: String,
     pub file: ScenarioFile,
+    /// Changes to the numbers of the robot's URDF (a sweep's `urdf.…` axes; none for a file).
+    pub urdf_edits: UrdfEdits,
 }
 
 /// Everything a run needs, built and checked from a scenario.
@@ -379,6 +382,7 @@ impl Scenario {
             path: path.to_path_buf(),
             source,
             file,
+            urdf_edits: Default::default(),
         };
         s.check()?;
         Ok(s)
@@ -435,13 +439,20 @@ impl Scenario {
     /// other sections to indices and steps.
     pub fn build(&self) -> Result<Setup> {
         let plants = self.plants();
-        let built = self.robot(&plants)?;
+        let built = self.robot(&plants, &self.urdf_edits)?;
         let x0 = self.initial_state(built.model.as_ref())?;
+        // Changes to the URDF are the plants' truth; unless they say otherwise, the controller
+        // is designed on the robot as its file describes it (a robustness study).
+        let nominal = match self.urdf_edits.is_empty() || self.urdf_edits.redesign {
+            true => None,
+            false => Some(self.robot(&plants, &Default::default())?),
+        };
+        let designed_on = nominal.as_ref().unwrap_or(&built);
         let cx = ControllerContext {
             file: self.file_context(),
-            robot: &built.robot,
-            model: &built.model,
-            parts: &built.parts,
+            robot: &designed_on.robot,
+            model: &designed_on.model,
+            parts: &designed_on.parts,
             state_bound: self.file.run.state_bound,
         };
         let controller = self
@@ -451,7 +462,7 @@ impl Scenario {
             .build(&cx)
             .map_err(|e| self.at_controller(e))?;
         let parts = self.loop_parts(&built, controller.as_ref(), &plants)?;
-        let model = built.model.as_ref();
+        let model = designed_on.model.as_ref();
         let controller = match &self.file.disturbance_observer {
             None => controller,
             Some(o) => self.observer(o, model, controller)?,
@@ -477,11 +488,12 @@ impl Scenario {
     }
 
     /// The robot of `[model]`, with the motor of `[actuator]` on it if there is one.
-    fn robot(&self, plants: &[PlantKind]) -> Result<BuiltRobot> {
+    fn robot(&self, plants: &[PlantKind], urdf_edits: &UrdfEdits) -> Result<BuiltRobot> {
         let cx = RobotContext {
             file: self.file_context(),
             gravity_m_s2: self.file.world.gravity_m_s2,
             plants,
+            urdf_edits,
         };
         let built = self.file.model.spec().build(&cx)?;
         match &self.file.actuator {

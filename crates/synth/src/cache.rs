@@ -46,10 +46,14 @@ impl Key {
         self.0.update(s.as_bytes());
     }
 
+    /// The SHA-256 of everything fed.
+    pub fn digest(self) -> [u8; 32] {
+        self.0.finalize().into()
+    }
+
     fn file(self, dir: &Path) -> PathBuf {
         let hex: String = self
-            .0
-            .finalize()
+            .digest()
             .iter()
             .map(|b| format!("{b:02x}"))
             .collect();
@@ -95,7 +99,11 @@ pub fn put(key: Key, entry: &Entry) {
     }
     // Write then rename, so that a concurrent reader never sees half an entry.
     let file = key.file(&dir);
-    let tmp = file.with_extension(format!("tmp{}", std::process::id()));
+    // The temporary name is unique per process and per call, so that two threads (a sweep's
+    // runs) writing the same entry never write into one temporary file.
+    static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = file.with_extension(format!("tmp{}-{call}", std::process::id()));
     if std::fs::write(&tmp, bytes).is_ok() {
         let _ = std::fs::rename(&tmp, &file);
     }

@@ -7,6 +7,7 @@ pub mod estimation;
 pub mod feedback;
 pub mod ilmi;
 pub mod lmi;
+pub mod memo;
 pub mod norms;
 pub mod regions;
 pub mod regulator;

@@ -713,15 +713,19 @@ impl Problem {
             cache::put(key.clone(), &entry);
             Ok(entry)
         };
-        // A cached point is checked like a fresh one; one that fails its checks is solved afresh.
-        if let Some(hit) = cache::get(key.clone()).filter(|hit| hit.x.len() == n) {
-            let checked = self.check(lmis, hit.status, hit.x, offset, &q);
-            if checked.is_ok() {
-                return checked;
+        // Once per process per problem (a sweep's runs share their designs), then once per
+        // machine through the disk cache. A cached point is checked like a fresh one; one that
+        // fails its checks is solved afresh.
+        crate::memo::solve_once("lmi", key.clone(), || {
+            if let Some(hit) = cache::get(key.clone()).filter(|hit| hit.x.len() == n) {
+                let checked = self.check(lmis, hit.status, hit.x, offset, &q);
+                if checked.is_ok() {
+                    return checked;
+                }
             }
-        }
-        let entry = solve()?;
-        self.check(lmis, entry.status, entry.x, offset, &q)
+            let entry = solve()?;
+            self.check(lmis, entry.status, entry.x, offset, &q)
+        })
     }
 
     /// The solver's outcome judged: its status, then every certified LMI and every equality at

@@ -97,6 +97,16 @@ fn verify(
     Ok(())
 }
 
+/// The memo key of a design's matrices: their shapes and every entry's bits.
+fn design_key(matrices: &[&DMatrix<f64>]) -> crate::cache::Key {
+    let mut key = crate::cache::Key::default();
+    for m in matrices {
+        key.ints(&[m.nrows(), m.ncols()]);
+        key.floats(m.as_slice());
+    }
+    key
+}
+
 fn poles(m: &DMatrix<f64>) -> Vec<(f64, f64)> {
     m.clone()
         .complex_eigenvalues()
@@ -107,6 +117,16 @@ fn poles(m: &DMatrix<f64>) -> Vec<(f64, f64)> {
 
 /// Solves the continuous-time LQR problem min ∫ xᵀQx + uᵀRu for ẋ = Ax + Bu.
 pub fn care(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<RiccatiSolution> {
+    crate::memo::solve_once("care", design_key(&[a, b, q, r]), || care_solve(a, b, q, r))
+}
+
+/// [`care`] solved afresh.
+fn care_solve(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     q: &DMatrix<f64>,
@@ -216,6 +236,16 @@ pub fn lyapunov_continuous(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix
 
 /// Solves the discrete-time LQR problem min Σ xᵀQx + uᵀRu for x⁺ = Ax + Bu.
 pub fn dare(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<RiccatiSolution> {
+    crate::memo::solve_once("dare", design_key(&[a, b, q, r]), || dare_solve(a, b, q, r))
+}
+
+/// [`dare`] solved afresh.
+fn dare_solve(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     q: &DMatrix<f64>,

@@ -1,0 +1,115 @@
+//! A run as tasks of the current thread pool: each plant's closed loop is a rayon task and the
+//! whole traces are kept, then summarised, compared and (if asked) recorded.
+//!
+//! This is how sweeps, `loopsim test` and the region search run: they fill one pool of `--jobs`
+//! threads with runs and plants alike, so one thread means one thread and the pool, not the run,
+//! decides how many run at once. The numbers are those of a streamed run ([`super::run`]), bit for
+//! bit: the same loop, only buffered.
+
+use std::path::Path;
+
+use rayon::prelude::*;
+
+use super::{build_plant, check_output_path, physics_fault, RunReport};
+use crate::error::Result;
+use crate::metrics::{max_state_differences, PlantSummary};
+use crate::plant::PlantKind;
+use crate::record::{Layout, PathTracker, Recorder};
+use crate::scenario::{Scenario, Setup};
+use crate::sensing::Sensing;
+use crate::sim::{run_loop_into, Trace};
+
+/// Runs the scenario with its plants as tasks of the current rayon pool, keeping the traces; the
+/// recording, if any, is written from them after the run.
+pub fn run_kept(scenario: &Scenario, recording: Option<&Path>) -> Result<RunReport> {
+    let setup = scenario.build()?;
+    scenario.check_kept_traces(&setup)?;
+    if let Some(p) = recording {
+        check_output_path(scenario, p)?;
+    }
+    let traces = run_plant_tasks(scenario, &setup, recording.is_some())?;
+    let summaries: Vec<PlantSummary> = traces.iter().map(PlantSummary::of).collect();
+    let diffs = physics_and_analytic(&traces).map(|(p, a)| max_state_differences(p, a));
+    let warnings = match recording {
+        Some(path) => record(scenario, &setup, &traces, &summaries, path)?,
+        None => Vec::new(),
+    };
+    Ok(RunReport {
+        name: scenario.name(),
+        controller: setup.controller.describe(),
+        dt_s: scenario.file.physics.dt_s,
+        plants: summaries,
+        traces,
+        diffs,
+        recording: recording.map(Path::to_path_buf),
+        viewer: None,
+        warnings,
+    })
+}
+
+/// Each plant of the setup built and run in its own task, in plant order.
+fn run_plant_tasks(scenario: &Scenario, setup: &Setup, poses: bool) -> Result<Vec<Trace>> {
+    let f = &scenario.file;
+    let opts = setup.loop_options(f);
+    let settings = f.physics_settings();
+    setup
+        .plants
+        .par_iter()
+        .map(|&kind| -> Result<Trace> {
+            let mut plant = build_plant(kind, setup, &settings)?;
+            let mut controller = setup.controller.clone_box();
+            let mut trace = Trace::new(plant.as_ref()).with_poses(poses);
+            let sensing = setup.sensing.clone().map(Sensing::new);
+            run_loop_into(
+                plant.as_mut(),
+                controller.as_mut(),
+                &opts,
+                setup.disturbance.as_ref(),
+                sensing,
+                &mut trace,
+            );
+            Ok(trace)
+        })
+        .collect::<Result<Vec<Trace>>>()
+        .map_err(|e| physics_fault(scenario, e))
+}
+
+/// The physics and the analytic trace, when both ran.
+fn physics_and_analytic(traces: &[Trace]) -> Option<(&Trace, &Trace)> {
+    let of = |k: PlantKind| traces.iter().find(|t| t.plant == k);
+    Some((of(PlantKind::Physics)?, of(PlantKind::Analytic)?))
+}
+
+/// Writes the finished traces to a recording at `path`; returns the recorder's warnings.
+fn record(
+    scenario: &Scenario,
+    setup: &Setup,
+    traces: &[Trace],
+    summaries: &[PlantSummary],
+    path: &Path,
+) -> Result<Vec<String>> {
+    let mut recorder = Recorder::default();
+    recorder.add_file(path, &scenario.name())?;
+    let layout = setup.model.layout();
+    recorder.begin(
+        &scenario.source,
+        &setup.robot,
+        &Layout {
+            states: layout.state_names(),
+            inputs: layout.input_names(),
+        },
+        &setup.plants,
+    );
+    let mut paths = Vec::new();
+    for t in traces {
+        recorder.chunk(t);
+        let mut tracker = PathTracker::new(t.plant);
+        tracker.feed(t);
+        paths.push(tracker);
+    }
+    if let Some((p, a)) = physics_and_analytic(traces) {
+        recorder.diff_chunk(p, a);
+    }
+    recorder.end(&paths, summaries);
+    Ok(recorder.finish()?.0)
+}
