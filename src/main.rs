@@ -759,6 +759,17 @@ fn cmd_sweep(args: &SweepArgs) -> loopsim::Result<ExitCode> {
     if let Some(dir) = record_dir {
         println!("recordings {}", dir.display());
     }
+    // A sweep none of whose runs could run is bad input (a key every run sets wrongly, say).
+    let errors = loopsim::sweep::summary::first_error(&table);
+    let ran_none = table.rows() > 0
+        && table.column("error").is_some_and(|c| match &c.values {
+            loopsim::sweep::table::Values::Str(v) => v.iter().all(Option::is_some),
+            _ => false,
+        });
+    if let (true, Some((_, why))) = (ran_none, errors) {
+        eprintln!("error: no run of the sweep could run; the first said:\n{why}");
+        return Ok(ExitCode::from(2));
+    }
     Ok(ExitCode::SUCCESS)
 }
 

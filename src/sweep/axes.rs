@@ -279,3 +279,63 @@ fn permutation(rng: &mut ChaCha8Rng, n: usize) -> Vec<usize> {
     }
     p
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn floats(v: &[toml::Value]) -> Vec<f64> {
+        v.iter().map(|x| x.as_float().unwrap()).collect()
+    }
+
+    #[test]
+    fn spaced_values_keep_their_ends_exactly() {
+        let lin = spaced(Spaced { from: -1.5, to: 1.5, n: 31 }, false).unwrap();
+        let lin = floats(&lin);
+        assert_eq!((lin[0], lin[30]), (-1.5, 1.5));
+        assert!((lin[10] - -0.5).abs() < 1e-15 && lin[15].abs() < 1e-15, "{lin:?}");
+        let log = floats(&spaced(Spaced { from: 1e-3, to: 1e-1, n: 5 }, true).unwrap());
+        assert_eq!((log[0], log[4]), (1e-3, 1e-1));
+        assert!((log[2] - 1e-2).abs() < 1e-17, "{log:?}");
+        assert!(spaced(Spaced { from: -1.0, to: 1.0, n: 3 }, true).is_err());
+        assert!(spaced(Spaced { from: 0.0, to: 1.0, n: 0 }, false).is_err());
+    }
+
+    #[test]
+    fn a_latin_hypercube_puts_one_draw_in_each_stratum() {
+        let n = 50;
+        let d = draw(&[Dist::Latin(2.0, 4.0), Dist::Latin(-1.0, 0.0)], n, 9);
+        for k in 0..2 {
+            let (lo, hi) = [(2.0, 4.0), (-1.0, 0.0)][k];
+            let mut strata: Vec<usize> = d
+                .iter()
+                .map(|s| ((s[k] - lo) / (hi - lo) * n as f64).floor() as usize)
+                .collect();
+            strata.sort();
+            assert_eq!(strata, (0..n).collect::<Vec<_>>(), "axis {k}");
+        }
+        // The two axes are permuted independently (not the same stratum order).
+        let order = |k: usize| -> Vec<usize> {
+            let mut i: Vec<usize> = (0..n).collect();
+            i.sort_by(|a, b| d[*a][k].total_cmp(&d[*b][k]));
+            i
+        };
+        assert_ne!(order(0), order(1));
+    }
+
+    #[test]
+    fn draws_follow_the_seed_and_their_distribution() {
+        let dists = [Dist::Normal(1.0, 0.5), Dist::LogUniform(1e-2, 1.0), Dist::Uniform(0.0, 1.0)];
+        let a = draw(&dists, 4000, 3);
+        assert_eq!(a, draw(&dists, 4000, 3));
+        assert_ne!(a, draw(&dists, 4000, 4));
+        let mean = |k: usize| a.iter().map(|s| s[k]).sum::<f64>() / a.len() as f64;
+        // Standard errors over 4000 draws: normal 0.5/√4000 = 0.008; uniform 0.29/√4000 = 0.005;
+        // log10 of the log-uniform: 0.58/√4000 = 0.009. Bounds at about 5 standard errors.
+        assert!((mean(0) - 1.0).abs() < 0.04, "{}", mean(0));
+        assert!((mean(2) - 0.5).abs() < 0.025, "{}", mean(2));
+        let log_mean = a.iter().map(|s| s[1].log10()).sum::<f64>() / a.len() as f64;
+        assert!((log_mean - -1.0).abs() < 0.045, "{log_mean}");
+        assert!(a.iter().all(|s| (1e-2..1.0).contains(&s[1]) && (0.0..1.0).contains(&s[2])));
+    }
+}

@@ -18,9 +18,12 @@ pub fn text(sweep: &Sweep, table: &Table, elapsed_s: f64, jobs: usize) -> String
         sweep.base.name(),
         n as f64 / elapsed_s.max(1e-9),
     );
-    let errors = count(table, "error", |v| matches!(v, Some(_)));
-    if errors > 0 {
-        let _ = writeln!(s, "errors     {errors} runs could not run (their `error` column says why)");
+    if let Some((i, first)) = first_error(table) {
+        let errors = count(table, "error", |v| v.is_some());
+        let _ = writeln!(
+            s,
+            "errors     {errors} runs could not run (their `error` column says why); run {i}:\n           {first}"
+        );
     }
     s += &rate_line("failed", bools(table, "failed"));
     for p in &sweep.schema.plants {
@@ -61,4 +64,17 @@ fn count(table: &Table, name: &str, f: impl Fn(Option<&String>) -> bool) -> usiz
         Some(Values::Str(v)) => v.iter().filter(|x| f(x.as_ref())).count(),
         _ => 0,
     }
+}
+
+/// The first run that could not run, and why.
+pub fn first_error(table: &Table) -> Option<(u64, String)> {
+    let (Some(Values::U64(runs)), Some(Values::Str(errors))) = (
+        table.column("run").map(|c| &c.values),
+        table.column("error").map(|c| &c.values),
+    ) else {
+        return None;
+    };
+    runs.iter()
+        .zip(errors)
+        .find_map(|(r, e)| Some(((*r)?, e.clone()?)))
 }
