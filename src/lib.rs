@@ -28,6 +28,7 @@ pub mod runner;
 pub mod scenario;
 pub mod sensing;
 pub mod sim;
+pub mod sweep;
 /// Controller synthesis (the `loopsim-synth` crate of this workspace).
 pub use loopsim_synth as synth;
 pub mod tomlfile;
