@@ -514,7 +514,9 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             abs_tol,
             rel_tol,
         } => cmd_compare(&a, &b, abs_tol, rel_tol),
-        Command::Test { paths, junit, jobs } => cmd_test(paths, junit.as_deref(), jobs_or_cores(jobs)),
+        Command::Test { paths, junit, jobs } => {
+            cmd_test(paths, junit.as_deref(), jobs_or_cores(jobs))
+        }
         Command::Region {
             scenario,
             state,
@@ -754,7 +756,10 @@ fn cmd_sweep(args: &SweepArgs) -> loopsim::Result<ExitCode> {
         progress: true,
     })?;
     let elapsed = start.elapsed().as_secs_f64();
-    print!("{}", loopsim::sweep::summary::text(&sweep, &table, elapsed, jobs));
+    print!(
+        "{}",
+        loopsim::sweep::summary::text(&sweep, &table, elapsed, jobs)
+    );
     write_table(&table, &prefix)?;
     if let Some(dir) = record_dir {
         println!("recordings {}", dir.display());

@@ -95,14 +95,20 @@ impl UrdfEdit {
         let target = self.target().ok_or_else(|| {
             Error::input(
                 Location::file(path),
-                format!("`urdf.{}` names no URDF number loopsim can change", self.path),
+                format!(
+                    "`urdf.{}` names no URDF number loopsim can change",
+                    self.path
+                ),
                 format!("use one of urdf.{}", Self::FORMS),
             )
         })?;
         let doc = roxmltree::Document::parse(source).map_err(|e| {
             Error::input(
                 Location::file(path),
-                format!("cannot change `urdf.{}`: the URDF is not XML ({e})", self.path),
+                format!(
+                    "cannot change `urdf.{}`: the URDF is not XML ({e})",
+                    self.path
+                ),
                 "fix the URDF first (`loopsim validate` on its scenario says where)",
             )
         })?;
@@ -112,7 +118,10 @@ impl UrdfEdit {
             let old: f64 = old_text.trim().parse().map_err(|_| {
                 Error::input(
                     Location::file(path),
-                    format!("`urdf.{}` is {old_text:?}, not a number to scale", self.path),
+                    format!(
+                        "`urdf.{}` is {old_text:?}, not a number to scale",
+                        self.path
+                    ),
                     "write the URDF attribute as a number",
                 )
             })?;
@@ -194,11 +203,18 @@ mod tests {
 
     #[test]
     fn refuses_what_it_cannot_find() {
-        let e = edit("joint.hinge.friction", 0.1, false).unwrap_err().to_string();
-        assert!(e.contains("no <joint name=\"hinge\"> with <dynamics> friction"), "{e}");
+        let e = edit("joint.hinge.friction", 0.1, false)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("no <joint name=\"hinge\"> with <dynamics> friction"),
+            "{e}"
+        );
         let e = edit("link.cart.mass", 1.0, false).unwrap_err().to_string();
         assert!(e.contains("link name=\"cart\""), "{e}");
-        let e = edit("link.pole.colour", 1.0, false).unwrap_err().to_string();
+        let e = edit("link.pole.colour", 1.0, false)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("names no URDF number"), "{e}");
     }
 }

@@ -66,13 +66,30 @@ impl Points {
                 Choice::Grid(_) => None,
             })
             .collect();
-        let samples = match (spec.file.sweep.samples, random.is_empty()) {
-            (Some(0), _) => return Err(spec.error(&["sweep", "samples"], "samples = 0 runs nothing", "give the number of draws, e.g. samples = 200")),
-            (Some(n), false) => n,
-            (None, false) => return Err(spec.error(&["sweep"], "random axes need a number of draws", "add samples = N to [sweep]")),
-            (Some(_), true) => return Err(spec.error(&["sweep", "samples"], "samples counts the draws of random axes, and this sweep has none", "drop samples, or make an axis random (uniform, normal, log_uniform, latin)")),
-            (None, true) => 1,
-        };
+        let samples =
+            match (spec.file.sweep.samples, random.is_empty()) {
+                (Some(0), _) => {
+                    return Err(spec.error(
+                        &["sweep", "samples"],
+                        "samples = 0 runs nothing",
+                        "give the number of draws, e.g. samples = 200",
+                    ))
+                }
+                (Some(n), false) => n,
+                (None, false) => {
+                    return Err(spec.error(
+                        &["sweep"],
+                        "random axes need a number of draws",
+                        "add samples = N to [sweep]",
+                    ))
+                }
+                (Some(_), true) => return Err(spec.error(
+                    &["sweep", "samples"],
+                    "samples counts the draws of random axes, and this sweep has none",
+                    "drop samples, or make an axis random (uniform, normal, log_uniform, latin)",
+                )),
+                (None, true) => 1,
+            };
         let grid_len = axes
             .iter()
             .filter_map(|a| match &a.choice {
@@ -123,7 +140,9 @@ impl Points {
             .iter()
             .map(|a| match a.choice {
                 Choice::Grid(_) => grid.pop().expect("one value per grid axis"),
-                Choice::Random(_) => toml::Value::Float(*drawn.next().expect("one draw per random axis")),
+                Choice::Random(_) => {
+                    toml::Value::Float(*drawn.next().expect("one draw per random axis"))
+                }
             })
             .collect()
     }
@@ -131,9 +150,13 @@ impl Points {
     /// Whether the sweep is a 2-D grid (a region map): two grid axes, no random ones.
     pub fn map_axes(&self) -> Option<(&[toml::Value], &[toml::Value])> {
         match self.axes.as_slice() {
-            [Axis { choice: Choice::Grid(a), .. }, Axis { choice: Choice::Grid(b), .. }] => {
-                Some((a, b))
-            }
+            [Axis {
+                choice: Choice::Grid(a),
+                ..
+            }, Axis {
+                choice: Choice::Grid(b),
+                ..
+            }] => Some((a, b)),
             _ => None,
         }
     }
@@ -161,16 +184,23 @@ fn axis(spec: &SweepSpec, i: usize, a: &AxisSection) -> Result<Axis> {
     }
     let choice = if let Some(v) = &a.values {
         if v.is_empty() {
-            return Err(bad("values", format!("axis `{}` has no values", a.key), "list at least one value"));
+            return Err(bad(
+                "values",
+                format!("axis `{}` has no values", a.key),
+                "list at least one value",
+            ));
         }
         Choice::Grid(v.clone())
     } else if let Some(s) = a.linspace {
-        Choice::Grid(spaced(s, false).map_err(|m| bad("linspace", m, "n ≥ 1 values; n = 1 gives `from`"))?)
+        Choice::Grid(
+            spaced(s, false).map_err(|m| bad("linspace", m, "n ≥ 1 values; n = 1 gives `from`"))?,
+        )
     } else if let Some(s) = a.logspace {
         Choice::Grid(spaced(s, true).map_err(|m| bad("logspace", m, "from and to > 0, n ≥ 1"))?)
     } else {
         let (form, dist) = random(a);
-        check_dist(dist).map_err(|m| bad(form, m, "low < high (both > 0 for log_uniform); std ≥ 0"))?;
+        check_dist(dist)
+            .map_err(|m| bad(form, m, "low < high (both > 0 for log_uniform); std ≥ 0"))?;
         Choice::Random(dist)
     };
     Ok(Axis {
@@ -213,9 +243,16 @@ fn spaced(s: Spaced, log: bool) -> std::result::Result<Vec<toml::Value>, String>
         return Err(format!("n = {} values", s.n));
     }
     if log && !(s.from > 0.0 && s.to > 0.0) {
-        return Err(format!("a logspace from {} to {} crosses zero", s.from, s.to));
+        return Err(format!(
+            "a logspace from {} to {} crosses zero",
+            s.from, s.to
+        ));
     }
-    let (a, b) = if log { (s.from.ln(), s.to.ln()) } else { (s.from, s.to) };
+    let (a, b) = if log {
+        (s.from.ln(), s.to.ln())
+    } else {
+        (s.from, s.to)
+    };
     Ok((0..s.n)
         .map(|k| {
             // The ends exactly as written; between them a + k·(b − a)/(n − 1) (in log if `log`).
@@ -290,15 +327,52 @@ mod tests {
 
     #[test]
     fn spaced_values_keep_their_ends_exactly() {
-        let lin = spaced(Spaced { from: -1.5, to: 1.5, n: 31 }, false).unwrap();
+        let lin = spaced(
+            Spaced {
+                from: -1.5,
+                to: 1.5,
+                n: 31,
+            },
+            false,
+        )
+        .unwrap();
         let lin = floats(&lin);
         assert_eq!((lin[0], lin[30]), (-1.5, 1.5));
-        assert!((lin[10] - -0.5).abs() < 1e-15 && lin[15].abs() < 1e-15, "{lin:?}");
-        let log = floats(&spaced(Spaced { from: 1e-3, to: 1e-1, n: 5 }, true).unwrap());
+        assert!(
+            (lin[10] - -0.5).abs() < 1e-15 && lin[15].abs() < 1e-15,
+            "{lin:?}"
+        );
+        let log = floats(
+            &spaced(
+                Spaced {
+                    from: 1e-3,
+                    to: 1e-1,
+                    n: 5,
+                },
+                true,
+            )
+            .unwrap(),
+        );
         assert_eq!((log[0], log[4]), (1e-3, 1e-1));
         assert!((log[2] - 1e-2).abs() < 1e-17, "{log:?}");
-        assert!(spaced(Spaced { from: -1.0, to: 1.0, n: 3 }, true).is_err());
-        assert!(spaced(Spaced { from: 0.0, to: 1.0, n: 0 }, false).is_err());
+        assert!(spaced(
+            Spaced {
+                from: -1.0,
+                to: 1.0,
+                n: 3
+            },
+            true
+        )
+        .is_err());
+        assert!(spaced(
+            Spaced {
+                from: 0.0,
+                to: 1.0,
+                n: 0
+            },
+            false
+        )
+        .is_err());
     }
 
     #[test]
@@ -325,7 +399,11 @@ mod tests {
 
     #[test]
     fn draws_follow_the_seed_and_their_distribution() {
-        let dists = [Dist::Normal(1.0, 0.5), Dist::LogUniform(1e-2, 1.0), Dist::Uniform(0.0, 1.0)];
+        let dists = [
+            Dist::Normal(1.0, 0.5),
+            Dist::LogUniform(1e-2, 1.0),
+            Dist::Uniform(0.0, 1.0),
+        ];
         let a = draw(&dists, 4000, 3);
         assert_eq!(a, draw(&dists, 4000, 3));
         assert_ne!(a, draw(&dists, 4000, 4));
@@ -336,6 +414,8 @@ mod tests {
         assert!((mean(2) - 0.5).abs() < 0.025, "{}", mean(2));
         let log_mean = a.iter().map(|s| s[1].log10()).sum::<f64>() / a.len() as f64;
         assert!((log_mean - -1.0).abs() < 0.045, "{log_mean}");
-        assert!(a.iter().all(|s| (1e-2..1.0).contains(&s[1]) && (0.0..1.0).contains(&s[2])));
+        assert!(a
+            .iter()
+            .all(|s| (1e-2..1.0).contains(&s[1]) && (0.0..1.0).contains(&s[2])));
     }
 }

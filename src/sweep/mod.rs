@@ -203,7 +203,10 @@ impl Sweep {
         let mut m = std::collections::BTreeMap::new();
         m.insert("loopsim.sweep.runs".into(), self.len().to_string());
         m.insert("loopsim.sweep.name".into(), self.spec.name());
-        m.insert("loopsim.sweep.digest".into(), digest(&self.spec.source, &self.base.source));
+        m.insert(
+            "loopsim.sweep.digest".into(),
+            digest(&self.spec.source, &self.base.source),
+        );
         if let Some(s) = shard {
             m.insert("loopsim.shard".into(), format!("{}/{}", s.index, s.count));
         }
@@ -216,7 +219,12 @@ pub fn pool(jobs: usize) -> Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
-        .map_err(|e| Error::design(format!("cannot start {jobs} threads: {e}"), "pass a smaller --jobs"))
+        .map_err(|e| {
+            Error::design(
+                format!("cannot start {jobs} threads: {e}"),
+                "pass a smaller --jobs",
+            )
+        })
 }
 
 /// A short content hash of the sweep and its base scenario (shards of one sweep agree on it).
@@ -224,7 +232,10 @@ fn digest(sweep: &str, scenario: &str) -> String {
     let mut key = crate::synth::cache::Key::default();
     key.text(sweep);
     key.text(scenario);
-    key.digest()[..8].iter().map(|b| format!("{b:02x}")).collect()
+    key.digest()[..8]
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// The table's columns, from the base scenario built once.
@@ -241,7 +252,11 @@ fn schema(spec: &SweepSpec, base: &Scenario, points: &Points) -> Result<Schema> 
             ));
         }
         if !(*band > 0.0) {
-            return Err(spec.error(&["sweep", "converged", s], "a band must be positive", "give |state| bound, e.g. theta = 0.05"));
+            return Err(spec.error(
+                &["sweep", "converged", s],
+                "a band must be positive",
+                "give |state| bound, e.g. theta = 0.05",
+            ));
         }
     }
     let expect = base.file.expect.as_ref().filter(|_| spec.file.sweep.expect);
@@ -269,7 +284,13 @@ fn schema(spec: &SweepSpec, base: &Scenario, points: &Points) -> Result<Schema> 
         plants: setup.plants.clone(),
         states,
         inputs: layout.input_names(),
-        converged: spec.file.sweep.converged.iter().map(|(k, v)| (k.clone(), *v)).collect(),
+        converged: spec
+            .file
+            .sweep
+            .converged
+            .iter()
+            .map(|(k, v)| (k.clone(), *v))
+            .collect(),
         expect: expect.is_some(),
     })
 }

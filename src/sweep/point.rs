@@ -28,7 +28,11 @@ pub fn scenario_with(
     redesign: bool,
 ) -> Result<Scenario> {
     let mut doc: DocumentMut = base.source.parse().map_err(|e| {
-        Error::input(Location::file(&base.path), format!("the base scenario is not TOML: {e}"), "fix the scenario file")
+        Error::input(
+            Location::file(&base.path),
+            format!("the base scenario is not TOML: {e}"),
+            "fix the scenario file",
+        )
     })?;
     let mut urdf = UrdfEdits {
         redesign,
@@ -124,17 +128,22 @@ fn get_in_value<'a>(v: &'a Value, keys: &[&str]) -> Option<&'a Value> {
 fn new_value(c: &Change, old: Option<&Value>) -> std::result::Result<Value, String> {
     let old_number = old.and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)));
     let v = if c.relative {
-        let base = old_number.ok_or("a relative value needs a number at that key in the base scenario")?;
+        let base =
+            old_number.ok_or("a relative value needs a number at that key in the base scenario")?;
         toml::Value::Float(base * number(c)?)
     } else {
         c.value.clone()
     };
     let integer_key = old.is_some_and(|o| o.as_integer().is_some());
     let v = match v {
-        toml::Value::Float(f) if integer_key && f.fract() == 0.0 && f.abs() < 9e15 => toml::Value::Integer(f as i64),
+        toml::Value::Float(f) if integer_key && f.fract() == 0.0 && f.abs() < 9e15 => {
+            toml::Value::Integer(f as i64)
+        }
         other => other,
     };
-    v.to_string().parse::<Value>().map_err(|e| format!("not a TOML value ({e})"))
+    v.to_string()
+        .parse::<Value>()
+        .map_err(|e| format!("not a TOML value ({e})"))
 }
 
 /// Sets the value at `keys` under `item`.
@@ -170,7 +179,12 @@ fn set_item(item: &mut Item, keys: &[&str], value: Value) -> std::result::Result
 }
 
 /// Sets the value at `keys` inside a value (an array by index, an inline table by key).
-fn set_in_value(v: &mut Value, keys: &[&str], value: Value, index: usize) -> std::result::Result<(), String> {
+fn set_in_value(
+    v: &mut Value,
+    keys: &[&str],
+    value: Value,
+    index: usize,
+) -> std::result::Result<(), String> {
     let Some((k, rest)) = keys.split_first() else {
         *v = value;
         return Ok(());
@@ -178,11 +192,21 @@ fn set_in_value(v: &mut Value, keys: &[&str], value: Value, index: usize) -> std
     let slot = match v {
         Value::Array(a) => {
             let n = a.len();
-            a.get_mut(index).ok_or_else(|| format!("index {index} is beyond the array's {n} values"))?
+            a.get_mut(index)
+                .ok_or_else(|| format!("index {index} is beyond the array's {n} values"))?
         }
-        Value::InlineTable(t) => t.get_mut(k).ok_or_else(|| format!("the inline table has no `{k}`"))?,
-        _ => return Err(format!("`{k}` is inside a value that is not an array or a table")),
+        Value::InlineTable(t) => t
+            .get_mut(k)
+            .ok_or_else(|| format!("the inline table has no `{k}`"))?,
+        _ => {
+            return Err(format!(
+                "`{k}` is inside a value that is not an array or a table"
+            ))
+        }
     };
-    let next = rest.first().and_then(|r| r.parse::<usize>().ok()).unwrap_or(usize::MAX);
+    let next = rest
+        .first()
+        .and_then(|r| r.parse::<usize>().ok())
+        .unwrap_or(usize::MAX);
     set_in_value(slot, rest, value, next)
 }

@@ -42,7 +42,10 @@ impl Schema {
     pub fn columns(&self) -> Vec<(String, Cell)> {
         let f = || Cell::F64(None);
         let b = || Cell::Bool(None);
-        let mut c = vec![("run".to_string(), Cell::U64(0)), ("seed".into(), Cell::U64(0))];
+        let mut c = vec![
+            ("run".to_string(), Cell::U64(0)),
+            ("seed".into(), Cell::U64(0)),
+        ];
         for (name, numeric) in &self.params {
             c.push((name.clone(), if *numeric { f() } else { Cell::Str(None) }));
         }
@@ -80,7 +83,13 @@ impl Schema {
     }
 
     /// The row of run `index`: its seed and axis values, then what it measured.
-    pub fn row(&self, index: usize, seed: u64, values: &[toml::Value], outcome: &Outcome) -> Vec<Cell> {
+    pub fn row(
+        &self,
+        index: usize,
+        seed: u64,
+        values: &[toml::Value],
+        outcome: &Outcome,
+    ) -> Vec<Cell> {
         let mut row = vec![Cell::U64(index as u64), Cell::U64(seed)];
         for (v, (_, numeric)) in values.iter().zip(&self.params) {
             row.push(match (v, numeric) {
@@ -94,7 +103,14 @@ impl Schema {
                 row.push(Cell::Str(Some(e.clone())));
                 row.push(Cell::Bool(Some(true)));
                 let empty = self.columns().len() - row.len();
-                row.extend(self.columns().into_iter().rev().take(empty).rev().map(|(_, c)| c));
+                row.extend(
+                    self.columns()
+                        .into_iter()
+                        .rev()
+                        .take(empty)
+                        .rev()
+                        .map(|(_, c)| c),
+                );
             }
             Ok((report, checks)) => {
                 row.push(Cell::Str(None));
@@ -114,23 +130,32 @@ impl Schema {
             failed |= converged != Some(true);
             cells.push(Cell::Bool(converged));
             cells.push(Cell::Bool(t.map(|t| t.divergence.is_some())));
-            cells.push(Cell::F64(t.and_then(|t| t.divergence.as_ref().map(|d| d.time_s))));
+            cells.push(Cell::F64(
+                t.and_then(|t| t.divergence.as_ref().map(|d| d.time_s)),
+            ));
             for (s, band) in &self.converged {
                 cells.push(Cell::F64(t.and_then(|t| settling_time(t, s, *band))));
             }
             let summary = report.plants.iter().find(|s| s.plant == *p);
             for s in &self.states {
                 let i = summary.and_then(|x| x.state_names.iter().position(|n| n == s));
-                cells.push(Cell::F64(i.and_then(|i| summary?.final_state.get(i).copied())));
+                cells.push(Cell::F64(
+                    i.and_then(|i| summary?.final_state.get(i).copied()),
+                ));
             }
             for u in &self.inputs {
                 let i = summary.and_then(|x| x.input_names.iter().position(|n| n == u));
-                cells.push(Cell::F64(i.and_then(|i| summary?.peak_input.get(i).copied())));
+                cells.push(Cell::F64(
+                    i.and_then(|i| summary?.peak_input.get(i).copied()),
+                ));
             }
         }
         if self.both() {
             for s in &self.states {
-                let d = report.diffs.as_ref().and_then(|d| d.iter().find(|d| &d.name == s));
+                let d = report
+                    .diffs
+                    .as_ref()
+                    .and_then(|d| d.iter().find(|d| &d.name == s));
                 cells.push(Cell::F64(d.map(|d| d.max_abs)));
             }
         }
@@ -205,10 +230,38 @@ pub fn to_columns(names: Vec<(String, Cell)>, rows: &[Vec<Cell>]) -> Vec<Column>
         .map(|(j, (name, kind))| {
             let cells = rows.iter().map(|r| &r[j]);
             let values = match kind {
-                Cell::U64(_) => Values::U64(cells.map(|c| match c { Cell::U64(v) => Some(*v), _ => None }).collect()),
-                Cell::F64(_) => Values::F64(cells.map(|c| match c { Cell::F64(v) => *v, _ => None }).collect()),
-                Cell::Bool(_) => Values::Bool(cells.map(|c| match c { Cell::Bool(v) => *v, _ => None }).collect()),
-                Cell::Str(_) => Values::Str(cells.map(|c| match c { Cell::Str(v) => v.clone(), _ => None }).collect()),
+                Cell::U64(_) => Values::U64(
+                    cells
+                        .map(|c| match c {
+                            Cell::U64(v) => Some(*v),
+                            _ => None,
+                        })
+                        .collect(),
+                ),
+                Cell::F64(_) => Values::F64(
+                    cells
+                        .map(|c| match c {
+                            Cell::F64(v) => *v,
+                            _ => None,
+                        })
+                        .collect(),
+                ),
+                Cell::Bool(_) => Values::Bool(
+                    cells
+                        .map(|c| match c {
+                            Cell::Bool(v) => *v,
+                            _ => None,
+                        })
+                        .collect(),
+                ),
+                Cell::Str(_) => Values::Str(
+                    cells
+                        .map(|c| match c {
+                            Cell::Str(v) => v.clone(),
+                            _ => None,
+                        })
+                        .collect(),
+                ),
             };
             Column { name, values }
         })

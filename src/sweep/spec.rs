@@ -135,7 +135,10 @@ impl SweepSpec {
     pub fn load(path: &Path) -> Result<Self> {
         let source = crate::tomlfile::read_source(path, "sweep file")?;
         crate::tomlfile::numbers::check(path, &source, |_| {
-            crate::tomlfile::numbers::Bound::magnitude(1e9, "a sweep value of magnitude at most 1e9")
+            crate::tomlfile::numbers::Bound::magnitude(
+                1e9,
+                "a sweep value of magnitude at most 1e9",
+            )
         })?;
         let file: SweepFile = crate::tomlfile::parse(path, &source)?;
         Ok(Self {
@@ -154,7 +157,12 @@ impl SweepSpec {
     }
 
     /// A bad-input error at `keys` of the sweep file.
-    pub fn error(&self, keys: &[&str], message: impl Into<String>, help: impl Into<String>) -> Error {
+    pub fn error(
+        &self,
+        keys: &[&str],
+        message: impl Into<String>,
+        help: impl Into<String>,
+    ) -> Error {
         self.file_context().error(keys, message, help)
     }
 

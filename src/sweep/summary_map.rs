@@ -23,9 +23,17 @@ pub fn text(sweep: &Sweep, table: &Table) -> Option<String> {
         let Values::Bool(conv) = &table.column(&format!("{}.converged", p.name()))?.values else {
             return None;
         };
-        let _ = writeln!(s, "region map, {}: # converged, . not, E no run ({xk} across, {yk} up)", p.name());
+        let _ = writeln!(
+            s,
+            "region map, {}: # converged, . not, E no run ({xk} across, {yk} up)",
+            p.name()
+        );
         for iy in (0..ys.len()).rev() {
-            let label = if iy + 1 == ys.len() || iy == 0 { ys[iy].to_string() } else { String::new() };
+            let label = if iy + 1 == ys.len() || iy == 0 {
+                ys[iy].to_string()
+            } else {
+                String::new()
+            };
             let _ = write!(s, "{label:>10} ");
             for ix in 0..xs.len() {
                 // Run index: the first axis varies slowest.

@@ -52,11 +52,7 @@ impl Key {
     }
 
     fn file(self, dir: &Path) -> PathBuf {
-        let hex: String = self
-            .digest()
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect();
+        let hex: String = self.digest().iter().map(|b| format!("{b:02x}")).collect();
         dir.join(format!("{hex}.lmi"))
     }
 }
