@@ -387,7 +387,9 @@ fn parquet_files_of_other_shapes_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let run: ArrayRef = Arc::new(UInt64Array::from(vec![0, 1]));
     let x: ArrayRef = Arc::new(Float64Array::from(vec![0.5, 1.5]));
-    let cases: [(&str, Vec<(&str, ArrayRef)>, &str); 4] = [
+    // (file name, its columns, what the refusal must say)
+    type Case<'a> = (&'a str, Vec<(&'a str, ArrayRef)>, &'a str);
+    let cases: [Case; 4] = [
         (
             "norun.parquet",
             vec![("x", x.clone())],

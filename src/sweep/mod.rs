@@ -251,7 +251,7 @@ fn schema(spec: &SweepSpec, base: &Scenario, points: &Points) -> Result<Schema> 
                 format!("the model's states are: {}", states.join(", ")),
             ));
         }
-        if !(*band > 0.0) {
+        if band.is_nan() || *band <= 0.0 {
             return Err(spec.error(
                 &["sweep", "converged", s],
                 "a band must be positive",
