@@ -36,7 +36,7 @@ use crate::models::euler_step;
 use crate::models::ts::TsModel;
 use crate::plant::PlantKind;
 use crate::region::{convergence_region, RegionResult};
-use crate::runner::run_recording_to;
+use crate::runner::{run_recording_to, RunReport};
 use crate::scenario::Scenario;
 use crate::sim::Trace;
 
@@ -241,45 +241,130 @@ pub fn reproduce(opts: &Options) -> Result<Reproduction> {
 }
 
 /// Runs everything (about 20–40 s in a release build on two cores, most of it the region scans).
+/// The region scans and the runs and designs are tasks of the current thread pool; the error is
+/// the first in the order the sequential version met them: the printed gains' run, their sampled
+/// regions, their attenuation run, the ILMI run, the ILMI certificate, the discrete regions, the
+/// own regions, Theorem 1's slack, the ILMI run's ratio and the unit-variance run.
 pub fn run(opts: &Options) -> Result<CartPendulumStudy> {
     check_printed_gains(&opts.root)?;
     let paper = load(opts, PAPER_SCENARIO)?;
-    let runs = run_recording_to(&paper, None)?;
-    let tilt = |k: PlantKind| runs.trace(k).map_or(f64::NAN, |t| t.final_state()[2].abs());
-    let final_tilt = (tilt(PlantKind::Physics), tilt(PlantKind::Analytic));
-    let (physics, analytic) = sampled_regions(opts, &paper)?;
-    let own = |path: &str| -> Result<Option<(Region, Region)>> {
-        if !opts.own_regions {
-            return Ok(None);
-        }
-        Ok(Some(sampled_regions(opts, &load(opts, path)?)?))
+    let (scans, runs) = rayon::join(
+        || Scans::measure(opts, &paper),
+        || Runs::measure(opts, &paper),
+    );
+    let paper_run = runs.paper_run?;
+    let tilt = |k: PlantKind| {
+        paper_run
+            .trace(k)
+            .map_or(f64::NAN, |t| t.final_state()[2].abs())
     };
-    let (paper_ratio_s, paper_ratio_identity) = paper_attenuation(opts)?;
-    let ilmi_run = run_recording_to(&load(opts, ILMI_PERTURBED_SCENARIO)?, None)?;
-    let (ilmi_gamma, ilmi_gamma_stated) = ilmi_certificate(opts)?;
+    let final_tilt = (tilt(PlantKind::Physics), tilt(PlantKind::Analytic));
+    let (physics, analytic) = scans.sampled?;
+    let (paper_ratio_s, paper_ratio_identity) = runs.paper_attenuation?;
+    let ilmi_run = runs.ilmi_run?;
+    let (ilmi_gamma, ilmi_gamma_stated) = runs.ilmi_certificate?;
+    let [euler, euler_bounded, printed_rules, printed_rules_jacobian_b] = scans.discrete?;
     Ok(CartPendulumStudy {
         options: opts.clone(),
         model: check_printed_model(),
         final_tilt,
-        euler: discrete_region(opts, DiscreteModel::Euler { bound: None })?,
-        euler_bounded: discrete_region(opts, DiscreteModel::Euler { bound: Some(100.0) })?,
-        printed_rules: discrete_region(opts, DiscreteModel::PrintedRules { jacobian_b: false })?,
-        printed_rules_jacobian_b: discrete_region(
-            opts,
-            DiscreteModel::PrintedRules { jacobian_b: true },
-        )?,
+        euler,
+        euler_bounded,
+        printed_rules,
+        printed_rules_jacobian_b,
         physics,
         analytic,
-        own_hinf: own(HINF_SCENARIO)?,
-        own_ilmi: own(ILMI_SCENARIO)?,
-        paper_slack: paper_theorem1_slack(opts)?,
+        own_hinf: scans.own_hinf?,
+        own_ilmi: scans.own_ilmi?,
+        paper_slack: runs.paper_slack?,
         ilmi_gamma,
         ilmi_gamma_stated,
         paper_ratio_s,
         paper_ratio_identity,
         ilmi_ratio_identity: attenuation(&ilmi_run.traces[0])?,
-        unit_variance: unit_variance(opts)?,
+        unit_variance: runs.unit_variance?,
     })
+}
+
+/// The region scans of [`run`], each kept as its `Result` so that [`run`] reports the error a
+/// sequential run would have met first.
+struct Scans {
+    /// Regions (physics, analytic) of the printed gains on the sampled plant.
+    sampled: Result<(Region, Region)>,
+    /// Regions on the discrete models: Euler, Euler with 100 N, printed rules, with the Euler B.
+    discrete: Result<[Region; 4]>,
+    /// Regions (physics, analytic) of the sandbox's own gains, if asked for.
+    own_hinf: Result<Option<(Region, Region)>>,
+    own_ilmi: Result<Option<(Region, Region)>>,
+}
+
+impl Scans {
+    /// The scans as parallel tasks.
+    fn measure(opts: &Options, paper: &Scenario) -> Self {
+        let own = |path: &str| -> Result<Option<(Region, Region)>> {
+            if !opts.own_regions {
+                return Ok(None);
+            }
+            Ok(Some(sampled_regions(opts, &load(opts, path)?)?))
+        };
+        let ((sampled, discrete), (own_hinf, own_ilmi)) = rayon::join(
+            || rayon::join(|| sampled_regions(opts, paper), || discrete_regions(opts)),
+            || rayon::join(|| own(HINF_SCENARIO), || own(ILMI_SCENARIO)),
+        );
+        Self {
+            sampled,
+            discrete,
+            own_hinf,
+            own_ilmi,
+        }
+    }
+}
+
+/// The four discrete-model regions, in [`Scans::discrete`]'s order.
+fn discrete_regions(opts: &Options) -> Result<[Region; 4]> {
+    Ok([
+        discrete_region(opts, DiscreteModel::Euler { bound: None })?,
+        discrete_region(opts, DiscreteModel::Euler { bound: Some(100.0) })?,
+        discrete_region(opts, DiscreteModel::PrintedRules { jacobian_b: false })?,
+        discrete_region(opts, DiscreteModel::PrintedRules { jacobian_b: true })?,
+    ])
+}
+
+/// The runs and designs of [`run`], each kept as its `Result` (as [`Scans`]).
+struct Runs {
+    /// The printed gains on the sampled plant from the scenario's θ₀.
+    paper_run: Result<RunReport>,
+    paper_attenuation: Result<(f64, f64)>,
+    /// The sandbox's ILMI gains under the paper's noise, delay and ΔA.
+    ilmi_run: Result<RunReport>,
+    ilmi_certificate: Result<(f64, Option<f64>)>,
+    paper_slack: Result<Option<f64>>,
+    unit_variance: Result<(f64, f64)>,
+}
+
+impl Runs {
+    /// The runs and designs as parallel tasks.
+    fn measure(opts: &Options, paper: &Scenario) -> Self {
+        let ilmi = || run_recording_to(&load(opts, ILMI_PERTURBED_SCENARIO)?, None);
+        let ((paper_run, paper_attenuation), ((ilmi_run, unit_variance), designs)) = rayon::join(
+            || rayon::join(|| run_recording_to(paper, None), || paper_attenuation(opts)),
+            || {
+                rayon::join(
+                    || rayon::join(ilmi, || unit_variance(opts)),
+                    || rayon::join(|| ilmi_certificate(opts), || paper_theorem1_slack(opts)),
+                )
+            },
+        );
+        let (ilmi_certificate, paper_slack) = designs;
+        Self {
+            paper_run,
+            paper_attenuation,
+            ilmi_run,
+            ilmi_certificate,
+            paper_slack,
+            unit_variance,
+        }
+    }
 }
 
 fn load(opts: &Options, rel: &str) -> Result<Scenario> {

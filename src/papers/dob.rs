@@ -22,6 +22,7 @@
 use std::path::PathBuf;
 
 use nalgebra::DMatrix;
+use rayon::prelude::*;
 
 use super::report::{Citation, Headline, Reproduction, Verdict};
 use crate::error::{Error, Result};
@@ -154,12 +155,21 @@ pub fn reproduce(opts: &Options) -> Result<Reproduction> {
     Ok(run(opts)?.report())
 }
 
-/// Runs everything (a few seconds in a release build, most of it the scalar scan).
+/// Runs everything (a few seconds in a release build, most of it the scalar scan). The designs,
+/// the scan's designs and the tracking runs are tasks of the current thread pool; the error is
+/// the first in the order the steps are listed here (each design, the bundled gain, its check,
+/// then the runs in the report's order).
 pub fn run(opts: &Options) -> Result<DobStudy> {
-    let robust = design(Some(&SANDBOX_SCALARS))?;
-    let nominal = design(None)?;
-    let (scan_tried, scan_feasible) = scalar_scan(&opts.mu_values, &opts.lemma_values);
-    let scenario_l = bundled_observer_gain(opts)?;
+    let ((robust, nominal), ((scan_tried, scan_feasible), (scenario_l, runs))) = rayon::join(
+        || rayon::join(|| design(Some(&SANDBOX_SCALARS)), || design(None)),
+        || {
+            rayon::join(
+                || scalar_scan(&opts.mu_values, &opts.lemma_values),
+                || rayon::join(|| bundled_observer_gain(opts), || tracking_runs(opts)),
+            )
+        },
+    );
+    let (robust, nominal, scenario_l) = (robust?, nominal?, scenario_l?);
     let ours: Vec<String> = robust.l.iter().map(|v| format!("{v:.3}")).collect();
     if scenario_l != ours.join(", ") {
         return Err(Error::design(
@@ -171,19 +181,43 @@ pub fn run(opts: &Options) -> Result<DobStudy> {
             format!("restore {SCENARIO} (μ = 10, α = β = 1, decay 0.5 and 0 1/s)"),
         ));
     }
+    let [run, run_nominal, run_without_d2, run_without_uncertainty, run_without_both, run_without_both_fine] =
+        runs?;
     Ok(DobStudy {
         options: opts.clone(),
         robust,
         nominal,
         scan_tried,
         scan_feasible,
-        run: tracking(opts, &[])?,
-        run_nominal: tracking(opts, &[THEOREM1_OFF])?,
-        run_without_d2: tracking(opts, &[D2_OFF])?,
-        run_without_uncertainty: tracking(opts, &[UNCERTAINTY_OFF])?,
-        run_without_both: tracking(opts, &[UNCERTAINTY_OFF, D2_OFF])?,
-        run_without_both_fine: tracking(opts, &[UNCERTAINTY_OFF, D2_OFF, DT_FINE, PERIOD_FINE])?,
+        run,
+        run_nominal,
+        run_without_d2,
+        run_without_uncertainty,
+        run_without_both,
+        run_without_both_fine,
     })
+}
+
+/// The report's runs, in its order, as parallel tasks: the bundled scenario, the nominal LMIs,
+/// d₂ = 0, no ΔA, ΔB, neither, and neither at a quarter of the step and controller period. The
+/// error is the first in that order.
+fn tracking_runs(opts: &Options) -> Result<[Tracking; 6]> {
+    let run = |edits: &[(&str, &str)]| tracking(opts, edits);
+    let ((a, b), ((c, d), (e, f))) = rayon::join(
+        || rayon::join(|| run(&[]), || run(&[THEOREM1_OFF])),
+        || {
+            rayon::join(
+                || rayon::join(|| run(&[D2_OFF]), || run(&[UNCERTAINTY_OFF])),
+                || {
+                    rayon::join(
+                        || run(&[UNCERTAINTY_OFF, D2_OFF]),
+                        || run(&[UNCERTAINTY_OFF, D2_OFF, DT_FINE, PERIOD_FINE]),
+                    )
+                },
+            )
+        },
+    );
+    Ok([a?, b?, c?, d?, e?, f?])
 }
 
 fn matrix2(m: &[[f64; 2]; 2]) -> DMatrix<f64> {
@@ -224,23 +258,25 @@ fn design(scalars: Option<&Theorem1Scalars>) -> Result<DobPiDesign> {
 
 /// Every combination of μ (all three alike) from `mu` and α, β (each pair alike) from `lemma`:
 /// (tried, feasible).
+/// The designs are tasks of the current thread pool.
 fn scalar_scan(mu_values: &[f64], lemma: &[f64]) -> (usize, usize) {
-    let mut tried = 0;
-    let mut feasible = 0;
-    for &mu in mu_values {
-        for &alpha in lemma {
-            for &beta in lemma {
-                tried += 1;
-                let s = Theorem1Scalars {
+    let choices: Vec<Theorem1Scalars> = mu_values
+        .iter()
+        .flat_map(|&mu| {
+            lemma.iter().flat_map(move |&alpha| {
+                lemma.iter().map(move |&beta| Theorem1Scalars {
                     mu: [mu; 3],
                     alpha: [alpha; 2],
                     beta: [beta; 2],
-                };
-                feasible += usize::from(design(Some(&s)).is_ok());
-            }
-        }
-    }
-    (tried, feasible)
+                })
+            })
+        })
+        .collect();
+    let feasible = choices
+        .par_iter()
+        .filter(|s| design(Some(s)).is_ok())
+        .count();
+    (choices.len(), feasible)
 }
 
 /// The observer gain the bundled scenario's controller reports ("observer L = [...]", 3 digits).

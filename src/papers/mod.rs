@@ -21,6 +21,9 @@ pub mod two_wheel;
 
 pub use report::{Citation, Headline, Reproduction, Verdict};
 
+use rayon::prelude::*;
+
+use crate::error::Result;
 use crate::scenario::Scenario;
 
 /// The `kind` of a scenario's `[controller]` as its file spells it (e.g. `"pid"`), from the
@@ -37,4 +40,15 @@ pub(crate) fn within(a: f64, paper: f64, rel: f64) -> bool {
 /// The signed relative difference of `a` against `paper`, in percent, e.g. "+4.1 %".
 pub(crate) fn percent_off(a: f64, paper: f64) -> String {
     format!("{:+.0} %", 100.0 * (a - paper) / paper)
+}
+
+/// `f` over `items` as tasks of the current rayon pool, the results in `items`' order. The error,
+/// if any, is the first in that order, as the sequential loop it replaces returned it (a parallel
+/// `collect::<Result<Vec<_>>>()` returns whichever failing task it met first).
+pub(crate) fn map_in_order<I: Sync, T: Send>(
+    items: &[I],
+    f: impl Fn(&I) -> Result<T> + Sync + Send,
+) -> Result<Vec<T>> {
+    let results: Vec<Result<T>> = items.par_iter().map(f).collect();
+    results.into_iter().collect()
 }

@@ -232,61 +232,114 @@ pub struct DriveStudy {
 }
 
 /// Runs every scenario at every (R_s, B_m) scale pair on its plants (each designed once, on the
-/// nominal motor).
+/// nominal motor). The scenarios, and each scenario's corners, are tasks of the current thread
+/// pool; the rows and the error (the first in scenario, then corner order) are those of the loop
+/// over scenarios, R_s scales and B_m scales.
 pub fn drive_study(scenarios: &[Scenario], scales: &[f64], window: Window) -> Result<DriveStudy> {
-    let mut rows = Vec::new();
-    let mut poles = Vec::new();
-    let mut motor = None;
-    for s in scenarios {
-        let controller = controller_kind(s);
-        let mut setup = s.build()?;
-        poles.extend(pole_report(s, &setup, scales));
-        let Some(act) = setup.parts.get::<ActuatedModel>() else {
-            return Err(Error::input(
-                s.locate(&["actuator"]),
-                "the drive study needs a scenario with an [actuator]",
-                "run it on the motor scenarios (motor_*.toml)",
-            ));
-        };
-        motor.get_or_insert_with(|| act.motor.clone());
-        let f = &s.file;
-        let opts = setup.loop_options(f);
-        for &rs in scales {
-            for &bm in scales {
-                let m = corner(&act, rs, bm).map_err(|why| Error::Design {
-                    message: format!("cannot scale the motor: {why}"),
-                    help: None,
-                })?;
-                setup.model = m.clone();
-                setup.physics = crate::robots::actuator::actuated_physics(m.clone());
-                setup.parts.insert(m);
-                for t in run_plants(&setup, &f.physics_settings(), &opts)? {
-                    let (e_max_deg, e_pp_deg, settling_s) =
-                        drive_metrics(&t, window).ok_or_else(|| Error::Design {
-                            message: format!(
-                                "{}: no θ, no recorded reference or no sample in the window",
-                                s.name()
-                            ),
-                            help: Some(
-                                "use a drive controller and a run that covers the window".into(),
-                            ),
-                        })?;
-                    rows.push(DriveRow {
-                        scenario: s.name(),
-                        controller: controller.clone(),
-                        plant: t.plant.name(),
-                        rs_scale: rs,
-                        bm_scale: bm,
-                        e_max_deg,
-                        e_pp_deg,
-                        settling_s,
-                        peak_current_a: peak_current(&t),
-                    });
-                }
-            }
-        }
+    let studied = super::map_in_order(scenarios, |s| scenario_study(s, scales, window))?;
+    let mut out = DriveStudy {
+        rows: Vec::new(),
+        poles: Vec::new(),
+        motor: None,
+    };
+    for one in studied {
+        out.rows.extend(one.rows);
+        out.poles.extend(one.poles);
+        out.motor = out.motor.or(one.motor);
     }
-    Ok(DriveStudy { rows, poles, motor })
+    Ok(out)
+}
+
+/// One scenario's study: its rows at every corner (in R_s, then B_m order), its pole check and
+/// its motor.
+fn scenario_study(s: &Scenario, scales: &[f64], window: Window) -> Result<DriveStudy> {
+    let setup = s.build()?;
+    let poles = pole_report(s, &setup, scales);
+    let Some(act) = setup.parts.get::<ActuatedModel>() else {
+        return Err(Error::input(
+            s.locate(&["actuator"]),
+            "the drive study needs a scenario with an [actuator]",
+            "run it on the motor scenarios (motor_*.toml)",
+        ));
+    };
+    let corners: Vec<(f64, f64)> = scales
+        .iter()
+        .flat_map(|&rs| scales.iter().map(move |&bm| (rs, bm)))
+        .collect();
+    let rows = super::map_in_order(&corners, |&corner| {
+        corner_rows(s, &setup, &act, corner, window)
+    })?;
+    Ok(DriveStudy {
+        rows: rows.into_iter().flatten().collect(),
+        poles: poles.into_iter().collect(),
+        motor: Some(act.motor.clone()),
+    })
+}
+
+/// The rows of one scenario's plants with the motor's R_s and B_m scaled by `(rs, bm)`.
+fn corner_rows(
+    s: &Scenario,
+    setup: &Setup,
+    act: &ActuatedModel,
+    (rs, bm): (f64, f64),
+    window: Window,
+) -> Result<Vec<DriveRow>> {
+    let m = corner(act, rs, bm).map_err(|why| Error::Design {
+        message: format!("cannot scale the motor: {why}"),
+        help: None,
+    })?;
+    let setup = with_model(setup, m);
+    let f = &s.file;
+    let opts = setup.loop_options(f);
+    let controller = controller_kind(s);
+    let mut rows = Vec::new();
+    for t in run_plants(&setup, &f.physics_settings(), &opts)? {
+        let (e_max_deg, e_pp_deg, settling_s) =
+            drive_metrics(&t, window).ok_or_else(|| Error::Design {
+                message: format!(
+                    "{}: no θ, no recorded reference or no sample in the window",
+                    s.name()
+                ),
+                help: Some("use a drive controller and a run that covers the window".into()),
+            })?;
+        rows.push(DriveRow {
+            scenario: s.name(),
+            controller: controller.clone(),
+            plant: t.plant.name(),
+            rs_scale: rs,
+            bm_scale: bm,
+            e_max_deg,
+            e_pp_deg,
+            settling_s,
+            peak_current_a: peak_current(&t),
+        });
+    }
+    Ok(rows)
+}
+
+/// A copy of `setup` whose model, physics side and actuated part are `m`; the controller is a
+/// copy of the one designed on the nominal motor.
+fn with_model(setup: &Setup, m: Arc<ActuatedModel>) -> Setup {
+    let mut parts = setup.parts.clone();
+    parts.insert(m.clone());
+    Setup {
+        robot: setup.robot.clone(),
+        model: m.clone(),
+        physics: crate::robots::actuator::actuated_physics(m),
+        parts,
+        x0: setup.x0.clone(),
+        controller: setup.controller.clone_box(),
+        plants: setup.plants.clone(),
+        steps: setup.steps,
+        disturbance: setup.disturbance.clone(),
+        perturbation: setup.perturbation.clone(),
+        sensing: setup.sensing.clone(),
+        sensor_delay_steps: setup.sensor_delay_steps,
+        actuator_delay_steps: setup.actuator_delay_steps,
+        noise: setup.noise.clone(),
+        noise_seed: setup.noise_seed,
+        memory: setup.memory,
+    }
 }
 
 /// The largest |i| = √(i_d² + i_q²) of an actuated run, A.

@@ -112,26 +112,32 @@ fn kind(s: &Scenario) -> String {
     }
 }
 
-/// Runs every scenario once; the window starts at `window_start_s`.
+/// Runs every scenario once, the scenarios as tasks of the current thread pool; the window
+/// starts at `window_start_s`. The rows and the error (the first in scenario order) are those of
+/// the loop over the scenarios.
 pub fn tracking_study(scenarios: &[Scenario], window_start_s: f64) -> Result<Vec<TrackingRow>> {
+    let rows = super::map_in_order(scenarios, |s| scenario_rows(s, window_start_s))?;
+    Ok(rows.into_iter().flatten().collect())
+}
+
+/// One scenario's run: a row per plant.
+fn scenario_rows(s: &Scenario, window_start_s: f64) -> Result<Vec<TrackingRow>> {
+    let report = run_recording_to(s, None)?;
     let mut rows = Vec::new();
-    for s in scenarios {
-        let report = run_recording_to(s, None)?;
-        for t in &report.traces {
-            let joints = joint_errors(s, t, window_start_s)?;
-            let drift = t
-                .plant_signals
-                .iter()
-                .find(|(n, _)| n == "closure_drift")
-                .map(|(_, d)| d.iter().fold(0.0_f64, |m, v| m.max(*v)));
-            rows.push(TrackingRow {
-                scenario: s.name(),
-                controller: kind(s),
-                plant: t.plant.name(),
-                joints,
-                closure_drift_m: drift,
-            });
-        }
+    for t in &report.traces {
+        let joints = joint_errors(s, t, window_start_s)?;
+        let drift = t
+            .plant_signals
+            .iter()
+            .find(|(n, _)| n == "closure_drift")
+            .map(|(_, d)| d.iter().fold(0.0_f64, |m, v| m.max(*v)));
+        rows.push(TrackingRow {
+            scenario: s.name(),
+            controller: kind(s),
+            plant: t.plant.name(),
+            joints,
+            closure_drift_m: drift,
+        });
     }
     Ok(rows)
 }
@@ -313,13 +319,18 @@ pub const CONDITION_TOLERANCE: f64 = 5e-4;
 
 /// Runs the comparison and returns the report: the table, the condition number and the verdicts.
 pub fn reproduce(scenarios: &[Scenario], window_start_s: f64) -> Result<Reproduction> {
-    let rows = tracking_study(scenarios, window_start_s)?;
+    // The condition number beside the runs; the runs' error first, as when it came after them.
+    let (rows, condition) = rayon::join(
+        || tracking_study(scenarios, window_start_s),
+        || {
+            let s = scenarios.first()?;
+            Some(condition_minimum(s).map(|c| c.map(|c| (s.name(), c))))
+        },
+    );
+    let rows = rows?;
+    let condition = condition.transpose()?.flatten();
     let mut body = markdown(&rows, window_start_s);
     body.push('\n');
-    let condition = match scenarios.first() {
-        Some(s) => condition_minimum(s)?.map(|c| (s.name(), c)),
-        None => None,
-    };
     if let Some((name, c)) = &condition {
         body += &c.text(name);
     }

@@ -168,58 +168,70 @@ impl Default for StudyOptions {
 }
 
 /// Runs every scenario at every delay: the run from its own initial state gives εe, εu; the
-/// search over the initial value of `state` gives the region.
+/// search over the initial value of `state` gives the region. Each (scenario, delay) is a task of
+/// the current thread pool; the rows and the error (the first in scenario, then delay order) are
+/// those of the loop over scenarios and delays.
 pub fn study(scenarios: &[Scenario], opts: &StudyOptions) -> Result<Vec<Row>> {
+    let variants: Vec<(&Scenario, f64)> = scenarios
+        .iter()
+        .flat_map(|s| opts.delays_s.iter().map(move |&delay| (s, delay)))
+        .collect();
+    let rows = super::map_in_order(&variants, |&(s, delay)| study_one(s, delay, opts))?;
+    Ok(rows.into_iter().flatten().collect())
+}
+
+/// The rows of one scenario at one delay: its run (εe, εu) and its region search, the two as
+/// parallel tasks.
+fn study_one(s: &Scenario, delay: f64, opts: &StudyOptions) -> Result<Vec<Row>> {
+    let controller = controller_kind(s);
+    let mut d = s.clone();
+    if d.file.loop_delays.actuator_delay_samples.is_some() {
+        return Err(Error::input(
+            s.locate(&["loop", "actuator_delay_samples"]),
+            "the study sets the actuator delay itself",
+            "remove [loop] actuator_delay_samples from the scenario",
+        ));
+    }
+    d.file.loop_delays.actuator_delay_s = Some(delay);
+    let (report, regions) = rayon::join(
+        || run_recording_to(&d, None),
+        || convergence_region(&d, &opts.state, opts.band, opts.step, opts.max, opts.tol),
+    );
+    // The run's error before the search's, as when the one ran after the other.
+    let (report, regions) = (report?, regions?);
     let mut rows = Vec::new();
-    for s in scenarios {
-        let controller = controller_kind(s);
-        for &delay in &opts.delays_s {
-            let mut d = s.clone();
-            if d.file.loop_delays.actuator_delay_samples.is_some() {
-                return Err(Error::input(
-                    s.locate(&["loop", "actuator_delay_samples"]),
-                    "the study sets the actuator delay itself",
-                    "remove [loop] actuator_delay_samples from the scenario",
-                ));
-            }
-            d.file.loop_delays.actuator_delay_s = Some(delay);
-            let report = run_recording_to(&d, None)?;
-            let regions =
-                convergence_region(&d, &opts.state, opts.band, opts.step, opts.max, opts.tol)?;
-            for t in &report.traces {
-                let i = t
-                    .state_names
-                    .iter()
-                    .position(|n| *n == opts.state)
-                    .ok_or_else(|| {
-                        Error::input(
-                            s.locate(&["initial"]),
-                            format!("unknown state `{}`", opts.state),
-                            format!("the model's states are: {}", t.state_names.join(", ")),
-                        )
-                    })?;
-                let (eps_e, eps_u) = rms_indices(t, i);
-                let setup = d.build()?;
-                let limit = setup
-                    .model
-                    .layout()
-                    .inputs
-                    .first()
-                    .map_or(f64::INFINITY, |u| u.limit);
-                let region = regions.iter().find(|r| r.plant == t.plant);
-                rows.push(Row {
-                    scenario: s.name(),
-                    controller: controller.clone(),
-                    delay_s: delay,
-                    plant: t.plant.name(),
-                    eps_e,
-                    eps_u,
-                    eps_u_percent: 100.0 * eps_u / limit,
-                    region: region.map_or(f64::NAN, |r| r.largest),
-                    region_bounded: region.is_some_and(|r| r.first_failure.is_some()),
-                });
-            }
-        }
+    for t in &report.traces {
+        let i = t
+            .state_names
+            .iter()
+            .position(|n| *n == opts.state)
+            .ok_or_else(|| {
+                Error::input(
+                    s.locate(&["initial"]),
+                    format!("unknown state `{}`", opts.state),
+                    format!("the model's states are: {}", t.state_names.join(", ")),
+                )
+            })?;
+        let (eps_e, eps_u) = rms_indices(t, i);
+        let setup = d.build()?;
+        let limit = setup
+            .model
+            .layout()
+            .inputs
+            .first()
+            .map_or(f64::INFINITY, |u| u.limit);
+        let region = regions.iter().find(|r| r.plant == t.plant);
+        rows.push(Row {
+            scenario: s.name(),
+            controller: controller.clone(),
+            delay_s: delay,
+            plant: t.plant.name(),
+            eps_e,
+            eps_u,
+            eps_u_percent: 100.0 * eps_u / limit,
+            region: region.map_or(f64::NAN, |r| r.largest),
+            region_bounded: region.is_some_and(|r| r.first_failure.is_some()),
+        });
     }
     Ok(rows)
 }
