@@ -181,20 +181,19 @@ pub fn run(opts: &Options) -> Result<DobStudy> {
             format!("restore {SCENARIO} (μ = 10, α = β = 1, decay 0.5 and 0 1/s)"),
         ));
     }
-    let [run, run_nominal, run_without_d2, run_without_uncertainty, run_without_both, run_without_both_fine] =
-        runs?;
+    let [bundled, nominal_lmis, no_d2, no_uncertainty, neither, neither_fine] = runs?;
     Ok(DobStudy {
         options: opts.clone(),
         robust,
         nominal,
         scan_tried,
         scan_feasible,
-        run,
-        run_nominal,
-        run_without_d2,
-        run_without_uncertainty,
-        run_without_both,
-        run_without_both_fine,
+        run: bundled,
+        run_nominal: nominal_lmis,
+        run_without_d2: no_d2,
+        run_without_uncertainty: no_uncertainty,
+        run_without_both: neither,
+        run_without_both_fine: neither_fine,
     })
 }
 
@@ -257,8 +256,7 @@ fn design(scalars: Option<&Theorem1Scalars>) -> Result<DobPiDesign> {
 }
 
 /// Every combination of μ (all three alike) from `mu` and α, β (each pair alike) from `lemma`:
-/// (tried, feasible).
-/// The designs are tasks of the current thread pool.
+/// (tried, feasible). The designs are tasks of the current thread pool.
 fn scalar_scan(mu_values: &[f64], lemma: &[f64]) -> (usize, usize) {
     let choices: Vec<Theorem1Scalars> = mu_values
         .iter()
