@@ -50,7 +50,8 @@ loopsim="${LOOPSIM:-$root/target/release/loopsim}"
 out="${2:-$(mktemp -d "${TMPDIR:-/tmp}/local-array.XXXXXX")}"
 mkdir -p "$out"
 [ -z "$(ls -A "$out")" ] || die "$out is not empty" "give a new or empty folder, so that no table of an earlier run is merged"
-# One BLAS thread per process, as on the cluster (cluster/slurm/sweep.sbatch, cluster/k8s/).
+# As on the cluster (cluster/slurm/sweep.sbatch, cluster/k8s/Dockerfile): loopsim runs OpenBLAS
+# on one thread itself; this also keeps it from starting a thread per core when it loads.
 export OPENBLAS_NUM_THREADS=1
 
 # Runs loopsim with its output in LOG; on failure prints the log's end and exits 2.

@@ -49,8 +49,8 @@ fi
 [ -r "$SWEEP" ] || fail "cannot read the sweep file $SWEEP on $(hostname)" "put it on a file system the compute nodes share"
 mkdir -p "$OUT"
 
-# One OpenBLAS thread: the pool's --jobs threads are the task's CPUs, and a BLAS pool per
-# thread on top would oversubscribe them.
+# loopsim runs OpenBLAS on one thread itself (its --jobs threads are the task's CPUs); this also
+# stops the library from starting one thread per core of the node when it loads.
 export OPENBLAS_NUM_THREADS=1
 jobs="${SLURM_CPUS_PER_TASK:-1}"
 echo "loopsim-sweep: shard $k/$n of $SWEEP on $(hostname), --jobs $jobs" >&2
