@@ -32,15 +32,18 @@ trap 'rm -rf "$tmp"' EXIT
 times="$tmp/times" # one line per timed process: label real_s cpu_s exit_code
 : >"$times"
 
+load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
+: >"$tmp/others"
 echo "bench/sweep: cargo build --release" >&2
 cargo build --release --quiet
-load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
 
 # timed LABEL CMD…: runs CMD (output to $tmp/LABEL.out), appends its wall and CPU seconds.
 timed() {
     local label="$1" t rc=0
     shift
     local TIMEFORMAT="%R %U %S"
+    # Other runnable processes now (the running count includes the awk reading it).
+    awk '{ split($4, r, "/"); print r[1] - 1 }' /proc/loadavg >>"$tmp/others"
     t="$({ time "$@" >"$tmp/$label.out" 2>&1; } 2>&1)" || rc=$?
     # A failing `time` pipeline still prints its times; a sweep or loopsim itself failing is
     # recorded (test exits 1 when a check fails) and, for the sweeps, fatal below.
@@ -122,6 +125,16 @@ BEGIN {
 AWK
 }
 
+# A warning when other processes were running: a 1-minute load average above 0.5 before this
+# script started anything, or other runnable processes seen just before the timed commands
+# (/proc/loadavg's running count less the one reading it; 0 on a quiet machine).
+busy() {
+    awk -v b="${load_before%% *}" '{ s += $1; n++; if ($1 > m) m = $1 } END {
+        mean = (n > 0) ? s / n : 0
+        if (b > 0.5 || mean > 0.2)
+            printf "**The machine was busy** (1-minute load average %s at the start; other runnable processes just before the timed commands: %.1f on average, %d at most): other processes shared the cores, so these wall times and ratios measure the machine as much as loopsim. Rerun on a quiet machine.\n\n", b, mean, m }' "$tmp/others"
+}
+
 # results.md.
 report() {
     local version cpu test_codes
@@ -133,8 +146,8 @@ report() {
 # Sweep benchmark (issue 18)
 
 Measured by \`REPEATS=$repeats bash bench/sweep/run.sh\` at commit $version on $(date -u '+%Y-%m-%d %H:%M UTC').
-Machine: $(nproc) cores (nproc), $cpu; load average (1, 5, 15 min) $load_before before,
-$load_after after. Wall times are of the whole \`loopsim\` process; the runs were interleaved
+Machine: $(nproc) cores (nproc), $cpu; load average (1, 5, 15 min) $load_before at the start,
+$load_after at the end (these runs included). Wall times are of the whole \`loopsim\` process; the runs were interleaved
 (1, 2, 1, 2, …), after one untimed warm-up run of each command (page cache, LMI design cache).
 
 | configuration | repeats | min wall (s) | median wall (s) | median CPU, user + sys (s) | wall times in run order (s) |
@@ -149,7 +162,7 @@ $(row "\`loopsim test scenarios --jobs 2\`" test-j2)
 $(ratios "sweep (1,000 runs)" sweep-j1 sweep-j2)
 $(ratios "test (scenarios/)" test-j1 test-j2)
 
-The issue's target is t(1)/t(2) ≥ 1.8. \`loopsim test\` exit codes seen: $test_codes(0: all
+$(busy)The issue's target is t(1)/t(2) ≥ 1.8. \`loopsim test\` exit codes seen: $test_codes(0: all
 passed, 1: a check failed).
 
 ## What the sweep's ratio is made of
