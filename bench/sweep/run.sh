@@ -86,25 +86,26 @@ ratios() {
 }
 
 # The scenarios of `loopsim test`, each alone on 1 thread, longest first, then their sum and
-# the best 2-thread ratio their lengths allow: sum / max(longest, sum / 2).
+# the best 2-thread ratio their lengths allow: sum / max(longest, sum / 2). The lengths are CPU
+# times (user + sys), which other processes on the cores change less than wall times.
 scenarios_table() {
     echo "| scenario (alone, --jobs 1) | wall (s) | CPU (s) | exit |"
     echo "|---|---:|---:|---:|"
     awk '$1 ~ /^scenario-/ { n = $1; sub(/^scenario-/, "", n); sub(/-j1$/, "", n); print $2, $3, $4, n }' "$times" |
         sort -gr | awk '{ printf "| %s | %.2f | %.2f | %s |\n", $4, $1, $2, $3 }'
     awk -f - "$times" <<'AWK'
-$1 ~ /^scenario-/ { s += $2; if ($2 > m) { m = $2; n = $1 } }
+$1 ~ /^scenario-/ { s += $3; if ($3 > m) { m = $3; n = $1 } }
 END {
     sub(/^scenario-/, "", n); sub(/-j1$/, "", n)
     b = (m > s / 2) ? m : s / 2
-    printf "\nSum %.2f s; the longest, %s, %.2f s (%.0f %% of the sum). ", s, n, m, 100 * m / s
+    printf "\nCPU times: sum %.2f s; the longest, %s, %.2f s (%.0f %% of the sum). ", s, n, m, 100 * m / s
     printf "Each on one thread and scheduled perfectly on 2, they take at least "
     printf "max(longest, sum / 2) = %.2f s: t(1)/t(2) ≤ %.2f.\n", b, s / b
 }
 AWK
     # Longest first, each to the less loaded thread (LPT, Graham 1969): a schedule the lengths
     # allow when no scenario is split. `loopsim test` itself takes them in file order.
-    awk '$1 ~ /^scenario-/ { print $2 }' "$times" | sort -gr | awk '
+    awk '$1 ~ /^scenario-/ { print $3 }' "$times" | sort -gr | awk '
         { if (a <= b) a += $1; else b += $1; s += $1 }
         END { m = (a > b) ? a : b; printf "Longest first on 2 threads (LPT): %.2f s and %.2f s, t(1)/t(2) = %.2f.\n", a, b, s / m }'
 }
@@ -132,7 +133,7 @@ busy() {
     awk -v b="${load_before%% *}" '{ s += $1; n++; if ($1 > m) m = $1 } END {
         mean = (n > 0) ? s / n : 0
         if (b > 0.5 || mean > 0.2)
-            printf "**The machine was busy** (1-minute load average %s at the start; other runnable processes just before the timed commands: %.1f on average, %d at most): other processes shared the cores, so these wall times and ratios measure the machine as much as loopsim. Rerun on a quiet machine.\n\n", b, mean, m }' "$tmp/others"
+            printf "**The machine was busy** (1-minute load average %s at the start; other runnable processes just before the timed commands: %.1f on average, %d at most): other processes shared the cores, so these wall times and ratios measure the machine as much as loopsim. Rerun on a quiet machine.\n", b, mean, m }' "$tmp/others"
 }
 
 # results.md.
@@ -162,7 +163,9 @@ $(row "\`loopsim test scenarios --jobs 2\`" test-j2)
 $(ratios "sweep (1,000 runs)" sweep-j1 sweep-j2)
 $(ratios "test (scenarios/)" test-j1 test-j2)
 
-$(busy)The issue's target is t(1)/t(2) ≥ 1.8. \`loopsim test\` exit codes seen: $test_codes(0: all
+$(busy)
+
+The issue's target is t(1)/t(2) ≥ 1.8. \`loopsim test\` exit codes seen: $test_codes(0: all
 passed, 1: a check failed).
 
 ## What the sweep's ratio is made of
