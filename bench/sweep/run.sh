@@ -99,6 +99,7 @@ END {
     sub(/^scenario-/, "", n); sub(/-j1$/, "", n)
     b = (m > s / 2) ? m : s / 2
     printf "\nCPU times: sum %.2f s; the longest, %s, %.2f s (%.0f %% of the sum). ", s, n, m, 100 * m / s
+    printf "(Alone, a scenario solves its own designs; in one `loopsim test` process scenarios with the same design share one solve, the in-process memo, so this sum can exceed the CPU time of `loopsim test --jobs 1`.) "
     printf "Each on one thread and scheduled perfectly on 2, they take at least "
     printf "max(longest, sum / 2) = %.2f s: t(1)/t(2) ≤ %.2f.\n", b, s / b
 }
