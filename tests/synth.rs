@@ -270,9 +270,9 @@ fn synth_output_is_the_same_with_one_and_two_blas_threads() {
 }
 
 /// The design cache: a second solve is served from it with the same bytes out; entries that are
-/// damaged (cut short, or a point that fails the LMIs) are never taken on trust — the first is
-/// ignored, the second is re-checked and fails, so the problem is solved again — and the answer
-/// is still certified and the same.
+/// damaged (cut short, or a point changed to one that fails the LMIs) are never taken on trust —
+/// their checksum does not match, so the problem is solved again — and the answer is still
+/// certified and the same.
 #[test]
 fn cached_designs_are_rechecked_and_give_the_same_answer() {
     let cache = tempfile::tempdir().unwrap();

@@ -63,10 +63,15 @@ pub struct Entry {
     pub x: Vec<f64>,
 }
 
-/// The entry for `key`, if the cache is on and holds a readable one.
+/// The entry for `key`, if the cache is on and holds one whose checksum matches (an entry cut
+/// short, changed or written by an older loopsim is not one).
 pub fn get(key: Key) -> Option<Entry> {
     let bytes = std::fs::read(key.file(&dir()?)).ok()?;
-    let (head, rest) = bytes.split_at_checked(16)?;
+    let (body, sum) = bytes.split_at_checked(bytes.len().checked_sub(32)?)?;
+    if checksum(body) != sum {
+        return None;
+    }
+    let (head, rest) = body.split_at_checked(16)?;
     let status_len = u64::from_le_bytes(head[..8].try_into().ok()?) as usize;
     let n = u64::from_le_bytes(head[8..].try_into().ok()?) as usize;
     if rest.len() != status_len.checked_add(n.checked_mul(8)?)? {
@@ -80,19 +85,45 @@ pub fn get(key: Key) -> Option<Entry> {
     Some(Entry { status, x })
 }
 
+/// The SHA-256 that closes an entry.
+fn checksum(body: &[u8]) -> [u8; 32] {
+    Sha256::digest(body).into()
+}
+
+/// What makes one machine's solver answers its own: the CPU model and the BLAS kernel forced
+/// (`OPENBLAS_CORETYPE`). Part of every key, so that a cache folder shared by machines of
+/// different kinds (a cluster's volume) never hands one machine another's point.
+pub fn machine() -> &'static str {
+    static MACHINE: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    MACHINE.get_or_init(|| {
+        let cpu = std::fs::read_to_string("/proc/cpuinfo")
+            .ok()
+            .and_then(|t| {
+                t.lines()
+                    .find(|l| l.starts_with("model name"))
+                    .map(str::to_string)
+            })
+            .unwrap_or_default();
+        let kernel = std::env::var("OPENBLAS_CORETYPE").unwrap_or_default();
+        format!("{cpu} | {kernel}")
+    })
+}
+
 /// Stores an outcome; a cache that cannot be written is skipped silently (it only saves time).
 pub fn put(key: Key, entry: &Entry) {
     let Some(dir) = dir() else { return };
     if std::fs::create_dir_all(&dir).is_err() {
         return;
     }
-    let mut bytes = Vec::with_capacity(16 + entry.status.len() + 8 * entry.x.len());
+    let mut bytes = Vec::with_capacity(48 + entry.status.len() + 8 * entry.x.len());
     bytes.extend((entry.status.len() as u64).to_le_bytes());
     bytes.extend((entry.x.len() as u64).to_le_bytes());
     bytes.extend(entry.status.as_bytes());
     for v in &entry.x {
         bytes.extend(v.to_le_bytes());
     }
+    let sum = checksum(&bytes);
+    bytes.extend(sum);
     // Write then rename, so that a concurrent reader never sees half an entry.
     let file = key.file(&dir);
     // The temporary name is unique per process and per call, so that two threads (a sweep's

@@ -714,14 +714,13 @@ impl Problem {
             Ok(entry)
         };
         // Once per process per problem (a sweep's runs share their designs), then once per
-        // machine through the disk cache. A cached point is checked like a fresh one; one that
-        // fails its checks is solved afresh.
+        // machine through the disk cache. A cached entry (its checksum intact, written on a
+        // machine of this kind) is what a fresh solve here gives: its point is checked like a
+        // fresh one and the verdict, pass or fail, is the answer (a failed design is not solved
+        // again on every run).
         crate::memo::solve_once("lmi", key.clone(), || {
             if let Some(hit) = cache::get(key.clone()).filter(|hit| hit.x.len() == n) {
-                let checked = self.check(lmis, hit.status, hit.x, offset, &q);
-                if checked.is_ok() {
-                    return checked;
-                }
+                return self.check(lmis, hit.status, hit.x, offset, &q);
             }
             let entry = solve()?;
             self.check(lmis, entry.status, entry.x, offset, &q)
@@ -838,6 +837,7 @@ fn cache_key(
         env!("CARGO_PKG_VERSION"),
         " clarabel 0.11"
     ));
+    key.text(cache::machine());
     for m in [a, p] {
         key.ints(&[m.m, m.n]);
         key.ints(&m.colptr);
