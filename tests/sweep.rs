@@ -214,32 +214,28 @@ values = [1.0, 1.3]
 relative = true
 "#;
     let path = sweep_file(dir.path(), "robust.toml", "cart_pendulum_lqr.toml", body);
-    let sweep = Sweep::load(&path).unwrap();
-    let describe = |i| {
-        sweep
-            .scenario(i)
-            .unwrap()
-            .build()
-            .unwrap()
-            .controller
-            .describe()
+    // The controller of the nominal (×1.0) and of the heavy (×1.3) run, as it describes itself.
+    let controllers = |path: &Path| -> (String, String) {
+        let sweep = Sweep::load(path).unwrap();
+        let describe = |i| {
+            sweep
+                .scenario(i)
+                .unwrap()
+                .build()
+                .unwrap()
+                .controller
+                .describe()
+        };
+        (describe(0), describe(1))
     };
-    assert_eq!(describe(0), describe(1));
+    let (nominal, heavy) = controllers(&path);
+    assert_eq!(nominal, heavy);
     let redesigned = std::fs::read_to_string(&path)
         .unwrap()
         .replace("expect = false", "expect = false\nredesign = true");
     std::fs::write(&path, redesigned).unwrap();
-    let sweep = Sweep::load(&path).unwrap();
-    let describe = |i| {
-        sweep
-            .scenario(i)
-            .unwrap()
-            .build()
-            .unwrap()
-            .controller
-            .describe()
-    };
-    assert_ne!(describe(0), describe(1));
+    let (nominal, heavy) = controllers(&path);
+    assert_ne!(nominal, heavy);
 }
 
 fn loopsim(args: &[&str], dir: &Path) -> std::process::Output {

@@ -63,9 +63,14 @@ pub fn scenario_with(
     s.urdf_edits = urdf;
     if !s.urdf_edits.is_empty() {
         // The URDF is read here, so that a change it cannot take is this run's error.
-        s.urdf_path().map_or(Ok(()), |p| {
-            crate::robot::RobotDescription::load_edited(&p, &s.urdf_edits).map(|_| ())
-        })?;
+        let Some(urdf) = s.urdf_path() else {
+            return Err(Error::input(
+                s.locate(&["model"]),
+                "the sweep changes `urdf.…` numbers, but this scenario's model has no URDF",
+                "sweep the model's own keys instead (model.…), or use a scenario whose [model] names a urdf",
+            ));
+        };
+        crate::robot::RobotDescription::load_edited(&urdf, &s.urdf_edits)?;
     }
     Ok(s)
 }

@@ -43,6 +43,9 @@ pub fn text(sweep: &Sweep, table: &Table, elapsed_s: f64, jobs: usize) -> String
 fn rate_line(label: &str, values: Vec<Option<bool>>) -> String {
     let n = values.iter().filter(|v| v.is_some()).count();
     let k = values.iter().filter(|v| **v == Some(true)).count();
+    if n == 0 {
+        return format!("{label:<10} no run measured it\n");
+    }
     let (p, lo, hi) = wilson_95(k, n);
     format!(
         "{label:<10} {k} of {n}: {:.1} % (95 % CI {:.1}–{:.1} %, Wilson)\n",
