@@ -128,12 +128,15 @@ AWK
 }
 
 # A warning when other processes were running: a 1-minute load average above 0.5 before this
-# script started anything, or other runnable processes seen just before the timed commands
-# (/proc/loadavg's running count less the one reading it; 0 on a quiet machine).
+# script started anything, or more than one other runnable process on average just before the
+# timed commands (/proc/loadavg's running count less the one reading it). On a quiet machine
+# that count is not 0: it catches kernel threads and the previous command's threads as they
+# end (measured: 0.8 on average, 2 at most, at a load average of 0.14), so a whole core's worth
+# of others is the threshold.
 busy() {
     awk -v b="${load_before%% *}" '{ s += $1; n++; if ($1 > m) m = $1 } END {
         mean = (n > 0) ? s / n : 0
-        if (b > 0.5 || mean > 0.2)
+        if (b > 0.5 || mean > 1.0)
             printf "**The machine was busy** (1-minute load average %s at the start; other runnable processes just before the timed commands: %.1f on average, %d at most): other processes shared the cores, so these wall times and ratios measure the machine as much as loopsim. Rerun on a quiet machine.\n", b, mean, m }' "$tmp/others"
 }
 
