@@ -72,11 +72,6 @@ impl Progress {
             bar.finish_and_clear();
         }
     }
-
-    /// Seconds since the start.
-    pub fn elapsed_s(&self) -> f64 {
-        self.start.elapsed().as_secs_f64()
-    }
 }
 
 /// Runs between two plain lines: a tenth of the sweep (at least one).

@@ -102,15 +102,9 @@ impl Schema {
             Err(e) => {
                 row.push(Cell::Str(Some(e.clone())));
                 row.push(Cell::Bool(Some(true)));
-                let empty = self.columns().len() - row.len();
-                row.extend(
-                    self.columns()
-                        .into_iter()
-                        .rev()
-                        .take(empty)
-                        .rev()
-                        .map(|(_, c)| c),
-                );
+                // The measured columns, empty.
+                let done = row.len();
+                row.extend(self.columns().into_iter().skip(done).map(|(_, c)| c));
             }
             Ok((report, checks)) => {
                 row.push(Cell::Str(None));
@@ -123,11 +117,9 @@ impl Schema {
     /// The cells after `error`: failed, then per plant, diffs and checks.
     fn measured(&self, report: &RunReport, checks: &[Check]) -> Vec<Cell> {
         let mut cells = Vec::new();
-        let mut failed = false;
         for p in &self.plants {
             let t = report.trace(*p);
             let converged = t.map(|t| self.converged(t));
-            failed |= converged != Some(true);
             cells.push(Cell::Bool(converged));
             cells.push(Cell::Bool(t.map(|t| t.divergence.is_some())));
             cells.push(Cell::F64(
@@ -165,11 +157,10 @@ impl Schema {
                 .filter(|c| !c.passed)
                 .map(|c| format!("{} = {:.4e} (bound {})", c.name, c.measured, c.bound))
                 .collect();
-            failed |= !bad.is_empty();
             cells.push(Cell::Bool(Some(bad.is_empty())));
             cells.push(Cell::Str((!bad.is_empty()).then(|| bad.join("; "))));
         }
-        cells.insert(0, Cell::Bool(Some(failed)));
+        cells.insert(0, Cell::Bool(Some(self.failed_run(report, checks))));
         cells
     }
 
@@ -177,13 +168,16 @@ impl Schema {
     pub fn failed(&self, outcome: &Outcome) -> bool {
         match outcome {
             Err(_) => true,
-            Ok((report, checks)) => {
-                self.plants
-                    .iter()
-                    .any(|p| report.trace(*p).is_none_or(|t| !self.converged(t)))
-                    || (self.expect && checks.iter().any(|c| !c.passed))
-            }
+            Ok((report, checks)) => self.failed_run(report, checks),
         }
+    }
+
+    /// Whether a run that ran failed: a plant did not converge, or a check failed.
+    fn failed_run(&self, report: &RunReport, checks: &[Check]) -> bool {
+        self.plants
+            .iter()
+            .any(|p| report.trace(*p).is_none_or(|t| !self.converged(t)))
+            || (self.expect && checks.iter().any(|c| !c.passed))
     }
 
     /// A run converged: it did not diverge, and every converged state stayed inside its band
