@@ -392,3 +392,122 @@ fn live_streaming_reaches_a_viewer_and_never_hangs() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+/// One view of the layout a recording carries: its title and entity queries.
+#[derive(Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct PanelContents {
+    name: String,
+    queries: Vec<String>,
+}
+
+/// The views of the last blueprint in the file (the one the viewer activates last), by title.
+fn last_blueprint(path: &Path) -> Vec<PanelContents> {
+    use rerun::external::re_log_encoding::DecoderApp;
+    use rerun::external::re_sdk_types::blueprint::archetypes::{ViewBlueprint, ViewContents};
+    use rerun::log::{Chunk, LogMsg};
+    use std::collections::BTreeMap;
+    let bytes = std::fs::read(path).unwrap();
+    // store id → view path → (title, queries)
+    let mut stores: Vec<(String, BTreeMap<String, (String, Vec<String>)>)> = Vec::new();
+    for msg in DecoderApp::decode_lazy(bytes.as_slice()) {
+        let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() else {
+            continue;
+        };
+        if store.is_recording() {
+            continue;
+        }
+        let id = format!("{store:?}");
+        if stores.last().is_none_or(|(s, _)| *s != id) {
+            stores.push((id, BTreeMap::new()));
+        }
+        let views = &mut stores.last_mut().unwrap().1;
+        let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+        let entity = chunk.entity_path().to_string();
+        let query = ViewContents::descriptor_query().component;
+        let name = ViewBlueprint::descriptor_display_name().component;
+        if let Some(view) = entity.strip_suffix("/ViewContents") {
+            let q: Vec<String> = chunk
+                .iter_slices::<String>(query)
+                .flatten()
+                .map(|s| s.to_string())
+                .collect();
+            views.entry(view.to_string()).or_default().1 = q;
+        }
+        if let Some(n) = chunk.iter_slices::<String>(name).flatten().last() {
+            views.entry(entity.clone()).or_default().0 = n.to_string();
+        }
+    }
+    let (_, views) = stores.pop().expect("the recording carries a blueprint");
+    let mut out: Vec<PanelContents> = views
+        .into_values()
+        .map(|(name, queries)| PanelContents { name, queries })
+        .collect();
+    out.sort();
+    out
+}
+
+/// The layout's panels name their entities explicitly (no `*` inside a path, which the stock
+/// viewer does not match), every scalar series the run logged is in some panel, a state's panel
+/// carries its unit and its sensor estimate, and a streamed run (`loopsim run`) and a buffered
+/// one (sweeps, `loopsim test`) carry the same layout.
+#[test]
+fn every_series_is_in_a_panel_named_explicitly() {
+    let dir = tempfile::tempdir().unwrap();
+    for (scenario, state_panel, estimate) in [
+        (
+            "two_wheel_lqr_kalman",
+            "tilt (rad)",
+            Some("/series/physics/sensors/tilt_estimate"),
+        ),
+        ("airplane_dob_pi", "", None),
+        ("three_rrr_pid", "", None),
+    ] {
+        let rrd = dir.path().join(format!("{scenario}.rrd"));
+        run_to(&format!("scenarios/{scenario}.toml"), &rrd);
+        let panels = last_blueprint(&rrd);
+        let queries: Vec<&str> = panels
+            .iter()
+            .flat_map(|p| p.queries.iter().map(String::as_str))
+            .collect();
+        for q in &queries {
+            let body = q.strip_suffix("/**").unwrap_or(q);
+            assert!(!body.contains('*'), "{scenario}: wildcard query `{q}`");
+        }
+        let contents = read_recording(&rrd).unwrap();
+        let series: Vec<&String> = contents
+            .scalars
+            .keys()
+            .filter(|k| k.starts_with("series/"))
+            .collect();
+        assert!(series.len() >= 8, "{scenario}: {series:?}");
+        for s in &series {
+            assert!(
+                queries.contains(&format!("/{s}").as_str()),
+                "{scenario}: `{s}` is in no panel"
+            );
+        }
+        // No panel is empty: each names at least one logged entity.
+        for p in &panels {
+            assert!(
+                p.queries.iter().any(|q| q.ends_with("/**")
+                    || contents.texts.contains_key(q.trim_start_matches('/'))
+                    || series.iter().any(|s| q.as_str() == format!("/{s}"))),
+                "{scenario}: panel `{}` shows nothing: {:?}",
+                p.name,
+                p.queries
+            );
+        }
+        if let Some(est) = estimate {
+            let panel = panels.iter().find(|p| p.name == state_panel).unwrap();
+            assert!(panel.queries.iter().any(|q| q == est), "{panel:?}");
+        }
+
+        let buffered = dir.path().join(format!("{scenario}_buffered.rrd"));
+        let s = loopsim::scenario::Scenario::load(
+            &common::repo().join(format!("scenarios/{scenario}.toml")),
+        )
+        .unwrap();
+        loopsim::runner::run_kept(&s, Some(&buffered)).unwrap();
+        assert_eq!(last_blueprint(&buffered), panels, "{scenario}");
+    }
+}

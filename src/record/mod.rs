@@ -10,10 +10,19 @@
 //! - `series/{plant}/disturbance`: the disturbance force or torque, when the scenario has one
 //! - `series/diff/state/{name}`: physics − analytic
 //! - `meta/scenario` (the scenario text), `meta/loopsim` (version), `meta/layout` (state and input
-//!   names in model order, TOML), `events` (divergences)
+//!   names and units in model order, TOML), `meta/legend` (which colour is which plant),
+//!   `events` (divergences)
+//!
+//! Every series carries its colour and legend name (`SeriesLines`, static): the plant's colour
+//! ([`colors`]), the same as its bodies in the 3-D scene. The viewer layout ([`blueprint`]) is
+//! sent when the run begins and again, complete, when it ends.
 
+pub mod blueprint;
+pub mod colors;
 pub mod read;
+pub mod scene;
 
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use rerun::{RecordingStream, RecordingStreamBuilder, TimeColumn};
@@ -21,14 +30,34 @@ use rerun::{RecordingStream, RecordingStreamBuilder, TimeColumn};
 use crate::error::{Error, Result};
 use crate::metrics::state_difference;
 use crate::plant::PlantKind;
-use crate::robot::{pose_of, RobotDescription};
+use crate::robot::RobotDescription;
 use crate::sim::Trace;
 
-/// The model's state and input names in order, stored in `meta/layout`.
+pub use scene::PathTracker;
+
+/// The model's state and input names in order, with their SI units, stored in `meta/layout`.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Layout {
     pub states: Vec<String>,
     pub inputs: Vec<String>,
+    /// The unit of each state (`rad`, `m/s`; empty when unknown; absent in older recordings).
+    #[serde(default)]
+    pub state_units: Vec<String>,
+    /// The unit of each input (`N`, `N·m`, `V`).
+    #[serde(default)]
+    pub input_units: Vec<String>,
+}
+
+impl Layout {
+    /// The names and units of a model's layout.
+    pub fn of(model: &crate::models::Layout) -> Self {
+        Self {
+            states: model.state_names(),
+            inputs: model.input_names(),
+            state_units: model.states.iter().map(|s| s.unit.to_string()).collect(),
+            input_units: model.inputs.iter().map(|u| u.unit.to_string()).collect(),
+        }
+    }
 }
 
 /// The timeline every series is logged on.
@@ -38,13 +67,6 @@ fn rec_err(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::Recording {
         path: path.to_path_buf(),
         message: e.to_string(),
-    }
-}
-
-fn color(plant: PlantKind) -> rerun::Color {
-    match plant {
-        PlantKind::Physics => rerun::Color::from_unmultiplied_rgba(70, 130, 220, 255),
-        PlantKind::Analytic => rerun::Color::from_unmultiplied_rgba(240, 150, 40, 140),
     }
 }
 
@@ -59,6 +81,19 @@ pub struct Recorder {
     viewer_failure: Option<String>,
     /// Chunks logged so far.
     chunks: usize,
+    /// The layout given to [`Self::begin`] (names and units for the blueprint).
+    layout: Option<Layout>,
+    /// Entity paths of every scalar series logged so far.
+    series: BTreeSet<String>,
+    /// The box the robot swept so far (for the camera).
+    swept: Option<scene::SweptBox>,
+    /// Whether the robot has shapes to draw.
+    scene: bool,
+}
+
+/// Whether any URDF link has a visual (a model without a URDF has an empty robot).
+fn has_shapes(robot: &RobotDescription) -> bool {
+    robot.urdf.links.iter().any(|l| !l.visual.is_empty())
 }
 
 /// Chunks logged between two waits for the sinks (8 × 4096 samples: a few MB of recording).
@@ -145,8 +180,9 @@ impl Recorder {
         }
     }
 
-    /// Logs what precedes the samples: the scenario text, the version, the layout and blueprint,
-    /// the view coordinates and each plant's shapes.
+    /// Logs what precedes the samples: the scenario text, the version, the layout, the legend, a
+    /// first blueprint (states, inputs and differences), the view coordinates and each plant's
+    /// shapes.
     pub fn begin(
         &mut self,
         scenario_text: &str,
@@ -154,15 +190,62 @@ impl Recorder {
         layout: &Layout,
         plants: &[PlantKind],
     ) {
-        self.each(|rec| log_header(rec, scenario_text, layout, robot, plants));
+        let mut expected = BTreeSet::new();
+        for plant in plants {
+            let p = plant.name();
+            for s in &layout.states {
+                expected.insert(format!("series/{p}/state/{s}"));
+                if plants.len() == 2 {
+                    expected.insert(format!("series/diff/state/{s}"));
+                }
+            }
+            for u in &layout.inputs {
+                expected.insert(format!("series/{p}/input/{u}"));
+                expected.insert(format!("series/{p}/command/{u}"));
+            }
+        }
+        let first = blueprint::layout(&blueprint::Catalog {
+            layout,
+            series: &expected,
+            scene: has_shapes(robot),
+            camera: None,
+        });
+        self.each(|rec| {
+            log_header(rec, scenario_text, layout, robot, plants)?;
+            blueprint::send(rec, &first)
+        });
+        let fixed: Vec<&str> = robot
+            .urdf
+            .links
+            .iter()
+            .filter(|l| !robot.urdf.joints.iter().any(|j| j.child.link == l.name))
+            .map(|l| l.name.as_str())
+            .collect();
+        self.swept = Some(scene::SweptBox::new(scene::link_reach(robot), &fixed));
+        self.layout = Some(layout.clone());
+        self.scene = has_shapes(robot);
     }
 
-    /// Logs one chunk of one plant's samples (poses and series). Every
-    /// [`CHUNKS_PER_FLUSH`] chunks it waits until the sinks have written what they were given,
-    /// so that a run faster than rerun's encoder does not pile the recording up in memory.
+    /// The paths of `paths` not logged before (now remembered as logged).
+    fn new_series(&mut self, paths: Vec<String>) -> Vec<String> {
+        paths
+            .into_iter()
+            .filter(|p| self.series.insert(p.clone()))
+            .collect()
+    }
+
+    /// Logs one chunk of one plant's samples (poses and series; the colour and name of a series
+    /// the first time it appears). Every [`CHUNKS_PER_FLUSH`] chunks it waits until the sinks
+    /// have written what they were given, so that a run faster than rerun's encoder does not
+    /// pile the recording up in memory.
     pub fn chunk(&mut self, chunk: &Trace) {
+        let new = self.new_series(series_paths(chunk));
+        if let Some(b) = &mut self.swept {
+            b.feed(chunk);
+        }
         self.each(|rec| {
-            log_link_poses(rec, chunk)?;
+            log_styles(rec, &new)?;
+            scene::log_link_poses(rec, chunk)?;
             log_series(rec, chunk)
         });
         self.chunks += 1;
@@ -188,11 +271,34 @@ impl Recorder {
 
     /// Logs the physics − analytic differences of two chunks that share their samples.
     pub fn diff_chunk(&mut self, physics: &Trace, analytic: &Trace) {
-        self.each(|rec| log_diff(rec, physics, analytic));
+        let paths = physics
+            .state_names
+            .iter()
+            .map(|n| format!("series/diff/state/{n}"))
+            .collect();
+        let new = self.new_series(paths);
+        self.each(|rec| {
+            log_styles(rec, &new)?;
+            log_diff(rec, physics, analytic)
+        });
     }
 
-    /// Logs what a run leaves at its end: the planar paths and the divergences.
+    /// Logs what a run leaves at its end: the planar paths, the divergences, and the final
+    /// blueprint (a panel for every series logged, the camera on the box the robot swept).
     pub fn end(&mut self, paths: &[PathTracker], summaries: &[crate::metrics::PlantSummary]) {
+        let camera = self
+            .swept
+            .as_ref()
+            .and_then(scene::SweptBox::bounds)
+            .map(|(lo, hi)| blueprint::Camera::framing(lo, hi));
+        let root = self.layout.as_ref().map(|layout| {
+            blueprint::layout(&blueprint::Catalog {
+                layout,
+                series: &self.series,
+                scene: self.scene,
+                camera,
+            })
+        });
         self.each(|rec| {
             for p in paths {
                 p.log(rec)?;
@@ -200,8 +306,16 @@ impl Recorder {
             for s in summaries {
                 log_divergence(rec, s)?;
             }
-            Ok(())
+            match &root {
+                Some(r) => blueprint::send(rec, r),
+                None => Ok(()),
+            }
         });
+    }
+
+    /// The entity paths of the scalar series logged so far.
+    pub fn series(&self) -> &BTreeSet<String> {
+        &self.series
     }
 
     /// Flushes every sink. Returns warnings (a viewer that did not take the data in time) and
@@ -281,129 +395,51 @@ fn flush_within(
 pub const DEFAULT_VIEWER_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
 
 /// What the logging steps return.
-type LogResult = std::result::Result<(), Box<dyn std::error::Error>>;
+type LogResult<T = ()> = std::result::Result<T, Box<dyn std::error::Error>>;
 
-/// A trace's link poses, one transform column per link.
-fn log_link_poses(rec: &RecordingStream, trace: &Trace) -> LogResult {
-    if trace.poses.is_empty() {
-        return Ok(());
-    }
+/// The entity paths of a trace's scalar series ([`log_series`] logs them).
+fn series_paths(trace: &Trace) -> Vec<String> {
     let plant = trace.plant.name();
-    for (li, link) in trace.link_names.iter().enumerate() {
-        let translations: Vec<[f32; 3]> = trace
-            .poses
-            .iter()
-            .map(|p| {
-                let t = p[li].translation.vector;
-                [t.x as f32, t.y as f32, t.z as f32]
-            })
-            .collect();
-        let rotations: Vec<rerun::Quaternion> = trace
-            .poses
-            .iter()
-            .map(|p| {
-                let q = p[li].rotation.into_inner();
-                rerun::Quaternion::from_xyzw([q.i as f32, q.j as f32, q.k as f32, q.w as f32])
-            })
-            .collect();
-        rec.send_columns(
-            format!("world/{plant}/{link}"),
-            [TimeColumn::new_duration_secs(
-                TIMELINE,
-                trace.t_s.iter().copied(),
-            )],
-            rerun::Transform3D::update_fields()
-                .with_many_translation(translations)
-                .with_many_quaternion(rotations)
-                .columns_of_unit_batches()?,
-        )?;
+    let mut out: Vec<String> = trace
+        .state_names
+        .iter()
+        .map(|n| format!("series/{plant}/state/{n}"))
+        .collect();
+    for n in &trace.input_names {
+        out.push(format!("series/{plant}/input/{n}"));
+        out.push(format!("series/{plant}/command/{n}"));
+    }
+    if !trace.disturbance.is_empty() {
+        out.push(format!("series/{plant}/disturbance"));
+    }
+    for (group, columns) in [
+        ("controller", &trace.signals),
+        ("plant", &trace.plant_signals),
+        ("sensors", &trace.sensor_signals),
+    ] {
+        out.extend(
+            columns
+                .iter()
+                .map(|(n, _)| format!("series/{plant}/{group}/{n}")),
+        );
+    }
+    out
+}
+
+/// The colour, legend name and width of each series at `paths`, static.
+fn log_styles(rec: &RecordingStream, paths: &[String]) -> LogResult {
+    for p in paths {
+        if let Some(style) = colors::series_style(p) {
+            rec.log_static(
+                p.as_str(),
+                &rerun::SeriesLines::new()
+                    .with_colors([colors::rgb(style.rgb)])
+                    .with_names([style.name])
+                    .with_widths([style.width]),
+            )?;
+        }
     }
     Ok(())
-}
-
-/// A planar robot's platform path (states x_p, y_p) and the desired one (x_d, y_d), collected
-/// while the run goes and drawn whole above the plane at its end. Memory stays bounded: past
-/// [`PathTracker::MAX_POINTS`] points every other one is dropped and the stride doubles.
-#[derive(Clone, Debug)]
-pub struct PathTracker {
-    plant: PlantKind,
-    actual: Vec<[f32; 3]>,
-    desired: Vec<[f32; 3]>,
-    stride: usize,
-    seen: usize,
-}
-
-impl PathTracker {
-    pub const MAX_POINTS: usize = 20_000;
-
-    pub fn new(plant: PlantKind) -> Self {
-        Self {
-            plant,
-            actual: Vec::new(),
-            desired: Vec::new(),
-            stride: 1,
-            seen: 0,
-        }
-    }
-
-    /// Adds a chunk's samples of x_p, y_p (states or signals) and x_d, y_d.
-    pub fn feed(&mut self, t: &Trace) {
-        let column = |name: &str| {
-            t.state_names
-                .iter()
-                .position(|n| n == name)
-                .map(|i| &t.states[i])
-                .or_else(|| t.signals.iter().find(|(n, _)| n == name).map(|(_, v)| v))
-        };
-        let (actual, desired) = (
-            column("x_p").zip(column("y_p")),
-            column("x_d").zip(column("y_d")),
-        );
-        if actual.is_none() && desired.is_none() {
-            return;
-        }
-        for k in 0..t.t_s.len() {
-            if self.seen.is_multiple_of(self.stride) {
-                if let Some((xs, ys)) = actual {
-                    self.actual.push([xs[k] as f32, ys[k] as f32, 0.07]);
-                }
-                if let Some((xs, ys)) = desired {
-                    self.desired.push([xs[k] as f32, ys[k] as f32, 0.07]);
-                }
-            }
-            self.seen += 1;
-            if self.actual.len().max(self.desired.len()) > Self::MAX_POINTS {
-                self.stride *= 2;
-                for v in [&mut self.actual, &mut self.desired] {
-                    *v = v.iter().step_by(2).copied().collect();
-                }
-            }
-        }
-    }
-
-    fn log(&self, rec: &RecordingStream) -> LogResult {
-        let plant = self.plant.name();
-        for (strip, path, rgb) in [
-            (
-                &self.actual,
-                format!("world/{plant}/platform_path"),
-                color(self.plant),
-            ),
-            (
-                &self.desired,
-                "world/desired_path".to_string(),
-                rerun::Color::from_rgb(230, 160, 30),
-            ),
-        ] {
-            if !strip.is_empty() {
-                rec.log_static(
-                    path,
-                    &rerun::LineStrips3D::new([strip.clone()]).with_colors([rgb]),
-                )?;
-            }
-        }
-        Ok(())
-    }
 }
 
 /// A trace's time series: states, applied inputs and commands, the disturbance, and the
@@ -463,8 +499,8 @@ fn log_series(rec: &RecordingStream, trace: &Trace) -> LogResult {
     Ok(())
 }
 
-/// What precedes the samples: the scenario text, the version, the layout and blueprint, the
-/// view coordinates and the shapes of each plant.
+/// What precedes the samples: the scenario text, the version, the layout, the legend, the view
+/// coordinates and the shapes of each plant.
 fn log_header(
     rec: &RecordingStream,
     scenario_text: &str,
@@ -484,14 +520,14 @@ fn log_header(
         "meta/layout",
         &rerun::TextDocument::new(toml::to_string(layout)?),
     )?;
-    let activation = rerun::blueprint::BlueprintActivation {
-        make_active: true,
-        make_default: true,
-    };
-    blueprint(layout).send(rec, activation)?;
+    rec.log_static(
+        blueprint::LEGEND_ENTITY,
+        &rerun::TextDocument::new(blueprint::legend_text())
+            .with_media_type(rerun::MediaType::markdown()),
+    )?;
     rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
     for plant in plants {
-        log_shapes(rec, robot, *plant)?;
+        scene::log_shapes(rec, robot, *plant)?;
     }
     Ok(())
 }
@@ -530,140 +566,6 @@ fn log_divergence(rec: &RecordingStream, s: &crate::metrics::PlantSummary) -> Lo
             ))
             .with_level(rerun::TextLogLevel::ERROR),
         )?;
-    }
-    Ok(())
-}
-
-/// The viewer layout every loopsim recording carries: the 3-D scene beside one time-series panel
-/// per state overlaying physics, analytic model and any sensor estimate of it, the inputs
-/// (commanded and applied), the physics − analytic differences, controller signals, and sensor
-/// readings with contact slip.
-pub fn blueprint(layout: &Layout) -> rerun::blueprint::Blueprint {
-    use rerun::blueprint::{
-        Blueprint, ContainerLike, Grid, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
-    };
-    let mut panels: Vec<ContainerLike> = layout
-        .states
-        .iter()
-        .map(|s| {
-            TimeSeriesView::new(s.as_str())
-                .with_contents([
-                    format!("/series/physics/state/{s}"),
-                    format!("/series/analytic/state/{s}"),
-                    // A sensor estimate of this state (`[sensors]`), overlaid on the truth.
-                    format!("/series/*/sensors/{s}_estimate"),
-                ])
-                .into()
-        })
-        .collect();
-    panels.push(
-        TimeSeriesView::new("physics − analytic")
-            .with_contents(["/series/diff/**"])
-            .into(),
-    );
-    panels.push(
-        TimeSeriesView::new("controller signals")
-            .with_contents(["/series/*/controller/**"])
-            .into(),
-    );
-    panels.push(
-        TimeSeriesView::new("disturbance and its estimate, output and reference")
-            .with_contents([
-                "/series/*/disturbance",
-                "/series/*/plant/d1",
-                "/series/*/controller/d_hat1",
-                "/series/*/plant/y",
-                "/series/*/controller/y_d",
-            ])
-            .into(),
-    );
-    panels.push(
-        TimeSeriesView::new("sensors and contacts")
-            .with_contents(["/series/*/sensors/**", "/series/*/plant/**"])
-            .into(),
-    );
-    let inputs = TimeSeriesView::new("inputs (command, applied)")
-        .with_contents(["/series/*/input/**", "/series/*/command/**"]);
-    Blueprint::new(Horizontal::new([
-        Vertical::new([
-            Spatial3DView::new("scene").with_origin("/world").into(),
-            inputs.into(),
-        ])
-        .into(),
-        Grid::new(panels).into(),
-    ]))
-}
-
-/// The URDF's visual shapes, static, under each link of one plant.
-fn log_shapes(
-    rec: &RecordingStream,
-    robot: &RobotDescription,
-    plant: PlantKind,
-) -> std::result::Result<(), Box<dyn std::error::Error>> {
-    let name = plant.name();
-    for link in &robot.urdf.links {
-        for (i, visual) in link.visual.iter().enumerate() {
-            let path = format!("world/{name}/{}/visual_{i}", link.name);
-            let o = pose_of(&visual.origin);
-            let t = o.translation.vector;
-            let q = o.rotation.into_inner();
-            rec.log_static(
-                path.as_str(),
-                &rerun::Transform3D::from_translation_rotation(
-                    [t.x as f32, t.y as f32, t.z as f32],
-                    rerun::Quaternion::from_xyzw([q.i as f32, q.j as f32, q.k as f32, q.w as f32]),
-                ),
-            )?;
-            let c = color(plant);
-            match &visual.geometry {
-                urdf_rs::Geometry::Box { size } => {
-                    let s = size.0;
-                    rec.log_static(
-                        path.as_str(),
-                        &rerun::Boxes3D::from_sizes([[s[0] as f32, s[1] as f32, s[2] as f32]])
-                            .with_colors([c])
-                            .with_fill_mode(rerun::FillMode::Solid),
-                    )?;
-                }
-                urdf_rs::Geometry::Cylinder { radius, length } => {
-                    rec.log_static(
-                        path.as_str(),
-                        &rerun::Cylinders3D::from_lengths_and_radii(
-                            [*length as f32],
-                            [*radius as f32],
-                        )
-                        .with_colors([c])
-                        .with_fill_mode(rerun::FillMode::Solid),
-                    )?;
-                }
-                urdf_rs::Geometry::Sphere { radius } => {
-                    rec.log_static(
-                        path.as_str(),
-                        &rerun::Ellipsoids3D::from_radii([*radius as f32])
-                            .with_colors([c])
-                            .with_fill_mode(rerun::FillMode::Solid),
-                    )?;
-                }
-                urdf_rs::Geometry::Capsule { radius, length } => {
-                    rec.log_static(
-                        path.as_str(),
-                        &rerun::Capsules3D::from_lengths_and_radii(
-                            [*length as f32],
-                            [*radius as f32],
-                        )
-                        .with_colors([c]),
-                    )?;
-                }
-                urdf_rs::Geometry::Mesh { filename, .. } => {
-                    rec.log_static(
-                        path.as_str(),
-                        &rerun::TextDocument::new(format!(
-                            "mesh {filename} (meshes are not drawn yet)"
-                        )),
-                    )?;
-                }
-            }
-        }
     }
     Ok(())
 }

@@ -94,10 +94,7 @@ fn record(
     recorder.begin(
         &scenario.source,
         &setup.robot,
-        &Layout {
-            states: layout.state_names(),
-            inputs: layout.input_names(),
-        },
+        &Layout::of(layout),
         &setup.plants,
     );
     let mut paths = Vec::new();

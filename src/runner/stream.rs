@@ -61,10 +61,7 @@ pub fn run_streaming(run: &StreamRun, recorder: &mut Recorder) -> Result<Streame
     recorder.begin(
         &run.scenario.source,
         &setup.robot,
-        &Layout {
-            states: layout.state_names(),
-            inputs: layout.input_names(),
-        },
+        &Layout::of(layout),
         &setup.plants,
     );
     std::thread::scope(|scope| {

@@ -1,0 +1,425 @@
+//! The 3-D scene: each plant's URDF shapes (physics solid, the analytic model as a wireframe
+//! ghost a little larger, so that both show where they overlap), markers on rotating discs, a
+//! closed-chain link drawn as the polygon of its joints, the link poses, the planar paths, and
+//! the box the robot sweeps over the run (for the camera).
+
+use std::collections::BTreeMap;
+
+use nalgebra::{Point3, Vector3};
+use rerun::{RecordingStream, TimeColumn};
+
+use super::colors;
+use super::{LogResult, TIMELINE};
+use crate::plant::PlantKind;
+use crate::robot::{pose_of, RobotDescription};
+use crate::sim::Trace;
+
+/// How much larger the analytic ghost is drawn than the physics body (relative): its wireframe
+/// then lies just outside the solid shape instead of in its faces (no z-fighting).
+const GHOST_SCALE: f64 = 1.03;
+
+/// Line width of wireframes, markers and polygons, ui points.
+const LINE_UI: f32 = 1.5;
+
+/// A cylinder whose diameter is at least its length is a disc (wheel, flywheel, hub): it gets
+/// radial markers on its faces so that its rotation shows.
+fn is_disc(radius: f64, length: f64) -> bool {
+    2.0 * radius >= length
+}
+
+/// What a link is drawn as.
+enum Drawing {
+    /// Its URDF visuals.
+    Visuals,
+    /// The closed polygon through its joints (link-frame points) at the height of its visual:
+    /// a closed-chain platform, whose disc would hide the legs.
+    Polygon(Vec<[f64; 3]>),
+}
+
+/// The joint points of `link` in its frame, when it closes a kinematic loop and has three or more
+/// (its parent joint at its origin, its child joints' origins, its loop-closure anchors).
+fn closure_polygon(robot: &RobotDescription, link: &urdf_rs::Link) -> Option<Vec<[f64; 3]>> {
+    let closures = robot.loop_closures().ok()?;
+    let anchors: Vec<Vector3<f64>> = closures
+        .iter()
+        .flat_map(|c| {
+            let mut a = Vec::new();
+            if c.parent == link.name {
+                a.push(c.parent_xyz);
+            }
+            if c.child == link.name {
+                a.push(c.child_xyz);
+            }
+            a
+        })
+        .collect();
+    if anchors.is_empty() {
+        return None;
+    }
+    let joints = &robot.urdf.joints;
+    let mut points: Vec<Vector3<f64>> = Vec::new();
+    if joints.iter().any(|j| j.child.link == link.name) {
+        points.push(Vector3::zeros());
+    }
+    points.extend(
+        joints
+            .iter()
+            .filter(|j| j.parent.link == link.name)
+            .map(|j| Vector3::from(j.origin.xyz.0)),
+    );
+    for a in anchors {
+        if points.iter().all(|p| (p - a).norm() > 1e-9) {
+            points.push(a);
+        }
+    }
+    let z = link.visual.first().map_or(0.0, |v| v.origin.xyz.0[2]);
+    (points.len() >= 3).then(|| points.iter().map(|p| [p.x, p.y, z]).collect())
+}
+
+fn drawing(robot: &RobotDescription, link: &urdf_rs::Link) -> Drawing {
+    closure_polygon(robot, link).map_or(Drawing::Visuals, Drawing::Polygon)
+}
+
+fn f32s(v: [f64; 3]) -> [f32; 3] {
+    v.map(|x| x as f32)
+}
+
+/// The URDF's shapes, static, under each link of one plant: the physics plant solid, the
+/// analytic one as a slightly larger wireframe.
+pub fn log_shapes(rec: &RecordingStream, robot: &RobotDescription, plant: PlantKind) -> LogResult {
+    let name = plant.name();
+    for link in &robot.urdf.links {
+        match drawing(robot, link) {
+            Drawing::Polygon(points) => {
+                let mut strip: Vec<[f32; 3]> = points.iter().map(|p| f32s(*p)).collect();
+                strip.push(strip[0]);
+                let path = format!("world/{name}/{}/joint_polygon", link.name);
+                rec.log_static(
+                    path.as_str(),
+                    &rerun::LineStrips3D::new([strip])
+                        .with_colors([colors::plant(plant)])
+                        .with_radii([rerun::Radius::new_ui_points(2.0 * LINE_UI)]),
+                )?;
+                rec.log_static(
+                    format!("{path}/joints"),
+                    &rerun::Points3D::new(points.iter().map(|p| f32s(*p)))
+                        .with_colors([colors::plant(plant)])
+                        .with_radii([rerun::Radius::new_ui_points(5.0)]),
+                )?;
+            }
+            Drawing::Visuals => {
+                for (i, visual) in link.visual.iter().enumerate() {
+                    let path = format!("world/{name}/{}/visual_{i}", link.name);
+                    log_visual(rec, &path, visual, plant)?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One URDF visual at `path`: its offset in the link, its shape, and a disc's markers.
+fn log_visual(
+    rec: &RecordingStream,
+    path: &str,
+    visual: &urdf_rs::Visual,
+    plant: PlantKind,
+) -> LogResult {
+    let o = pose_of(&visual.origin);
+    let t = o.translation.vector;
+    let q = o.rotation.into_inner();
+    rec.log_static(
+        path,
+        &rerun::Transform3D::from_translation_rotation(
+            [t.x as f32, t.y as f32, t.z as f32],
+            rerun::Quaternion::from_xyzw([q.i as f32, q.j as f32, q.k as f32, q.w as f32]),
+        ),
+    )?;
+    let (fill, k) = match plant {
+        PlantKind::Physics => (rerun::FillMode::Solid, 1.0),
+        PlantKind::Analytic => (rerun::FillMode::MajorWireframe, GHOST_SCALE),
+    };
+    let c = colors::plant(plant);
+    let line = rerun::Radius::new_ui_points(LINE_UI);
+    let s = |v: f64| (v * k) as f32;
+    match &visual.geometry {
+        urdf_rs::Geometry::Box { size } => {
+            let b = size.0;
+            rec.log_static(
+                path,
+                &rerun::Boxes3D::from_sizes([[s(b[0]), s(b[1]), s(b[2])]])
+                    .with_colors([c])
+                    .with_radii([line])
+                    .with_fill_mode(fill),
+            )?;
+        }
+        urdf_rs::Geometry::Cylinder { radius, length } => {
+            rec.log_static(
+                path,
+                &rerun::Cylinders3D::from_lengths_and_radii([s(*length)], [s(*radius)])
+                    .with_colors([c])
+                    .with_line_radii([line])
+                    .with_fill_mode(fill),
+            )?;
+            if is_disc(*radius, *length) {
+                log_disc_marker(rec, path, *radius, *length * k, plant)?;
+            }
+        }
+        urdf_rs::Geometry::Sphere { radius } => {
+            rec.log_static(
+                path,
+                &rerun::Ellipsoids3D::from_radii([s(*radius)])
+                    .with_colors([c])
+                    .with_line_radii([line])
+                    .with_fill_mode(fill),
+            )?;
+        }
+        urdf_rs::Geometry::Capsule { radius, length } => {
+            rec.log_static(
+                path,
+                &rerun::Capsules3D::from_lengths_and_radii([s(*length)], [s(*radius)])
+                    .with_colors([c])
+                    .with_line_radii([line])
+                    .with_fill_mode(fill),
+            )?;
+        }
+        urdf_rs::Geometry::Mesh { filename, .. } => {
+            rec.log_static(
+                path,
+                &rerun::TextDocument::new(format!("mesh {filename} (meshes are not drawn yet)")),
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// Radial lines on both faces of a disc (cylinder axis z, centred), just outside them, so that
+/// its rotation about its axis shows: white on the solid physics disc, the plant's colour on
+/// the ghost.
+fn log_disc_marker(
+    rec: &RecordingStream,
+    path: &str,
+    radius: f64,
+    length: f64,
+    plant: PlantKind,
+) -> LogResult {
+    let c = match plant {
+        PlantKind::Physics => colors::rgb(colors::MARKER_RGB),
+        PlantKind::Analytic => colors::plant(plant),
+    };
+    let h = (0.5 * length * 1.05) as f32;
+    let r = (radius * 0.95) as f32;
+    rec.log_static(
+        format!("{path}/marker"),
+        &rerun::LineStrips3D::new([[[0.0, 0.0, h], [r, 0.0, h]], [[0.0, 0.0, -h], [r, 0.0, -h]]])
+            .with_colors([c])
+            .with_radii([rerun::Radius::new_ui_points(2.5)]),
+    )?;
+    Ok(())
+}
+
+/// A trace's link poses, one transform column per link.
+pub fn log_link_poses(rec: &RecordingStream, trace: &Trace) -> LogResult {
+    if trace.poses.is_empty() {
+        return Ok(());
+    }
+    let plant = trace.plant.name();
+    for (li, link) in trace.link_names.iter().enumerate() {
+        let translations: Vec<[f32; 3]> = trace
+            .poses
+            .iter()
+            .map(|p| {
+                let t = p[li].translation.vector;
+                [t.x as f32, t.y as f32, t.z as f32]
+            })
+            .collect();
+        let rotations: Vec<rerun::Quaternion> = trace
+            .poses
+            .iter()
+            .map(|p| {
+                let q = p[li].rotation.into_inner();
+                rerun::Quaternion::from_xyzw([q.i as f32, q.j as f32, q.k as f32, q.w as f32])
+            })
+            .collect();
+        rec.send_columns(
+            format!("world/{plant}/{link}"),
+            [TimeColumn::new_duration_secs(
+                TIMELINE,
+                trace.t_s.iter().copied(),
+            )],
+            rerun::Transform3D::update_fields()
+                .with_many_translation(translations)
+                .with_many_quaternion(rotations)
+                .columns_of_unit_batches()?,
+        )?;
+    }
+    Ok(())
+}
+
+/// How far each link's visuals reach from its origin, m (visual offset plus the shape's half
+/// diagonal): what the swept box adds around a link's path.
+pub fn link_reach(robot: &RobotDescription) -> BTreeMap<String, f64> {
+    robot
+        .urdf
+        .links
+        .iter()
+        .map(|link| {
+            let reach = link
+                .visual
+                .iter()
+                .map(|v| Vector3::from(v.origin.xyz.0).norm() + half_diagonal(&v.geometry))
+                .fold(0.0, f64::max);
+            (link.name.clone(), reach)
+        })
+        .collect()
+}
+
+fn half_diagonal(g: &urdf_rs::Geometry) -> f64 {
+    match g {
+        urdf_rs::Geometry::Box { size } => 0.5 * Vector3::from(size.0).norm(),
+        urdf_rs::Geometry::Cylinder { radius, length }
+        | urdf_rs::Geometry::Capsule { radius, length } => {
+            (radius * radius + 0.25 * length * length).sqrt() + radius
+        }
+        urdf_rs::Geometry::Sphere { radius } => *radius,
+        urdf_rs::Geometry::Mesh { .. } => 0.0,
+    }
+}
+
+/// The box every link's shapes swept over the run, m (world frame).
+#[derive(Clone, Debug)]
+pub struct SweptBox {
+    reach: BTreeMap<String, f64>,
+    min: Point3<f64>,
+    max: Point3<f64>,
+}
+
+impl SweptBox {
+    /// An empty box, holding the fixed links (those never posed: the world's shapes) at the
+    /// origin.
+    pub fn new(reach: BTreeMap<String, f64>, fixed: &[&str]) -> Self {
+        let mut b = Self {
+            reach,
+            min: Point3::from([f64::INFINITY; 3]),
+            max: Point3::from([f64::NEG_INFINITY; 3]),
+        };
+        for link in fixed {
+            let r = b.reach.get(*link).copied().unwrap_or(0.0);
+            if r > 0.0 {
+                b.add(Point3::origin(), r);
+            }
+        }
+        b
+    }
+
+    fn add(&mut self, p: Point3<f64>, r: f64) {
+        let r = Vector3::repeat(r);
+        self.min = self.min.inf(&(p - r));
+        self.max = self.max.sup(&(p + r));
+    }
+
+    /// Adds the link poses of a chunk.
+    pub fn feed(&mut self, t: &Trace) {
+        let reach: Vec<f64> = t
+            .link_names
+            .iter()
+            .map(|l| self.reach.get(l).copied().unwrap_or(0.0))
+            .collect();
+        for pose in &t.poses {
+            for (p, r) in pose.iter().zip(&reach) {
+                self.add(Point3::from(p.translation.vector), *r);
+            }
+        }
+    }
+
+    /// The box's corners (min, max), when something was added and is finite.
+    pub fn bounds(&self) -> Option<([f64; 3], [f64; 3])> {
+        let ok = (0..3).all(|i| self.min[i].is_finite() && self.max[i] >= self.min[i]);
+        ok.then(|| (self.min.coords.into(), self.max.coords.into()))
+    }
+}
+
+/// A planar robot's platform path (states x_p, y_p) and the desired one (x_d, y_d), collected
+/// while the run goes and drawn whole above the plane at its end. Memory stays bounded: past
+/// [`PathTracker::MAX_POINTS`] points every other one is dropped and the stride doubles.
+#[derive(Clone, Debug)]
+pub struct PathTracker {
+    plant: PlantKind,
+    actual: Vec<[f32; 3]>,
+    desired: Vec<[f32; 3]>,
+    stride: usize,
+    seen: usize,
+}
+
+impl PathTracker {
+    pub const MAX_POINTS: usize = 20_000;
+
+    pub fn new(plant: PlantKind) -> Self {
+        Self {
+            plant,
+            actual: Vec::new(),
+            desired: Vec::new(),
+            stride: 1,
+            seen: 0,
+        }
+    }
+
+    /// Adds a chunk's samples of x_p, y_p (states or signals) and x_d, y_d.
+    pub fn feed(&mut self, t: &Trace) {
+        let column = |name: &str| {
+            t.state_names
+                .iter()
+                .position(|n| n == name)
+                .map(|i| &t.states[i])
+                .or_else(|| t.signals.iter().find(|(n, _)| n == name).map(|(_, v)| v))
+        };
+        let (actual, desired) = (
+            column("x_p").zip(column("y_p")),
+            column("x_d").zip(column("y_d")),
+        );
+        if actual.is_none() && desired.is_none() {
+            return;
+        }
+        for k in 0..t.t_s.len() {
+            if self.seen.is_multiple_of(self.stride) {
+                if let Some((xs, ys)) = actual {
+                    self.actual.push([xs[k] as f32, ys[k] as f32, 0.07]);
+                }
+                if let Some((xs, ys)) = desired {
+                    self.desired.push([xs[k] as f32, ys[k] as f32, 0.07]);
+                }
+            }
+            self.seen += 1;
+            if self.actual.len().max(self.desired.len()) > Self::MAX_POINTS {
+                self.stride *= 2;
+                for v in [&mut self.actual, &mut self.desired] {
+                    *v = v.iter().step_by(2).copied().collect();
+                }
+            }
+        }
+    }
+
+    pub(super) fn log(&self, rec: &RecordingStream) -> LogResult {
+        let plant = self.plant.name();
+        for (strip, path, rgb) in [
+            (
+                &self.actual,
+                format!("world/{plant}/platform_path"),
+                colors::plant(self.plant),
+            ),
+            (
+                &self.desired,
+                "world/desired_path".to_string(),
+                colors::rgb(colors::DESIRED_RGB),
+            ),
+        ] {
+            if !strip.is_empty() {
+                rec.log_static(
+                    path,
+                    &rerun::LineStrips3D::new([strip.clone()]).with_colors([rgb]),
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
