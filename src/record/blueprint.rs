@@ -221,7 +221,10 @@ fn signal_panels(c: &Catalog) -> (Vec<Node>, Vec<Node>) {
         }
         let mut contents = c.both(&format!("controller/{n}"));
         let mut title = n.clone();
-        if let Some(output) = n.strip_suffix("_d").filter(|o| plant_names.iter().any(|p| p == o)) {
+        if let Some(output) = n
+            .strip_suffix("_d")
+            .filter(|o| plant_names.iter().any(|p| p == o))
+        {
             contents.extend(c.both(&format!("plant/{output}")));
             beside_reference.insert(output.to_string());
             title = format!("{output} and its reference {n}");
@@ -341,11 +344,7 @@ impl Ids {
 }
 
 /// Logs `node` (children first) to the blueprint stream; returns its blueprint path and id.
-fn log_node(
-    bp_rec: &RecordingStream,
-    node: &Node,
-    ids: &mut Ids,
-) -> LogResult<(String, [u8; 16])> {
+fn log_node(bp_rec: &RecordingStream, node: &Node, ids: &mut Ids) -> LogResult<(String, [u8; 16])> {
     let (bytes, id) = ids.next();
     match node {
         Node::View(v) => {
@@ -359,7 +358,10 @@ fn log_node(
                 .contents
                 .iter()
                 .map(|q| bpc::QueryExpression(q.clone().into()));
-            bp_rec.log(format!("{path}/ViewContents"), &bp::ViewContents::new(queries))?;
+            bp_rec.log(
+                format!("{path}/ViewContents"),
+                &bp::ViewContents::new(queries),
+            )?;
             let arch = bp::ViewBlueprint::new(bpc::ViewClass(class.into()))
                 .with_display_name(rerun::components::Name(v.name.clone().into()))
                 .with_space_origin(v.origin.clone());
