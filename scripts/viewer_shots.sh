@@ -5,7 +5,11 @@
 #
 #   scripts/viewer_shots.sh                      # the default scenarios
 #   scripts/viewer_shots.sh furuta_lqr           # some of them
-#   WAIT_S=40 TABS=1 scripts/viewer_shots.sh     # wait longer for loading, shoot every tab
+#   WAIT_S=70 TABS=1 scripts/viewer_shots.sh     # wait longer for loading, shoot every tab
+#
+# The recording carries two layouts: a first one at its start and the complete one (every
+# panel, the camera) at its end, which the viewer shows once it has loaded the whole file
+# (software rendering: 30–45 s here), hence the default wait of 50 s.
 #
 # Needs: target/release/loopsim (cargo build --release), rerun-sdk 0.36.3 (`rerun` or
 # `python3 -m rerun`), and the Debian packages xvfb xdotool mesa-vulkan-drivers libvulkan1
@@ -15,7 +19,7 @@ cd "$(dirname "$0")/.."
 
 DISPLAY_NUM=${DISPLAY_NUM:-98}
 PORT=${PORT:-9898}
-WAIT_S=${WAIT_S:-30}
+WAIT_S=${WAIT_S:-50}
 TABS=${TABS:-0}
 OUT=${OUT:-docs/images}
 DEFAULT="cart_pendulum_lqr two_wheel_lqr_kalman three_rrr_pid motor_inertia_step_pdc airplane_dob_pi furuta_lqr"
