@@ -12,17 +12,37 @@ use crate::scenario::{normalize, ExpectSection, Scenario, TrackingBound};
 use crate::sim::Trace;
 
 /// One checked expectation.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Check {
     /// e.g. `max_diff.theta` or `physics: final_abs_max.theta`.
     pub name: String,
+    /// The measured value, in the unit of what is checked (state, input, s for a time).
     pub measured: f64,
     /// The bound as written, e.g. `≤ 2.000e-4`.
     pub bound: String,
+    /// The bound's numbers.
+    pub limit: Limit,
     pub passed: bool,
 }
 
-/// The checks of one scenario.
+/// What a check's measured value is held to.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Limit {
+    /// measured ≤ max.
+    AtMost { max: f64 },
+    /// measured ≥ min.
+    AtLeast { min: f64 },
+    /// lo ≤ measured ≤ hi.
+    Within { lo: f64, hi: f64 },
+    /// The run reaches its end (measured: its last sample's time, s).
+    NoDivergence,
+    /// Every sample of a golden recording within abs_tol + rel_tol·|golden| (measured: the
+    /// largest |Δ|).
+    Golden { abs_tol: f64, rel_tol: f64 },
+}
+
+/// The checks of one scenario; its JSON form adds `passed`.
 #[derive(Clone, Debug)]
 pub struct ScenarioResult {
     pub path: PathBuf,
@@ -39,11 +59,71 @@ impl ScenarioResult {
     }
 }
 
+/// The JSON form of a [`ScenarioResult`].
+#[derive(serde::Serialize)]
+struct ScenarioResultJson<'a> {
+    path: &'a Path,
+    passed: bool,
+    error: Option<&'a str>,
+    bad_input: bool,
+    checks: &'a [Check],
+}
+
+impl serde::Serialize for ScenarioResult {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        ScenarioResultJson {
+            path: &self.path,
+            passed: self.passed(),
+            error: self.error.as_deref(),
+            bad_input: self.bad_input,
+            checks: &self.checks,
+        }
+        .serialize(serializer)
+    }
+}
+
+/// What `loopsim test --format json` prints: every scenario's result, and the counts the text
+/// ends with (`N passed, M failed`: checks, a scenario that could not run counting as a failure).
+#[derive(serde::Serialize)]
+pub struct TestReport<'a> {
+    pub passed: usize,
+    pub failed: usize,
+    pub scenarios: &'a [ScenarioResult],
+}
+
+impl<'a> TestReport<'a> {
+    pub fn new(results: &'a [ScenarioResult]) -> Self {
+        let (passed, failed) = counts(results);
+        Self {
+            passed,
+            failed,
+            scenarios: results,
+        }
+    }
+}
+
+/// Checks passed and failed, a scenario that could not run counting as one failure.
+fn counts(results: &[ScenarioResult]) -> (usize, usize) {
+    let failed = results
+        .iter()
+        .map(|r| usize::from(r.error.is_some()) + r.checks.iter().filter(|c| !c.passed).count())
+        .sum();
+    let passed = results
+        .iter()
+        .map(|r| r.checks.iter().filter(|c| c.passed).count())
+        .sum();
+    (passed, failed)
+}
+
 fn check(name: String, measured: f64, bound: f64) -> Check {
     Check {
         name,
         measured,
         bound: format!("≤ {bound:.3e}"),
+        limit: Limit::AtMost { max: bound },
         passed: measured <= bound,
     }
 }
@@ -68,6 +148,7 @@ fn check_min(name: String, measured: f64, bound: f64) -> Check {
         name,
         measured,
         bound: format!("≥ {bound:.3e}"),
+        limit: Limit::AtLeast { min: bound },
         passed: measured >= bound,
     }
 }
@@ -171,6 +252,7 @@ fn reach_checks(scenario: &Scenario, expect: &ExpectSection, t: &Trace) -> Resul
             name: format!("{p}: final_range.{name}"),
             measured: v,
             bound: format!("in [{lo:.4e}, {hi:.4e}]"),
+            limit: Limit::Within { lo: *lo, hi: *hi },
             passed: (*lo..=*hi).contains(&v),
         });
     }
@@ -211,6 +293,7 @@ fn reach_checks(scenario: &Scenario, expect: &ExpectSection, t: &Trace) -> Resul
                     "≤ {:.3e}; the controller records no signal `{}` in the window",
                     b.max, b.reference
                 ),
+                limit: Limit::AtMost { max: b.max },
                 passed: false,
             },
         });
@@ -262,6 +345,7 @@ pub fn evaluate(
                 name: format!("{}: no divergence", t.plant.name()),
                 measured: t.t_s.last().copied().unwrap_or(0.0),
                 bound: what,
+                limit: Limit::NoDivergence,
                 passed: t.divergence.is_none(),
             });
         }
@@ -396,6 +480,10 @@ pub fn test_scenario(path: &Path) -> Result<Vec<Check>> {
             name: format!("golden {}", golden.display()),
             measured: worst,
             bound,
+            limit: Limit::Golden {
+                abs_tol: expect.golden_abs_tol,
+                rel_tol: expect.golden_rel_tol,
+            },
             passed: c.passed(),
         });
     }
@@ -484,7 +572,6 @@ pub fn exit_code(paths: &[PathBuf], results: &[ScenarioResult]) -> Result<i32> {
 /// The human-readable report, ending with the line `N passed, M failed`.
 pub fn report_text(results: &[ScenarioResult]) -> String {
     let mut s = String::new();
-    let (mut passed, mut failed) = (0, 0);
     for r in results {
         let _ = writeln!(
             s,
@@ -494,7 +581,6 @@ pub fn report_text(results: &[ScenarioResult]) -> String {
         );
         if let Some(e) = &r.error {
             let _ = writeln!(s, "      error: {}", e.replace('\n', "\n      "));
-            failed += 1;
         }
         for c in &r.checks {
             let _ = writeln!(
@@ -505,13 +591,9 @@ pub fn report_text(results: &[ScenarioResult]) -> String {
                 c.measured,
                 c.bound
             );
-            if c.passed {
-                passed += 1
-            } else {
-                failed += 1
-            }
         }
     }
+    let (passed, failed) = counts(results);
     let _ = writeln!(s, "{passed} passed, {failed} failed");
     s
 }

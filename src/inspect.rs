@@ -3,105 +3,210 @@
 
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::metrics::max_state_differences;
+use crate::metrics::{max_state_differences, PlantSummary, SeriesDiff};
 use crate::plant::PlantKind;
 use crate::record::read::{read_recording, RecordingContents};
-use crate::runner::{diff_metrics, plant_metrics};
+use crate::runner::diff_metrics;
+
+/// What `inspect` shows of a recording: its header, entities and the metrics recomputed from its
+/// series. [`InspectSummary::text`] prints it; its JSON form is `inspect --format json`'s.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct InspectSummary {
+    pub recording: PathBuf,
+    /// `meta/loopsim` (the loopsim version that wrote it), if any.
+    pub written_by: Option<String>,
+    /// The scenario stored in `meta/scenario`, if any.
+    pub scenario: Option<StoredScenario>,
+    /// The span of the recorded scalar samples, if any.
+    pub timeline: Option<Timeline>,
+    /// Chunks of the stored viewer layout (0: none).
+    pub blueprint_chunks: usize,
+    pub entities: Vec<Entity>,
+    /// Per recorded plant, its metrics recomputed from the series.
+    pub plants: Vec<RecordedPlant>,
+    /// Physics − analytic per state, when both plants are recorded.
+    pub physics_minus_analytic: Option<Vec<SeriesDiff>>,
+    /// The `events` text, if any.
+    pub events: Option<String>,
+}
+
+/// The scenario a recording stores.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct StoredScenario {
+    /// Its `name = …`, if it has one.
+    pub name: Option<String>,
+    pub lines: usize,
+}
+
+/// The first and last sample time on the recording's timeline.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Timeline {
+    pub name: &'static str,
+    pub start_s: f64,
+    pub end_s: f64,
+}
+
+/// One entity path and how many rows it holds.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Entity {
+    pub path: String,
+    pub rows: usize,
+    /// `samples` for a scalar series, `rows` for anything else.
+    pub kind: &'static str,
+}
+
+/// One plant's metrics recomputed from a recording.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RecordedPlant {
+    /// The first sample's time, s (the summary has the last, `end_s`).
+    pub start_s: f64,
+    #[serde(flatten)]
+    pub summary: PlantSummary,
+}
 
 /// The text `inspect` prints for a recording.
 pub fn inspect(path: &Path) -> Result<(RecordingContents, String)> {
+    let (rec, summary) = summarize(path)?;
+    let text = summary.text();
+    Ok((rec, text))
+}
+
+/// Reads a recording and recomputes what `inspect` shows of it.
+pub fn summarize(path: &Path) -> Result<(RecordingContents, InspectSummary)> {
     let rec = read_recording(path)?;
-    let mut s = String::new();
-    let version = rec
-        .texts
-        .get("meta/loopsim")
-        .cloned()
-        .unwrap_or_else(|| "not written by loopsim (no meta/loopsim)".into());
-    let _ = writeln!(s, "recording  {} ({version})", path.display());
-    if let Some(scenario) = rec.texts.get("meta/scenario") {
-        let name = scenario
+    let scenario = rec.texts.get("meta/scenario").map(|text| StoredScenario {
+        name: text
             .lines()
             .find_map(|l| {
                 l.trim()
                     .strip_prefix("name")
                     .and_then(|r| r.trim_start().strip_prefix('='))
             })
-            .map(|v| v.trim().trim_matches('"').to_string());
-        let _ = writeln!(
-            s,
-            "scenario   {} ({} lines in meta/scenario; `inspect --scenario` prints it)",
-            name.unwrap_or_else(|| "unnamed".into()),
-            scenario.lines().count()
-        );
-    }
+            .map(|v| v.trim().trim_matches('"').to_string()),
+        lines: text.lines().count(),
+    });
     let times: Vec<i64> = rec
         .scalars
         .values()
         .flat_map(|v| [v.first().map(|x| x.0), v.last().map(|x| x.0)])
         .flatten()
         .collect();
-    if let (Some(lo), Some(hi)) = (times.iter().min(), times.iter().max()) {
-        let _ = writeln!(
-            s,
-            "timeline   {}: {:.3} … {:.3} s",
-            crate::record::TIMELINE,
-            *lo as f64 * 1e-9,
-            *hi as f64 * 1e-9
-        );
-    }
-    let layout = if rec.blueprint_chunks > 0 {
-        format!("blueprint ({} chunks)", rec.blueprint_chunks)
-    } else {
-        "none (the viewer picks one)".into()
+    let timeline = match (times.iter().min(), times.iter().max()) {
+        (Some(lo), Some(hi)) => Some(Timeline {
+            name: crate::record::TIMELINE,
+            start_s: *lo as f64 * 1e-9,
+            end_s: *hi as f64 * 1e-9,
+        }),
+        _ => None,
     };
-    let _ = writeln!(s, "layout     {layout}");
-    let _ = writeln!(s, "entities   {}", rec.entity_rows.len());
-    for (entity, rows) in &rec.entity_rows {
-        let kind = if rec.scalars.contains_key(entity) {
-            "samples"
-        } else {
-            "rows"
-        };
-        let _ = writeln!(s, "           {entity:<36} {rows} {kind}");
-    }
+    let entities = rec
+        .entity_rows
+        .iter()
+        .map(|(entity, rows)| Entity {
+            path: entity.clone(),
+            rows: *rows,
+            kind: if rec.scalars.contains_key(entity) {
+                "samples"
+            } else {
+                "rows"
+            },
+        })
+        .collect();
     let traces = rec.traces();
-    if traces.is_empty() {
-        let _ = writeln!(
-            s,
-            "metrics    none (no meta/layout and loopsim series in this recording)"
-        );
-        return Ok((rec, s));
-    }
-    let _ = writeln!(s, "metrics recomputed from the recorded series:");
-    for t in &traces {
-        let (first, last) = (
-            t.t_s.first().copied().unwrap_or(0.0),
-            t.t_s.last().copied().unwrap_or(0.0),
-        );
-        let _ = writeln!(
-            s,
-            "{:<10} {} samples, t = {first:.3} … {last:.3} s",
-            t.plant.name(),
-            t.t_s.len()
-        );
-        s += &plant_metrics(t);
-    }
+    let plants = traces
+        .iter()
+        .map(|t| RecordedPlant {
+            start_s: t.t_s.first().copied().unwrap_or(0.0),
+            summary: PlantSummary::of(t),
+        })
+        .collect();
     let physics = traces.iter().find(|t| t.plant == PlantKind::Physics);
     let analytic = traces.iter().find(|t| t.plant == PlantKind::Analytic);
-    if let (Some(p), Some(a)) = (physics, analytic) {
-        s += &diff_metrics(&max_state_differences(p, a));
-    }
-    if let Some(events) = rec.texts.get("events") {
-        let _ = writeln!(s, "events     {events}");
-    }
-    Ok((rec, s))
+    let summary = InspectSummary {
+        recording: path.to_path_buf(),
+        written_by: rec.texts.get("meta/loopsim").cloned(),
+        scenario,
+        timeline,
+        blueprint_chunks: rec.blueprint_chunks,
+        entities,
+        plants,
+        physics_minus_analytic: physics
+            .zip(analytic)
+            .map(|(p, a)| max_state_differences(p, a)),
+        events: rec.texts.get("events").cloned(),
+    };
+    Ok((rec, summary))
 }
 
-/// Writes the scalar series whose entity path contains any of `patterns` (all if empty) as CSV:
-/// a `time_s` column, then one column per series, one row per recorded time.
+impl InspectSummary {
+    /// The text `inspect` prints.
+    pub fn text(&self) -> String {
+        let mut s = String::new();
+        let version = self
+            .written_by
+            .clone()
+            .unwrap_or_else(|| "not written by loopsim (no meta/loopsim)".into());
+        let _ = writeln!(s, "recording  {} ({version})", self.recording.display());
+        if let Some(scenario) = &self.scenario {
+            let _ = writeln!(
+                s,
+                "scenario   {} ({} lines in meta/scenario; `inspect --scenario` prints it)",
+                scenario.name.as_deref().unwrap_or("unnamed"),
+                scenario.lines
+            );
+        }
+        if let Some(t) = &self.timeline {
+            let _ = writeln!(
+                s,
+                "timeline   {}: {:.3} … {:.3} s",
+                t.name, t.start_s, t.end_s
+            );
+        }
+        let layout = if self.blueprint_chunks > 0 {
+            format!("blueprint ({} chunks)", self.blueprint_chunks)
+        } else {
+            "none (the viewer picks one)".into()
+        };
+        let _ = writeln!(s, "layout     {layout}");
+        let _ = writeln!(s, "entities   {}", self.entities.len());
+        for e in &self.entities {
+            let _ = writeln!(s, "           {:<36} {} {}", e.path, e.rows, e.kind);
+        }
+        if self.plants.is_empty() {
+            let _ = writeln!(
+                s,
+                "metrics    none (no meta/layout and loopsim series in this recording)"
+            );
+            return s;
+        }
+        let _ = writeln!(s, "metrics recomputed from the recorded series:");
+        for p in &self.plants {
+            let _ = writeln!(
+                s,
+                "{:<10} {} samples, t = {:.3} … {:.3} s",
+                p.summary.plant.name(),
+                p.summary.samples,
+                p.start_s,
+                p.summary.end_s
+            );
+            s += &p.summary.text();
+        }
+        if let Some(diffs) = &self.physics_minus_analytic {
+            s += &diff_metrics(diffs);
+        }
+        if let Some(events) = &self.events {
+            let _ = writeln!(s, "events     {events}");
+        }
+        s
+    }
+}
+
+/// Writes the scalar series whose entity path contains any of `patterns` (all if empty) as CSV
+/// (through the csv crate: a path with a comma or quote is quoted): a `time_s` column, then one
+/// column per series, one row per recorded time, an empty cell where a series has no sample.
 pub fn write_csv(rec: &RecordingContents, patterns: &[String], out: &Path) -> Result<usize> {
     let chosen: Vec<&String> = rec
         .scalars
@@ -119,31 +224,30 @@ pub fn write_csv(rec: &RecordingContents, patterns: &[String], out: &Path) -> Re
         .iter()
         .flat_map(|k| rec.scalars[*k].iter().map(|(t, _)| *t))
         .collect();
-    let mut text = String::from("time_s");
-    for k in &chosen {
-        text.push(',');
-        text.push_str(k);
-    }
-    text.push('\n');
+    let io = |e: std::io::Error| Error::io("cannot write CSV", out, e);
+    let mut w = csv::Writer::from_path(out).map_err(|e| io(e.into()))?;
+    w.write_record(std::iter::once("time_s").chain(chosen.iter().map(|k| k.as_str())))
+        .map_err(|e| io(e.into()))?;
     let mut cursors = vec![0usize; chosen.len()];
     for t in &times {
-        let _ = write!(text, "{}", *t as f64 * 1e-9);
+        let mut row = vec![(*t as f64 * 1e-9).to_string()];
         for (c, k) in cursors.iter_mut().zip(&chosen) {
             let series = &rec.scalars[*k];
-            text.push(',');
             if *c < series.len() && series[*c].0 == *t {
-                let _ = write!(text, "{}", series[*c].1);
+                row.push(series[*c].1.to_string());
                 *c += 1;
+            } else {
+                row.push(String::new());
             }
         }
-        text.push('\n');
+        w.write_record(&row).map_err(|e| io(e.into()))?;
     }
-    std::fs::write(out, text).map_err(|e| Error::io("cannot write CSV", out, e))?;
+    w.flush().map_err(io)?;
     Ok(chosen.len())
 }
 
 /// One series compared between two recordings.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SeriesComparison {
     pub entity: String,
     pub max_abs: f64,
@@ -155,12 +259,48 @@ pub struct SeriesComparison {
     pub passed: bool,
 }
 
-/// The outcome of `compare`.
+/// The outcome of `compare`; its JSON form (`compare --format json`) adds the tolerances, the
+/// verdict and the counts [`Comparison::text`] ends with.
 #[derive(Clone, Debug, Default)]
 pub struct Comparison {
+    /// The tolerances compared with: |a − b| ≤ abs_tol + rel_tol·|b|.
+    pub abs_tol: f64,
+    pub rel_tol: f64,
     pub series: Vec<SeriesComparison>,
     pub only_in_a: Vec<String>,
     pub only_in_b: Vec<String>,
+}
+
+/// The JSON form of a [`Comparison`].
+#[derive(serde::Serialize)]
+struct ComparisonJson<'a> {
+    abs_tol: f64,
+    rel_tol: f64,
+    passed: bool,
+    compared: usize,
+    failed: usize,
+    series: &'a [SeriesComparison],
+    only_in_a: &'a [String],
+    only_in_b: &'a [String],
+}
+
+impl serde::Serialize for Comparison {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        ComparisonJson {
+            abs_tol: self.abs_tol,
+            rel_tol: self.rel_tol,
+            passed: self.passed(),
+            compared: self.series.len(),
+            failed: self.failed(),
+            series: &self.series,
+            only_in_a: &self.only_in_a,
+            only_in_b: &self.only_in_b,
+        }
+        .serialize(serializer)
+    }
 }
 
 impl Comparison {
@@ -170,7 +310,16 @@ impl Comparison {
             && self.series.iter().all(|s| s.passed)
     }
 
-    pub fn text(&self, abs_tol: f64, rel_tol: f64) -> String {
+    /// Series that failed, or are in one recording only.
+    pub fn failed(&self) -> usize {
+        self.series.iter().filter(|c| !c.passed).count()
+            + self.only_in_a.len()
+            + self.only_in_b.len()
+    }
+
+    /// The text `compare` prints.
+    pub fn text(&self) -> String {
+        let (abs_tol, rel_tol) = (self.abs_tol, self.rel_tol);
         let mut s = format!("tolerance |a − b| ≤ {abs_tol:e} + {rel_tol:e}·|b|\n");
         for c in &self.series {
             let _ = writeln!(
@@ -189,10 +338,12 @@ impl Comparison {
         for e in &self.only_in_b {
             let _ = writeln!(s, "FAIL {e:<36} only in B");
         }
-        let failed = self.series.iter().filter(|c| !c.passed).count()
-            + self.only_in_a.len()
-            + self.only_in_b.len();
-        let _ = writeln!(s, "{} series compared, {failed} failed", self.series.len());
+        let _ = writeln!(
+            s,
+            "{} series compared, {} failed",
+            self.series.len(),
+            self.failed()
+        );
         s
     }
 }
@@ -216,7 +367,11 @@ pub fn compare(
     abs_tol: f64,
     rel_tol: f64,
 ) -> Comparison {
-    let mut out = Comparison::default();
+    let mut out = Comparison {
+        abs_tol,
+        rel_tol,
+        ..Comparison::default()
+    };
     for (entity, sa) in &a.scalars {
         let Some(sb) = b.scalars.get(entity) else {
             out.only_in_a.push(entity.clone());

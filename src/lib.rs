@@ -33,5 +33,6 @@ pub mod sweep;
 pub use loopsim_synth as synth;
 pub mod tomlfile;
 pub mod urdf_check;
+pub mod validate;
 
 pub use error::{Error, Result};

@@ -38,6 +38,8 @@ enum Command {
         #[arg(long, value_name = "FACTOR", num_args = 0..=1, default_missing_value = "1",
               value_parser = parse_realtime)]
         realtime: Option<f64>,
+        #[command(flatten)]
+        format: FormatArg,
     },
     /// Solve a controller/estimator design problem (LQR, H∞, H2, pole regions, PDC, Kalman).
     Synth {
@@ -60,6 +62,8 @@ enum Command {
         /// With --csv: only series whose entity path contains this (repeatable).
         #[arg(long, value_name = "PART")]
         series: Vec<String>,
+        #[command(flatten)]
+        format: FormatArg,
     },
     /// Compare the series of two recordings within tolerances (exit 0 if all match, 1 if not).
     Compare {
@@ -71,6 +75,8 @@ enum Command {
         /// Relative tolerance on each sample (of |b|).
         #[arg(long, default_value_t = 0.0)]
         rel_tol: f64,
+        #[command(flatten)]
+        format: FormatArg,
     },
     /// Run scenarios and check their [expect] bounds (exit 1 if any fails).
     Test {
@@ -82,6 +88,8 @@ enum Command {
         /// Threads to run scenarios on [default: one per core].
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
         jobs: Option<u16>,
+        #[command(flatten)]
+        format: FormatArg,
     },
     /// Find the largest initial value of a state from which the loop returns to rest, per plant.
     Region {
@@ -126,7 +134,44 @@ enum Command {
     Validate {
         /// The scenario file (TOML).
         scenario: PathBuf,
+        #[command(flatten)]
+        format: FormatArg,
     },
+}
+
+/// How a command prints its result (docs/output-formats.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Format {
+    /// Aligned text for people.
+    Text,
+    /// One JSON document (pretty-printed) on stdout and nothing else; warnings and errors stay
+    /// on stderr as text.
+    Json,
+}
+
+/// The `--format` option of the commands that print a report.
+#[derive(Args, Clone, Copy, Debug)]
+struct FormatArg {
+    /// Print the result as text, or as one JSON document on stdout (docs/output-formats.md).
+    #[arg(long, value_enum, default_value = "text")]
+    format: Format,
+}
+
+impl FormatArg {
+    fn json(self) -> bool {
+        self.format == Format::Json
+    }
+}
+
+/// Writes `value` as one pretty-printed JSON document and a line feed on stdout. Non-finite
+/// numbers become `null` (serde_json's rule for NaN and ±∞).
+fn print_json<T: serde::Serialize>(value: &T) -> loopsim::Result<()> {
+    use std::io::Write as _;
+    let stdout = Path::new("<stdout>");
+    let mut out = std::io::stdout().lock();
+    serde_json::to_writer_pretty(&mut out, value)
+        .map_err(|e| loopsim::Error::io("cannot write the JSON document", stdout, e.into()))?;
+    writeln!(out).map_err(|e| loopsim::Error::io("cannot write the JSON document", stdout, e))
 }
 
 /// `loopsim sweep`'s arguments.
@@ -151,6 +196,8 @@ struct SweepArgs {
     /// Which runs keep a recording, in PREFIX.runs/run-NNNNNN.rrd.
     #[arg(long, value_enum, default_value = "none")]
     record: RecordArg,
+    #[command(flatten)]
+    format: FormatArg,
 }
 
 #[derive(Subcommand, Debug)]
@@ -496,7 +543,17 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             connect,
             no_save,
             realtime,
-        } => cmd_run(&scenario, out, connect.as_deref(), no_save, realtime),
+            format,
+        } => cmd_run(
+            &scenario,
+            RunArgs {
+                out,
+                connect: connect.as_deref(),
+                no_save,
+                realtime,
+            },
+            format,
+        ),
         Command::Reproduce { paper, options } => cmd_reproduce(paper, &options),
         Command::Study(o) => cmd_deprecated("study", Paper::TwoWheel, &o),
         Command::Drive(o) => cmd_deprecated("drive", Paper::Motor, &o),
@@ -507,16 +564,21 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             scenario,
             csv,
             series,
-        } => cmd_inspect(&recording, scenario, csv.as_deref(), &series),
+            format,
+        } => cmd_inspect(&recording, scenario, csv.as_deref(), &series, format),
         Command::Compare {
             a,
             b,
             abs_tol,
             rel_tol,
-        } => cmd_compare(&a, &b, abs_tol, rel_tol),
-        Command::Test { paths, junit, jobs } => {
-            cmd_test(paths, junit.as_deref(), jobs_or_cores(jobs))
-        }
+            format,
+        } => cmd_compare(&a, &b, abs_tol, rel_tol, format),
+        Command::Test {
+            paths,
+            junit,
+            jobs,
+            format,
+        } => cmd_test(paths, junit.as_deref(), jobs_or_cores(jobs), format),
         Command::Region {
             scenario,
             state,
@@ -525,7 +587,7 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             max,
             tol,
         } => cmd_region(&scenario, &state, [band, step, max, tol]),
-        Command::Validate { scenario } => cmd_validate(&scenario),
+        Command::Validate { scenario, format } => cmd_validate(&scenario, format),
         Command::Sweep(args) => match args.action {
             Some(SweepAction::Merge { out, inputs }) => cmd_sweep_merge(&out, &inputs),
             None => cmd_sweep(&args),
@@ -533,14 +595,22 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
     }
 }
 
-/// `loopsim run`: runs headless, prints the summary, saves and/or streams the recording.
-fn cmd_run(
-    scenario: &Path,
+/// Where `loopsim run` sends its recording, and its pace.
+struct RunArgs<'a> {
     out: Option<PathBuf>,
-    connect: Option<&str>,
+    connect: Option<&'a str>,
     no_save: bool,
     realtime: Option<f64>,
-) -> loopsim::Result<ExitCode> {
+}
+
+/// `loopsim run`: runs headless, prints the summary, saves and/or streams the recording.
+fn cmd_run(scenario: &Path, args: RunArgs, format: FormatArg) -> loopsim::Result<ExitCode> {
+    let RunArgs {
+        out,
+        connect,
+        no_save,
+        realtime,
+    } = args;
     let s = Scenario::load(scenario)?;
     let file = if no_save || out.as_deref() == Some(Path::new("none")) {
         None
@@ -554,7 +624,11 @@ fn cmd_run(
         realtime,
     };
     let report = loopsim::runner::run(&s, &outputs)?;
-    print!("{}", report.summary());
+    if format.json() {
+        print_json(&report)?;
+    } else {
+        print!("{}", report.summary());
+    }
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
@@ -594,22 +668,53 @@ fn cmd_synth(spec: &Path, out: Option<PathBuf>) -> loopsim::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// `loopsim inspect --format json`: the summary, the stored scenario (with --scenario) and the
+/// CSV written (with --csv).
+#[derive(serde::Serialize)]
+struct InspectJson<'a> {
+    #[serde(flatten)]
+    summary: &'a loopsim::inspect::InspectSummary,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    scenario_toml: Option<Option<&'a str>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    csv: Option<CsvWritten<'a>>,
+}
+
+/// A CSV file `inspect --csv` wrote.
+#[derive(serde::Serialize)]
+struct CsvWritten<'a> {
+    path: &'a Path,
+    series: usize,
+}
+
 /// `loopsim inspect`: what a recording holds, optionally its scenario and a CSV export.
 fn cmd_inspect(
     recording: &Path,
     scenario: bool,
     csv: Option<&Path>,
     series: &[String],
+    format: FormatArg,
 ) -> loopsim::Result<ExitCode> {
-    let (rec, text) = loopsim::inspect::inspect(recording)?;
-    print!("{text}");
+    let (rec, summary) = loopsim::inspect::summarize(recording)?;
+    let stored = rec.texts.get("meta/scenario").map(String::as_str);
+    if format.json() {
+        let written = match csv {
+            Some(out) => Some(CsvWritten {
+                path: out,
+                series: loopsim::inspect::write_csv(&rec, series, out)?,
+            }),
+            None => None,
+        };
+        print_json(&InspectJson {
+            summary: &summary,
+            scenario_toml: scenario.then_some(stored),
+            csv: written,
+        })?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    print!("{}", summary.text());
     if scenario {
-        println!(
-            "--- meta/scenario ---\n{}",
-            rec.texts
-                .get("meta/scenario")
-                .map_or("(none)", String::as_str)
-        );
+        println!("--- meta/scenario ---\n{}", stored.unwrap_or("(none)"));
     }
     if let Some(out) = csv {
         let n = loopsim::inspect::write_csv(&rec, series, out)?;
@@ -619,7 +724,13 @@ fn cmd_inspect(
 }
 
 /// `loopsim compare`: exit 0 if every matching series agrees within the tolerances, 1 if not.
-fn cmd_compare(a: &Path, b: &Path, abs_tol: f64, rel_tol: f64) -> loopsim::Result<ExitCode> {
+fn cmd_compare(
+    a: &Path,
+    b: &Path,
+    abs_tol: f64,
+    rel_tol: f64,
+    format: FormatArg,
+) -> loopsim::Result<ExitCode> {
     if !(abs_tol >= 0.0 && rel_tol >= 0.0) {
         return Err(loopsim::Error::Input {
             location: loopsim::error::Location::file(a),
@@ -630,7 +741,11 @@ fn cmd_compare(a: &Path, b: &Path, abs_tol: f64, rel_tol: f64) -> loopsim::Resul
     let ra = loopsim::record::read::read_recording(a)?;
     let rb = loopsim::record::read::read_recording(b)?;
     let c = loopsim::inspect::compare(&ra, &rb, abs_tol, rel_tol);
-    print!("{}", c.text(abs_tol, rel_tol));
+    if format.json() {
+        print_json(&c)?;
+    } else {
+        print!("{}", c.text());
+    }
     Ok(if c.passed() {
         ExitCode::SUCCESS
     } else {
@@ -639,7 +754,12 @@ fn cmd_compare(a: &Path, b: &Path, abs_tol: f64, rel_tol: f64) -> loopsim::Resul
 }
 
 /// `loopsim test`: runs scenarios and checks their [expect] bounds.
-fn cmd_test(paths: Vec<PathBuf>, junit: Option<&Path>, jobs: usize) -> loopsim::Result<ExitCode> {
+fn cmd_test(
+    paths: Vec<PathBuf>,
+    junit: Option<&Path>,
+    jobs: usize,
+    format: FormatArg,
+) -> loopsim::Result<ExitCode> {
     let paths = if paths.is_empty() {
         vec![PathBuf::from("scenarios")]
     } else {
@@ -648,7 +768,11 @@ fn cmd_test(paths: Vec<PathBuf>, junit: Option<&Path>, jobs: usize) -> loopsim::
     let files = loopsim::expect::collect(&paths)?;
     let results = loopsim::sweep::pool(jobs)?.install(|| loopsim::expect::run_tests(&files));
     let code = loopsim::expect::exit_code(&paths, &results)?;
-    print!("{}", loopsim::expect::report_text(&results));
+    if format.json() {
+        print_json(&loopsim::expect::TestReport::new(&results))?;
+    } else {
+        print!("{}", loopsim::expect::report_text(&results));
+    }
     if let Some(path) = junit {
         std::fs::write(path, loopsim::expect::junit_xml(&results))
             .map_err(|e| loopsim::Error::io("cannot write JUnit XML", path, e))?;
@@ -691,36 +815,13 @@ fn cmd_region(
 }
 
 /// `loopsim validate`: builds a scenario without running it and prints what it holds.
-fn cmd_validate(scenario: &Path) -> loopsim::Result<ExitCode> {
-    let s = Scenario::load(scenario)?;
-    let setup = s.build()?;
-    if let Some(expect) = &s.file.expect {
-        loopsim::expect::validate(&s, expect)?;
+fn cmd_validate(scenario: &Path, format: FormatArg) -> loopsim::Result<ExitCode> {
+    let v = loopsim::validate::validate(scenario)?;
+    if format.json() {
+        print_json(&v)?;
+    } else {
+        print!("{}", v.text());
     }
-    let layout = setup.model.layout();
-    println!("{}: ok", scenario.display());
-    println!(
-        "  model      {} from {}",
-        s.file.model.kind(),
-        setup.robot.path.display()
-    );
-    let states: Vec<String> = layout
-        .states
-        .iter()
-        .map(|v| format!("{} [{}]", v.name, v.unit))
-        .collect();
-    let inputs: Vec<String> = layout
-        .inputs
-        .iter()
-        .map(|v| format!("{} [{}], |u| ≤ {}", v.name, v.unit, v.limit))
-        .collect();
-    println!("  states     {}", states.join(", "));
-    println!("  inputs     {}", inputs.join(", "));
-    println!("  controller {}", setup.controller.describe());
-    println!(
-        "  run        {} steps of {} s on {:?}",
-        setup.steps, s.file.physics.dt_s, setup.plants
-    );
     Ok(ExitCode::SUCCESS)
 }
 
@@ -756,13 +857,21 @@ fn cmd_sweep(args: &SweepArgs) -> loopsim::Result<ExitCode> {
         progress: true,
     })?;
     let elapsed = start.elapsed().as_secs_f64();
-    print!(
-        "{}",
-        loopsim::sweep::summary::text(&sweep, &table, elapsed, jobs)
-    );
-    write_table(&table, &prefix)?;
-    if let Some(dir) = record_dir {
-        println!("recordings {}", dir.display());
+    let summary = loopsim::sweep::summary::summarize(&sweep, &table, elapsed, jobs);
+    if args.format.json() {
+        let (parquet, csv) = write_table(&table, &prefix, false)?;
+        print_json(&SweepJson {
+            summary: &summary,
+            parquet: &parquet,
+            csv: &csv,
+            recordings: record_dir.as_deref(),
+        })?;
+    } else {
+        print!("{}", summary.text());
+        write_table(&table, &prefix, true)?;
+        if let Some(dir) = record_dir {
+            println!("recordings {}", dir.display());
+        }
     }
     // A sweep none of whose runs could run is bad input (a key every run sets wrongly, say).
     let errors = loopsim::sweep::summary::first_error(&table);
@@ -785,14 +894,31 @@ fn with_suffix(prefix: &Path, suffix: &str) -> PathBuf {
     PathBuf::from(p)
 }
 
-/// Writes PREFIX.parquet and PREFIX.csv and says where.
-fn write_table(table: &loopsim::sweep::table::Table, prefix: &Path) -> loopsim::Result<()> {
+/// `loopsim sweep --format json`: the summary and the files written.
+#[derive(serde::Serialize)]
+struct SweepJson<'a> {
+    #[serde(flatten)]
+    summary: &'a loopsim::sweep::summary::SweepSummary,
+    parquet: &'a Path,
+    csv: &'a Path,
+    /// The folder of the runs' recordings (--record every or failed).
+    recordings: Option<&'a Path>,
+}
+
+/// Writes PREFIX.parquet and PREFIX.csv, says where when `say`, and returns the two paths.
+fn write_table(
+    table: &loopsim::sweep::table::Table,
+    prefix: &Path,
+    say: bool,
+) -> loopsim::Result<(PathBuf, PathBuf)> {
     let parquet = with_suffix(prefix, ".parquet");
     table.write_parquet(&parquet)?;
     let csv = with_suffix(prefix, ".csv");
     table.write_csv(&csv)?;
-    println!("written    {} and {}", parquet.display(), csv.display());
-    Ok(())
+    if say {
+        println!("written    {} and {}", parquet.display(), csv.display());
+    }
+    Ok((parquet, csv))
 }
 
 /// `loopsim sweep merge`: joins shard tables into the whole sweep's table.
@@ -817,7 +943,7 @@ fn cmd_sweep_merge(out: &Path, inputs: &[PathBuf]) -> loopsim::Result<ExitCode> 
         _ => out.to_path_buf(),
     };
     println!("merged     {} shards, {} runs", inputs.len(), merged.rows());
-    write_table(&merged, &prefix)?;
+    write_table(&merged, &prefix, true)?;
     Ok(ExitCode::SUCCESS)
 }
 

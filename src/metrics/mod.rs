@@ -6,13 +6,15 @@ mod diff;
 mod summary;
 
 pub use diff::StateDiffs;
-pub use summary::{PlantSummary, SLIP_M_S};
+pub use summary::{PlantSummary, DEFAULT_SETTLING_BAND, SLIP_M_S};
 
 use crate::sim::Trace;
 
 /// The largest |a − b| of one series over the samples both traces share.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SeriesDiff {
+    /// The state's name.
+    #[serde(rename = "state")]
     pub name: String,
     pub max_abs: f64,
     /// Time of the largest difference, s.

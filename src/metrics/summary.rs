@@ -8,6 +8,10 @@ use crate::sim::{Divergence, Trace};
 /// about 1e-4 m/s while rolling).
 pub const SLIP_M_S: f64 = 1e-3;
 
+/// The band of the settling times a summary keeps when the scenario names none (the default of
+/// `[expect] settling_band`), in each state's unit.
+pub const DEFAULT_SETTLING_BAND: f64 = 0.01;
+
 /// The running summary of one plant's samples, fed chunk by chunk in time order.
 #[derive(Clone, Debug)]
 pub struct PlantSummary {
@@ -25,6 +29,10 @@ pub struct PlantSummary {
     pub divergence: Option<Divergence>,
     /// The joints that reached a URDF position limit (physics only: the twin has none).
     pub limit_events: Vec<crate::plant::LimitEvent>,
+    /// The band of [`PlantSummary::settling_s`], in each state's unit.
+    pub settling_band: f64,
+    /// Per state, the last sample time at which |x| > `settling_band` (or x is NaN), s.
+    last_outside_s: Vec<f64>,
     /// Σ e², samples of the sensors' `estimate_error`, when the run has it.
     estimate_error: Option<(f64, usize)>,
     slip: Option<Slip>,
@@ -33,12 +41,20 @@ pub struct PlantSummary {
 }
 
 /// Contact slip over the run.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, serde::Serialize)]
 struct Slip {
     peak_m_s: f64,
     at_s: f64,
+    #[serde(rename = "samples_above")]
     above: usize,
     samples: usize,
+}
+
+impl Slip {
+    /// The share of samples above [`SLIP_M_S`], %.
+    fn above_percent(&self) -> f64 {
+        100.0 * self.above as f64 / self.samples.max(1) as f64
+    }
 }
 
 impl PlantSummary {
@@ -55,6 +71,8 @@ impl PlantSummary {
             peak_input: vec![0.0; t.input_names.len()],
             divergence: None,
             limit_events: Vec::new(),
+            settling_band: DEFAULT_SETTLING_BAND,
+            last_outside_s: vec![0.0; t.state_names.len()],
             estimate_error: None,
             slip: None,
             attenuation: None,
@@ -63,9 +81,30 @@ impl PlantSummary {
 
     /// The summary of a whole trace.
     pub fn of(t: &Trace) -> Self {
-        let mut s = Self::new(t);
+        Self::of_with_band(t, DEFAULT_SETTLING_BAND)
+    }
+
+    /// The summary of a whole trace, its settling times in `band`.
+    pub fn of_with_band(t: &Trace, band: f64) -> Self {
+        let mut s = Self::new(t).with_settling_band(band);
         s.feed(t);
         s
+    }
+
+    /// The same empty summary with settling times in `band` (each state's unit); before the
+    /// first [`PlantSummary::feed`].
+    pub fn with_settling_band(mut self, band: f64) -> Self {
+        self.settling_band = band;
+        self
+    }
+
+    /// Per state, the last time |x| exceeds the settling band (0 if never), s; none for a run
+    /// that diverged (it never settled).
+    pub fn settling_s(&self) -> Vec<Option<f64>> {
+        self.last_outside_s
+            .iter()
+            .map(|t| self.divergence.is_none().then_some(*t))
+            .collect()
     }
 
     /// Adds the next chunk of samples (the last chunk carries the step count and divergence).
@@ -85,6 +124,13 @@ impl PlantSummary {
             self.divergence = t.divergence.clone();
         }
         self.limit_events.extend(t.limit_events.iter().cloned());
+        for (last, col) in self.last_outside_s.iter_mut().zip(&t.states) {
+            for (v, time) in col.iter().zip(&t.t_s) {
+                if v.abs() > self.settling_band || v.is_nan() {
+                    *last = *time;
+                }
+            }
+        }
         self.feed_signals(t);
         if !t.disturbance.is_empty() {
             // Summed sample by sample, so that chunked and whole traces give the same bits.
@@ -171,9 +217,96 @@ impl PlantSummary {
                 "           contact slip: peak {:.3e} m/s (at t = {:.3} s), above {SLIP_M_S} m/s in {:.1} % of samples\n",
                 slip.peak_m_s,
                 slip.at_s,
-                100.0 * slip.above as f64 / slip.samples.max(1) as f64
+                slip.above_percent()
             );
         }
         s
+    }
+}
+
+/// One state in a summary's JSON form.
+#[derive(serde::Serialize)]
+struct StateJson<'a> {
+    name: &'a str,
+    /// The last sample's value, in the state's unit.
+    #[serde(rename = "final")]
+    final_value: f64,
+    settling_s: Option<f64>,
+}
+
+/// One input in a summary's JSON form.
+#[derive(serde::Serialize)]
+struct InputJson<'a> {
+    name: &'a str,
+    /// Largest |applied input|, in the input's unit.
+    peak_abs: f64,
+}
+
+/// The JSON form of a [`PlantSummary`]: the numbers [`PlantSummary::text`] prints, and the
+/// settling times.
+#[derive(serde::Serialize)]
+struct PlantSummaryJson<'a> {
+    plant: crate::plant::PlantKind,
+    steps: usize,
+    samples: usize,
+    end_s: f64,
+    diverged: bool,
+    divergence: Option<&'a crate::sim::Divergence>,
+    settling_band: f64,
+    states: Vec<StateJson<'a>>,
+    inputs: Vec<InputJson<'a>>,
+    limit_events: &'a [crate::plant::LimitEvent],
+    estimate_error_rms_rad: Option<f64>,
+    contact_slip: Option<SlipJson>,
+    attenuation: Option<f64>,
+}
+
+/// Contact slip in JSON: peak and when, and the share of samples above [`SLIP_M_S`].
+#[derive(serde::Serialize)]
+struct SlipJson {
+    #[serde(flatten)]
+    slip: Slip,
+    threshold_m_s: f64,
+    above_percent: f64,
+}
+
+impl serde::Serialize for PlantSummary {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let settling = self.settling_s();
+        PlantSummaryJson {
+            plant: self.plant,
+            steps: self.steps,
+            samples: self.samples,
+            end_s: self.end_s,
+            diverged: self.divergence.is_some(),
+            divergence: self.divergence.as_ref(),
+            settling_band: self.settling_band,
+            states: self
+                .state_names
+                .iter()
+                .zip(&self.final_state)
+                .zip(settling)
+                .map(|((name, &final_value), settling_s)| StateJson {
+                    name,
+                    final_value,
+                    settling_s,
+                })
+                .collect(),
+            inputs: self
+                .input_names
+                .iter()
+                .zip(&self.peak_input)
+                .map(|(name, &peak_abs)| InputJson { name, peak_abs })
+                .collect(),
+            limit_events: &self.limit_events,
+            estimate_error_rms_rad: self.estimate_error_rms(),
+            contact_slip: self.slip.map(|slip| SlipJson {
+                slip,
+                threshold_m_s: SLIP_M_S,
+                above_percent: slip.above_percent(),
+            }),
+            attenuation: self.attenuation(),
+        }
+        .serialize(serializer)
     }
 }

@@ -11,7 +11,8 @@ use nalgebra::{DVector, Isometry3};
 use crate::models::Layout;
 
 /// Which kind of plant produced a trace.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum PlantKind {
     /// rapier3d rigid-body physics loaded from the URDF.
     Physics,
@@ -30,7 +31,7 @@ impl PlantKind {
 
 /// A joint of the physics plant reached one of its URDF position limits (the analytic twin has
 /// none, so from here on the two plants differ by the limit's reaction).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct LimitEvent {
     /// When the joint first reached the limit, s.
     pub time_s: f64,

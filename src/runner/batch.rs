@@ -28,7 +28,11 @@ pub fn run_kept(scenario: &Scenario, recording: Option<&Path>) -> Result<RunRepo
         check_output_path(scenario, p)?;
     }
     let traces = run_plant_tasks(scenario, &setup, recording.is_some())?;
-    let summaries: Vec<PlantSummary> = traces.iter().map(PlantSummary::of).collect();
+    let band = super::settling_band(scenario);
+    let summaries: Vec<PlantSummary> = traces
+        .iter()
+        .map(|t| PlantSummary::of_with_band(t, band))
+        .collect();
     let diffs = physics_and_analytic(&traces).map(|(p, a)| max_state_differences(p, a));
     let warnings = match recording {
         Some(path) => record(scenario, &setup, &traces, &summaries, path)?,

@@ -21,9 +21,11 @@ use crate::sim::{run_loop, LoopOptions, Trace};
 
 pub use crate::metrics::SLIP_M_S;
 
-/// What a run produced.
-#[derive(Clone, Debug)]
+/// What a run produced; its JSON form (`loopsim run --format json`) holds the numbers
+/// [`RunReport::summary`] prints, and the settling times.
+#[derive(Clone, Debug, serde::Serialize)]
 pub struct RunReport {
+    #[serde(rename = "scenario")]
     pub name: String,
     pub controller: String,
     pub dt_s: f64,
@@ -31,14 +33,27 @@ pub struct RunReport {
     pub plants: Vec<PlantSummary>,
     /// Per plant, the whole trace, when the run was asked to keep it
     /// ([`RunOutputs::keep_traces`]; empty otherwise).
+    #[serde(skip)]
     pub traces: Vec<Trace>,
     /// Physics − analytic per state, when both ran.
+    #[serde(rename = "physics_minus_analytic")]
     pub diffs: Option<Vec<SeriesDiff>>,
     pub recording: Option<PathBuf>,
     /// The live viewer streamed to, if any.
+    #[serde(rename = "streamed")]
     pub viewer: Option<String>,
     /// Problems that did not stop the run (for example a viewer that did not answer).
     pub warnings: Vec<String>,
+}
+
+/// The band of a run's settling times: the scenario's `[expect] settling_band`, else
+/// [`crate::metrics::DEFAULT_SETTLING_BAND`].
+pub fn settling_band(scenario: &Scenario) -> f64 {
+    scenario
+        .file
+        .expect
+        .as_ref()
+        .map_or(crate::metrics::DEFAULT_SETTLING_BAND, |e| e.settling_band)
 }
 
 impl RunReport {

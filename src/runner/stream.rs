@@ -92,7 +92,12 @@ pub fn run_streaming(run: &StreamRun, recorder: &mut Recorder) -> Result<Streame
                 })
             }));
         }
-        let consumed = consume(&setup.plants, &receivers, recorder);
+        let consumed = consume(
+            &setup.plants,
+            &receivers,
+            recorder,
+            super::settling_band(run.scenario),
+        );
         let mut traces = Vec::new();
         for h in handles {
             let kept = h
@@ -107,10 +112,12 @@ pub fn run_streaming(run: &StreamRun, recorder: &mut Recorder) -> Result<Streame
 
 /// Takes one chunk from each plant in turn until every plant has finished, logging and
 /// summarising each.
+/// The summaries' settling times are in `settling_band`.
 fn consume(
     plants: &[PlantKind],
     receivers: &[Receiver<Trace>],
     recorder: &mut Recorder,
+    settling_band: f64,
 ) -> Streamed {
     let mut summaries: Vec<Option<PlantSummary>> = vec![None; plants.len()];
     let mut paths: Vec<PathTracker> = plants.iter().map(|&k| PathTracker::new(k)).collect();
@@ -133,7 +140,7 @@ fn consume(
                 recorder.chunk(c);
                 paths[i].feed(c);
                 summaries[i]
-                    .get_or_insert_with(|| PlantSummary::new(c))
+                    .get_or_insert_with(|| PlantSummary::new(c).with_settling_band(settling_band))
                     .feed(c);
             }
         }

@@ -25,7 +25,7 @@ use crate::plant::Plant;
 use crate::sensing::Sensing;
 
 /// Why a run ended early.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Divergence {
     pub time_s: f64,
     pub step: usize,

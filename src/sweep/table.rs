@@ -15,7 +15,7 @@ mod wilson;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-pub use stats::{nearest_rank, stats_text};
+pub use stats::{nearest_rank, stats_text, table_stats, FlagStats, NumberStats, TableStats};
 pub use wilson::{wilson_95, Z_95};
 
 /// The name of the first column of every table: the run index.

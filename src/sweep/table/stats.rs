@@ -17,30 +17,97 @@ pub fn nearest_rank(sorted: &[f64], percent: u64) -> Option<f64> {
     sorted.get(usize::try_from(rank - 1).ok()?).copied()
 }
 
+/// The statistics of one F64 column over its present finite values (None: no such value).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct NumberStats {
+    pub column: String,
+    /// Present finite values.
+    pub n: usize,
+    pub min: Option<f64>,
+    pub p05: Option<f64>,
+    pub p50: Option<f64>,
+    pub p95: Option<f64>,
+    pub max: Option<f64>,
+}
+
+/// The counts of one Bool column.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct FlagStats {
+    pub column: String,
+    #[serde(rename = "true")]
+    pub yes: usize,
+    #[serde(rename = "false")]
+    pub no: usize,
+    pub missing: usize,
+}
+
+/// The statistics of a table's columns, as [`stats_text`] prints them.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct TableStats {
+    pub rows: usize,
+    pub numbers: Vec<NumberStats>,
+    pub flags: Vec<FlagStats>,
+}
+
 /// Summary statistics of every F64 column: count of present finite values, min, p05, p50, p95,
 /// max (nearest-rank percentiles on the present finite values, see [`nearest_rank`]), and for
 /// Bool columns the count true/false/missing. Columns named in `skip` are left out; U64 and Str
-/// columns are not summarised. Numbers have 4 significant digits (`{:.3e}`), `-` when a column
-/// has no finite value.
-pub fn stats_text(table: &Table, skip: &[&str]) -> String {
-    let shown = |name: &str| !skip.contains(&name);
-    let mut numbers = vec![header(&["column", "n", "min", "p05", "p50", "p95", "max"])];
-    let mut flags = vec![header(&["column", "true", "false", "missing"])];
-    for column in table.columns.iter().filter(|c| shown(&c.name)) {
+/// columns are not summarised.
+pub fn table_stats(table: &Table, skip: &[&str]) -> TableStats {
+    let mut stats = TableStats {
+        rows: table.rows(),
+        numbers: Vec::new(),
+        flags: Vec::new(),
+    };
+    for column in table
+        .columns
+        .iter()
+        .filter(|c| !skip.contains(&c.name.as_str()))
+    {
         match &column.values {
-            Values::F64(v) => numbers.push(number_line(&column.name, v)),
-            Values::Bool(v) => flags.push(flag_line(&column.name, v)),
+            Values::F64(v) => stats.numbers.push(number_stats(&column.name, v)),
+            Values::Bool(v) => stats.flags.push(flag_stats(&column.name, v)),
             Values::U64(_) | Values::Str(_) => {}
         }
     }
-    let mut text = format!("{} rows\n", table.rows());
-    for lines in [numbers, flags] {
-        if lines.len() > 1 {
-            text.push('\n');
-            text.push_str(&aligned(&lines));
+    stats
+}
+
+/// [`table_stats`] as aligned text; numbers have 4 significant digits (`{:.3e}`), `-` when a
+/// column has no finite value.
+pub fn stats_text(table: &Table, skip: &[&str]) -> String {
+    table_stats(table, skip).text()
+}
+
+impl TableStats {
+    /// The statistics as aligned text (see [`stats_text`]).
+    pub fn text(&self) -> String {
+        let stats = self;
+        let show = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3e}"));
+        let mut numbers = vec![header(&["column", "n", "min", "p05", "p50", "p95", "max"])];
+        numbers.extend(stats.numbers.iter().map(|c| {
+            let mut line = vec![c.column.clone(), c.n.to_string()];
+            line.extend([c.min, c.p05, c.p50, c.p95, c.max].map(show));
+            line
+        }));
+        let mut flags = vec![header(&["column", "true", "false", "missing"])];
+        flags.extend(stats.flags.iter().map(|c| {
+            vec![
+                c.column.clone(),
+                c.yes.to_string(),
+                c.no.to_string(),
+                c.missing.to_string(),
+            ]
+        }));
+        let mut text = format!("{} rows\n", stats.rows);
+        for lines in [numbers, flags] {
+            if lines.len() > 1 {
+                text.push('\n');
+                text.push_str(&aligned(&lines));
+            }
         }
+        text
     }
-    text
 }
 
 /// A line's cells from fixed texts.
@@ -48,8 +115,8 @@ fn header(cells: &[&str]) -> Vec<String> {
     cells.iter().map(|s| s.to_string()).collect()
 }
 
-/// name, n, min, p05, p50, p95, max of the present finite values of `values`.
-fn number_line(name: &str, values: &[Option<f64>]) -> Vec<String> {
+/// The statistics of the present finite values of `values`.
+fn number_stats(name: &str, values: &[Option<f64>]) -> NumberStats {
     let mut finite: Vec<f64> = values
         .iter()
         .flatten()
@@ -57,23 +124,27 @@ fn number_line(name: &str, values: &[Option<f64>]) -> Vec<String> {
         .filter(|x| x.is_finite())
         .collect();
     finite.sort_by(f64::total_cmp);
-    let show = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3e}"));
-    let mut line = vec![name.to_string(), finite.len().to_string()];
-    line.push(show(finite.first().copied()));
-    line.extend(PERCENTS.iter().map(|&p| show(nearest_rank(&finite, p))));
-    line.push(show(finite.last().copied()));
-    line
+    let [p05, p50, p95] = PERCENTS.map(|p| nearest_rank(&finite, p));
+    NumberStats {
+        column: name.to_string(),
+        n: finite.len(),
+        min: finite.first().copied(),
+        p05,
+        p50,
+        p95,
+        max: finite.last().copied(),
+    }
 }
 
-/// name, count true, count false, count missing.
-fn flag_line(name: &str, values: &[Option<bool>]) -> Vec<String> {
-    let count = |want: Option<bool>| values.iter().filter(|v| **v == want).count().to_string();
-    vec![
-        name.to_string(),
-        count(Some(true)),
-        count(Some(false)),
-        count(None),
-    ]
+/// The counts true, false and missing of `values`.
+fn flag_stats(name: &str, values: &[Option<bool>]) -> FlagStats {
+    let count = |want: Option<bool>| values.iter().filter(|v| **v == want).count();
+    FlagStats {
+        column: name.to_string(),
+        yes: count(Some(true)),
+        no: count(Some(false)),
+        missing: count(None),
+    }
 }
 
 /// The lines as text: the first cell left-aligned, the others right-aligned, each column as wide
