@@ -102,8 +102,8 @@ enum Command {
         tol: f64,
     },
     /// Reproduce a paper's study on its bundled scenarios (or on SCENARIOS): its table beside the
-    /// paper's numbers, then one verdict per headline number; writes PREFIX.md and PREFIX.csv
-    /// with --out.
+    /// paper's numbers, then one verdict per headline number; writes PREFIX.md, PREFIX.csv and
+    /// PREFIX.json with --out.
     Reproduce {
         /// The paper whose study to reproduce.
         paper: Paper,
@@ -253,7 +253,8 @@ struct PaperOptions {
     /// motor: end of the load window, s [default: 1.2].
     #[arg(long)]
     window_end_s: Option<f64>,
-    /// Also write the report as PREFIX.md and the table as PREFIX.csv.
+    /// Also write the report as PREFIX.md, the table as PREFIX.csv and the reproduction (its
+    /// citation, body, table and verdicts) as PREFIX.json.
     #[arg(long, value_name = "PREFIX")]
     out: Option<PathBuf>,
 }
@@ -324,9 +325,10 @@ impl PaperOptions {
     }
 }
 
-/// Writes a report as PREFIX.md and its table as PREFIX.csv and says where.
-fn write_tables(prefix: &std::path::Path, md: &str, csv: &str) -> loopsim::Result<()> {
-    for (ext, text) in [(".md", md), (".csv", csv)] {
+/// Writes a report as PREFIX.md, its table as PREFIX.csv and the whole reproduction as
+/// PREFIX.json, and says where.
+fn write_tables(prefix: &std::path::Path, md: &str, csv: &str, json: &str) -> loopsim::Result<()> {
+    for (ext, text) in [(".md", md), (".csv", csv), (".json", json)] {
         let mut p = prefix.to_path_buf().into_os_string();
         p.push(ext);
         let path = PathBuf::from(p);
@@ -445,7 +447,7 @@ fn cmd_reproduce(paper: Paper, o: &PaperOptions) -> loopsim::Result<ExitCode> {
     let md = report.to_markdown();
     print!("{md}");
     if let Some(prefix) = &o.out {
-        write_tables(prefix, &md, &report.csv)?;
+        write_tables(prefix, &md, &report.csv, &report.to_json())?;
     }
     Ok(ExitCode::SUCCESS)
 }

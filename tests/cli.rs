@@ -398,6 +398,14 @@ fn tracking_and_drive_tables_are_printed_and_written() {
         stdout.split("written ").next().unwrap(),
         "the file is the printed report"
     );
+    let json = std::fs::read_to_string(dir.path().join("t.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["citation"]["doi"], "10.1177/1729881418819956", "{json}");
+    assert_eq!(
+        v["headlines"].as_array().map(Vec::len),
+        Some(common::verdict_lines(&md).len()),
+        "one headline per verdict line: {json}"
+    );
     let prefix = dir.path().join("d");
     let o = loopsim(
         &[

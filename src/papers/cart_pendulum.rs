@@ -22,10 +22,12 @@
 //!   does not depend on the path the ILMI's γ-descent took on the machine that wrote them);
 //! - the measured Σ xᵀS x / Σ v² under the paper's noise, delay and ΔA on the analytic twin.
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{DMatrix, DVector};
 
+use super::finite;
 use super::report::{Citation, Headline, Reproduction, Verdict};
 use crate::design::Spec;
 use crate::error::{Error, Result};
@@ -43,10 +45,11 @@ use crate::sim::Trace;
 /// The paper, as far as the project's copy names it: the title only (no authors, venue or year
 /// are printed in it). `year` 0 stands for "not printed".
 pub const CITATION: Citation = Citation {
-    authors: "authors not printed in the project's copy",
-    title:
+    authors: Cow::Borrowed("authors not printed in the project's copy"),
+    title: Cow::Borrowed(
         "Fuzzy Control of Inverter Pendulum Robot via Perturbed Time-Delay Affine T-S Fuzzy Models",
-    venue: "conference paper (venue not printed in the project's copy)",
+    ),
+    venue: Cow::Borrowed("conference paper (venue not printed in the project's copy)"),
     year: 0,
     doi: None,
 };
@@ -161,6 +164,15 @@ impl Region {
             largest: r.largest,
             first_failure: r.first_failure,
             runs: r.runs,
+        }
+    }
+
+    /// The number [`Region::describe`] prints, rad: the largest converging θ₀, or the scan's end
+    /// `max` when it found no boundary.
+    pub fn value(&self, max: f64) -> f64 {
+        match self.first_failure {
+            Some(_) => self.largest,
+            None => max,
         }
     }
 
@@ -905,6 +917,9 @@ impl CartPendulumStudy {
             quantity: "ILMI iterations to a feasible point (text after eq. (21))".into(),
             paper: format!("{ILMI_ITERATIONS}"),
             sandbox: "not counted here".into(),
+            paper_value: Some(ILMI_ITERATIONS as f64),
+            sandbox_value: None,
+            unit: None,
             verdict: Verdict::NotComparable {
                 why: "the paper gives neither its starting gains nor its stopping rule, and the \
                       sandbox's own ILMI descent follows the rounding of the BLAS kernel (least γ \
@@ -923,6 +938,9 @@ impl CartPendulumStudy {
             quantity: "printed gains (eq. (22)) balance the sampled plant from θ₀ = 0.3 rad".into(),
             paper: "stable (Figs. 3–6)".into(),
             sandbox: format!("|θ(10 s)| = {p:.1e} rad (physics), {a:.1e} rad (analytic)"),
+            paper_value: None,
+            sandbox_value: finite(p),
+            unit: Some("rad".into()),
             verdict: if ok {
                 Verdict::Reproduced {
                     tolerance: "|θ(10 s)| < 1e-3 rad on both plants; the paper does not print its \
@@ -988,6 +1006,9 @@ impl CartPendulumStudy {
             quantity: format!("{q} {model}"),
             paper: claim.into(),
             sandbox: self.region_text(&r),
+            paper_value: None,
+            sandbox_value: finite(r.value(self.options.max)),
+            unit: Some("rad".into()),
             verdict: self.region_verdict(&r, why),
         })
         .collect();
@@ -1006,6 +1027,9 @@ impl CartPendulumStudy {
                 quantity: format!("{q} the printed T-S rule model (18)"),
                 paper: claim.into(),
                 sandbox: self.region_text(&r),
+                paper_value: None,
+                sandbox_value: finite(r.value(self.options.max)),
+                unit: Some("rad".into()),
                 verdict: match self.region_verdict(&r, &rules_why) {
                     Verdict::Reproduced { tolerance } => Verdict::Reproduced {
                         tolerance: format!("{tolerance}; {rules_why}"),
@@ -1028,6 +1052,9 @@ impl CartPendulumStudy {
             } else {
                 m.upright_mismatches.join("; ")
             },
+            paper_value: None,
+            sandbox_value: None,
+            unit: None,
             verdict: if m.upright_mismatches.is_empty() {
                 Verdict::Reproduced {
                     tolerance: "6e-4 per entry (four printed digits)".into(),
@@ -1042,6 +1069,9 @@ impl CartPendulumStudy {
             quantity: "off-equilibrium rules A₁, A₃, B₁, B₃, a₁, a₃ at ±88° (eq. (18))".into(),
             paper: "printed matrices".into(),
             sandbox: format!("{} entries beyond 6e-4", m.outer_mismatches.len()),
+            paper_value: None,
+            sandbox_value: Some(m.outer_mismatches.len() as f64),
+            unit: None,
             verdict: if m.outer_mismatches.is_empty() {
                 Verdict::Reproduced {
                     tolerance: "6e-4 per entry (four printed digits)".into(),
@@ -1071,6 +1101,10 @@ impl CartPendulumStudy {
                 Some(t) => format!("not certified: least slack t = {t:+.2e}, no γ certifies them"),
                 None => "certified".into(),
             },
+            // The sandbox certifies no γ: its number is the slack t, another quantity.
+            paper_value: Some(g_paper),
+            sandbox_value: None,
+            unit: None,
             verdict: match self.paper_slack {
                 Some(_) => Verdict::NotReproduced {
                     reason: "no common P, P_d across the rule pairs: each printed rule alone is \
@@ -1089,6 +1123,9 @@ impl CartPendulumStudy {
                 .into(),
             paper: format!("< γ² = {GAMMA_SQUARED}"),
             sandbox: format!("{:.4} (noise std 0.3)", self.paper_ratio_s),
+            paper_value: Some(GAMMA_SQUARED),
+            sandbox_value: finite(self.paper_ratio_s),
+            unit: None,
             verdict: if self.paper_ratio_s < GAMMA_SQUARED {
                 Verdict::Reproduced {
                     tolerance:
@@ -1118,6 +1155,10 @@ impl CartPendulumStudy {
                 .into(),
             paper: format!("stable, variance {NOISE_VARIANCE}"),
             sandbox: format!("|θ(60 s)| = {theta:.2} rad, peak force {peak:.1} N"),
+            // The paper's number is the noise's variance, not the quantity.
+            paper_value: None,
+            sandbox_value: finite(theta),
+            unit: Some("rad".into()),
             verdict: if falls {
                 Verdict::NotReproduced {
                     reason: "the pole falls: kicks of 0.2 rad rms every 0.1 s drive the force to \
@@ -1145,6 +1186,9 @@ impl CartPendulumStudy {
                 self.ilmi_gamma * self.ilmi_gamma,
                 self.ilmi_ratio_identity
             ),
+            paper_value: Some(GAMMA_SQUARED.sqrt()),
+            sandbox_value: finite(self.ilmi_gamma),
+            unit: None,
             verdict: Verdict::NotComparable {
                 why:
                     "the paper's S is a solver output (eq. (21)) that makes its bound as weak as S \

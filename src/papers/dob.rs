@@ -19,11 +19,13 @@
 //! `ts_plant`), and the same with the nominal LMIs and with d₂ switched off, to see what the
 //! tracking error is made of.
 
+use std::borrow::Cow;
 use std::path::PathBuf;
 
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 
+use super::finite;
 use super::report::{Citation, Headline, Reproduction, Verdict};
 use crate::error::{Error, Result};
 use crate::fuzzy::membership::Memberships;
@@ -35,11 +37,13 @@ use crate::synth::dob_pi::{theorem1, DobPiDesign, ExoRule, NormBounded, Theorem1
 /// The paper, as far as the project's copy and its DOI name it. `year` 0 stands for "not
 /// printed".
 pub const CITATION: Citation = Citation {
-    authors: "authors not printed in the project's copy",
-    title: "Anti-disturbance Control for T-S Fuzzy Models Using Fuzzy Disturbance Modeling",
-    venue: "Chapter 17 of a Springer proceedings volume",
+    authors: Cow::Borrowed("authors not printed in the project's copy"),
+    title: Cow::Borrowed(
+        "Anti-disturbance Control for T-S Fuzzy Models Using Fuzzy Disturbance Modeling",
+    ),
+    venue: Cow::Borrowed("Chapter 17 of a Springer proceedings volume"),
     year: 0,
-    doi: Some("10.1007/978-3-662-48365-7_17"),
+    doi: Some(Cow::Borrowed("10.1007/978-3-662-48365-7_17")),
 };
 
 /// The airplane's rule matrices A₀₁, A₀₂, A₀₃ (section 17.5).
@@ -505,6 +509,9 @@ impl DobStudy {
                 self.scan_feasible,
                 self.scan_tried
             ),
+            paper_value: None,
+            sandbox_value: finite(least_margin(&self.robust.controller_margins)),
+            unit: None,
             verdict: Verdict::Reproduced {
                 tolerance: "a certificate: every strict LMI re-checked negative definite at the \
                             solution by its eigenvalues; with every Ξ_aj ≺ 0 instead of their sum"
@@ -515,6 +522,10 @@ impl DobStudy {
             quantity: "gains K_b and L".into(),
             paper: "—".into(),
             sandbox: self.gains_text(),
+            // Matrices, not one number.
+            paper_value: None,
+            sandbox_value: None,
+            unit: None,
             verdict: Verdict::NotComparable {
                 why:
                     "the paper prints no gains, and they depend on μ, α, β, which it does not give"
@@ -525,6 +536,9 @@ impl DobStudy {
             quantity: "mean tracking error y − y_d over the last 10 s".into(),
             paper: "→ 0 (Theorem 1)".into(),
             sandbox: format!("{:+.2e}", r.mean_error),
+            paper_value: Some(0.0),
+            sandbox_value: finite(r.mean_error),
+            unit: None,
             verdict: if r.mean_error.abs() < bound {
                 Verdict::Reproduced {
                     tolerance: format!(
@@ -556,6 +570,9 @@ impl DobStudy {
                 .into(),
             paper: "→ 0".into(),
             sandbox: peak(r),
+            paper_value: Some(0.0),
+            sandbox_value: finite(r.peak_error),
+            unit: None,
             verdict: if r.peak_error < bound {
                 Verdict::Reproduced {
                     tolerance: format!("peak |e| < {bound:.0e} (1e-3 of y_d)"),
@@ -587,6 +604,9 @@ impl DobStudy {
                 "{:.4} (d₁ of amplitude about 4); y within ±0.5 of y_d from {:.2} s",
                 self.run.estimate_rms, self.run.settle_s
             ),
+            paper_value: None,
+            sandbox_value: finite(self.run.estimate_rms),
+            unit: None,
             verdict: Verdict::NotComparable {
                 why: "the paper's figures are not in its text and it prints no number for them"
                     .into(),

@@ -37,6 +37,11 @@ pub(crate) fn within(a: f64, paper: f64, rel: f64) -> bool {
     (a - paper).abs() <= rel * paper.abs()
 }
 
+/// `v` as a headline's number: None for a non-finite one (JSON has no NaN or infinity).
+pub(crate) fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
+}
+
 /// The signed relative difference of `a` against `paper`, in percent, e.g. "+4.1 %".
 pub(crate) fn percent_off(a: f64, paper: f64) -> String {
     format!("{:+.0} %", 100.0 * (a - paper) / paper)

@@ -16,10 +16,12 @@
 //! Fig. 11(a), where the bundled scenarios apply the 1 N·m load); T_s the last time before the
 //! window at which |e| is above 2 % of the step.
 
+use std::borrow::Cow;
 use std::fmt::Write as _;
 use std::sync::Arc;
 
 use super::controller_kind;
+use super::finite;
 use super::report::{Citation, Headline, Reproduction, Verdict};
 use crate::actuator::ipmsm::Ipmsm;
 use crate::error::{Error, Result};
@@ -49,11 +51,11 @@ pub struct DriveRow {
 
 /// The paper, as its first page gives it.
 pub const CITATION: Citation = Citation {
-    authors: "Azimi, V., Nekoui, M. A. and Fakharian, A.",
-    title: "Robust multi-objective H2/H∞ tracking control based on the Takagi–Sugeno fuzzy model for a class of nonlinear uncertain drive systems",
-    venue: "Proc. IMechE Part I: Journal of Systems and Control Engineering 226(8), 1107–1118",
+    authors: Cow::Borrowed("Azimi, V., Nekoui, M. A. and Fakharian, A."),
+    title: Cow::Borrowed("Robust multi-objective H2/H∞ tracking control based on the Takagi–Sugeno fuzzy model for a class of nonlinear uncertain drive systems"),
+    venue: Cow::Borrowed("Proc. IMechE Part I: Journal of Systems and Control Engineering 226(8), 1107–1118"),
     year: 2012,
-    doi: Some("10.1177/0959651812443925"),
+    doi: Some(Cow::Borrowed("10.1177/0959651812443925")),
 };
 
 /// The bundled scenarios of the comparison (paths from the repository root).
@@ -594,6 +596,9 @@ fn table2_number(quantity: String, paper: f64, ours: f64, unit: &str, at: &str) 
         quantity,
         paper: format!("{paper}{unit}"),
         sandbox: format!("{ours:.3}{unit} ({at})"),
+        paper_value: finite(paper),
+        sandbox_value: finite(ours),
+        unit: Some(unit.trim().to_string()),
         verdict,
     }
 }
@@ -619,6 +624,9 @@ fn table2_headlines(rows: &[DriveRow]) -> Vec<Headline> {
                 quantity: q("E_p-p"),
                 paper: format!("{}°", p.e_pp_deg),
                 sandbox: format!("{:.3}° ({at})", r.e_pp_deg),
+                paper_value: finite(p.e_pp_deg),
+                sandbox_value: finite(r.e_pp_deg),
+                unit: Some("°".into()),
                 verdict: Verdict::NotComparable {
                     why: format!(
                         "Table 2 is internally inconsistent here: E_p-p = {}° > 2·E_max = {}°, impossible for one error signal (max e − min e ≤ 2·max |e|); the text's notation suggests E_max is from the step load and E_p-p from the benchmark load of its Fig. 7, which is not modelled here",
@@ -653,6 +661,9 @@ fn table2_headlines(rows: &[DriveRow]) -> Vec<Headline> {
                 fl.settling_s / pdc.settling_s,
                 pdc.plant
             ),
+            paper_value: finite(pf.e_max_deg / pp.e_max_deg),
+            sandbox_value: finite(fl.e_max_deg / pdc.e_max_deg),
+            unit: None,
             verdict: if better {
                 Verdict::Reproduced {
                     tolerance: "the order of both E_max and T_s (ratio > 1)".into(),
@@ -682,6 +693,9 @@ fn robustness_headline(poles: &[(String, bool)], scales: &[f64]) -> Option<Headl
             "{} at R_s, B_m × {lo}…{hi}",
             if all { "all inside" } else { "some outside" }
         ),
+        paper_value: None,
+        sandbox_value: None,
+        unit: None,
         verdict: if all {
             Verdict::Reproduced {
                 tolerance: "every pole of every rule at every corner in Re s < −decay ∩ the sector".into(),
@@ -719,6 +733,9 @@ fn local_matrix_headlines(motor: &Ipmsm) -> Vec<Headline> {
                 quantity: format!("{} at the paper's corner", e.name),
                 paper: format!("{}", e.printed),
                 sandbox: format!("{v:.2}"),
+                paper_value: finite(e.printed),
+                sandbox_value: finite(v),
+                unit: None,
                 verdict,
             }
         })

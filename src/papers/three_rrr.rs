@@ -11,10 +11,11 @@
 //! section; and the smallest reciprocal condition number σ_min/σ_max of J_x (the differential
 //! kinematics ẋ = J_x q̇) along the scenario's ellipse, and where on it that minimum lies.
 
+use std::borrow::Cow;
 use std::fmt::Write as _;
 
 use super::report::{Citation, Headline, Reproduction, Verdict};
-use super::{controller_kind, within};
+use super::{controller_kind, finite, within};
 use crate::error::{Error, Result};
 use crate::models::three_rrr::ThreeRrr;
 use crate::runner::run_recording_to;
@@ -36,11 +37,11 @@ pub struct TrackingRow {
 
 /// The paper, as its first page gives it.
 pub const CITATION: Citation = Citation {
-    authors: "Salas, F. G., Orrante-Sakanassi, J., Juarez-del-Toro, R. and Parada, R. P.",
-    title: "A stable proportional–proportional integral tracking controller with self-organizing fuzzy-tuned gains for parallel robots",
-    venue: "International Journal of Advanced Robotic Systems, January–February 2019, 1–16",
+    authors: Cow::Borrowed("Salas, F. G., Orrante-Sakanassi, J., Juarez-del-Toro, R. and Parada, R. P."),
+    title: Cow::Borrowed("A stable proportional–proportional integral tracking controller with self-organizing fuzzy-tuned gains for parallel robots"),
+    venue: Cow::Borrowed("International Journal of Advanced Robotic Systems, January–February 2019, 1–16"),
     year: 2019,
-    doi: Some("10.1177/1729881418819956"),
+    doi: Some(Cow::Borrowed("10.1177/1729881418819956")),
 };
 
 /// The bundled scenarios of the comparison (paths from the repository root).
@@ -406,6 +407,9 @@ fn peak_headlines(rows: &[TrackingRow], window_start_s: f64) -> Vec<Headline> {
                 joints_text(r, 1),
                 r.plant
             ),
+            paper_value: finite(p.peaks_rad[0]),
+            sandbox_value: r.joints.first().and_then(|j| finite(j[1])),
+            unit: Some("rad".into()),
             verdict,
         });
     }
@@ -436,6 +440,9 @@ fn peak_headlines(rows: &[TrackingRow], window_start_s: f64) -> Vec<Headline> {
             quantity: "ranking of the controllers by their largest joint peak".into(),
             paper: theirs.clone(),
             sandbox: format!("{ours} (from {window_start_s} s)"),
+            paper_value: None,
+            sandbox_value: None,
+            unit: None,
             verdict: if ours == theirs {
                 Verdict::Reproduced {
                     tolerance: "the same order".into(),
@@ -461,6 +468,12 @@ fn l2_headline(rows: &[TrackingRow], window_start_s: f64) -> Option<Headline> {
             .map(|(p, r)| format!("{} {} rad", p.label, joints_text(r, 2)))
             .collect::<Vec<_>>()
             .join("; "),
+        paper_value: None,
+        sandbox_value: picked
+            .first()
+            .and_then(|(_, r)| r.joints.first())
+            .and_then(|j| finite(j[2])),
+        unit: Some("rad".into()),
         verdict: Verdict::NotComparable {
             why: "Table 6's values are missing from the paper's text".into(),
         },
@@ -485,6 +498,9 @@ fn condition_headline(c: &ConditionMinimum) -> Headline {
             "{:.4} at t = {:.3} s (ωt = {:.1}°)",
             c.value, c.t_s, c.phase_deg
         ),
+        paper_value: Some(PAPER_MIN_RECIPROCAL_CONDITION),
+        sandbox_value: finite(c.value),
+        unit: None,
         verdict,
     }
 }

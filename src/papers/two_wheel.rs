@@ -10,11 +10,13 @@
 //! for the paper's W and R (eq. (18)) beside the gain it prints, with the closed-loop eigenvalues
 //! of both on the scenario's model and on the paper's own model (eq. (11), printed parameters).
 
+use std::borrow::Cow;
 use std::fmt::Write as _;
 
 use nalgebra::{DMatrix, DVector};
 
 use super::controller_kind;
+use super::finite;
 use super::report::{Citation, Headline, Reproduction, Verdict};
 use crate::error::{Error, Result};
 use crate::metrics::rms_indices;
@@ -26,9 +28,9 @@ use crate::scenario::Scenario;
 
 /// The paper, as its first page gives it.
 pub const CITATION: Citation = Citation {
-    authors: "Farooqui, U. A. and Tiwari, C. M.",
-    title: "A dynamical model of a mobile inverted pendulum with linear and non linear controllers with time difference",
-    venue: "Vol. 71 No. 4, pp. 1044–1062, published 19 August 2022 (the text names no journal)",
+    authors: Cow::Borrowed("Farooqui, U. A. and Tiwari, C. M."),
+    title: Cow::Borrowed("A dynamical model of a mobile inverted pendulum with linear and non linear controllers with time difference"),
+    venue: Cow::Borrowed("Vol. 71 No. 4, pp. 1044–1062, published 19 August 2022 (the text names no journal)"),
     year: 2022,
     doi: None,
 };
@@ -495,6 +497,9 @@ fn index_headlines(rows: &[Row], opts: &StudyOptions) -> Vec<Headline> {
             quantity: format!("εe of the {} (Table 3)", p.label),
             paper: format!("{} (no unit printed; degrees by its size)", p.eps_e),
             sandbox: format!("{:.3}° ({}, {at})", r.eps_e.to_degrees(), opts.state),
+            paper_value: finite(p.eps_e),
+            sandbox_value: finite(r.eps_e.to_degrees()),
+            unit: Some("°".into()),
             verdict: Verdict::NotComparable {
                 why: "the paper's value is the average of 11 runs on the real robot; it gives neither their initial tilt, nor their length, nor the disturbances, and the sandbox runs one simulated run from its scenario's initial state".into(),
             },
@@ -503,6 +508,9 @@ fn index_headlines(rows: &[Row], opts: &StudyOptions) -> Vec<Headline> {
             quantity: format!("εu of the {} (Table 3)", p.label),
             paper: format!("{} % of the motor command", p.eps_u_percent),
             sandbox: format!("{:.2} % of the torque bound ({at})", r.eps_u_percent),
+            paper_value: finite(p.eps_u_percent),
+            sandbox_value: finite(r.eps_u_percent),
+            unit: Some("%".into()),
             verdict: Verdict::NotComparable {
                 why: "the paper's percentage is of a motor command whose full scale it does not give; the sandbox's is of the model's torque bound".into(),
             },
@@ -544,6 +552,9 @@ fn ranking(
         quantity: format!("ranking of the controllers by {index} (Table 3)"),
         paper: theirs,
         sandbox: format!("{ours} ({at})"),
+        paper_value: None,
+        sandbox_value: None,
+        unit: None,
         verdict,
     }
 }
@@ -585,6 +596,10 @@ fn region_headline(rows: &[Row], opts: &StudyOptions) -> Headline {
         quantity,
         paper,
         sandbox,
+        // The first controller's region, in the unit of the state (rad for the tilt).
+        paper_value: None,
+        sandbox_value: picked.first().and_then(|(_, r)| finite(r.region)),
+        unit: None,
         verdict,
     }
 }
@@ -632,6 +647,14 @@ fn lqr_headline(paper_model: &LqrComparison, scenario: Option<&LqrComparison>) -
         quantity: "LQR gain for W = diag(1, 190, 1, 0.7), R = 0.1 (eq. (18)), magnitudes".into(),
         paper: format!("K = [{}]", k(&paper_model.paper)),
         sandbox: format!("K = [{}] on {}", k(&paper_model.ours), paper_model.model),
+        // K_x, the first entry.
+        paper_value: paper_model
+            .paper
+            .iter()
+            .next()
+            .and_then(|v| finite(v.abs())),
+        sandbox_value: paper_model.ours.iter().next().and_then(|v| finite(v.abs())),
+        unit: None,
         verdict,
     }
 }
@@ -662,6 +685,9 @@ fn ratio_table_headlines() -> Vec<Headline> {
             quantity: format!("{} ({} of PID and LQR over the fuzzy PD's) from Table 3", t.table, t.index),
             paper: format!("{}, {}; least: {named}", t.pid_over_fuzzy, t.lqr_over_fuzzy),
             sandbox: format!("{:.4}, {:.4}; least: {} (recomputed from Table 3)", ratios.0, ratios.1, least.label),
+            paper_value: finite(t.pid_over_fuzzy),
+            sandbox_value: finite(ratios.0),
+            unit: None,
             verdict: if agree && least.controller == t.least {
                 Verdict::Reproduced {
                     tolerance: "to the printed four decimals".into(),
