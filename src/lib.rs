@@ -29,6 +29,7 @@ pub mod scenario;
 pub mod sensing;
 pub mod sim;
 pub mod sweep;
+pub mod table;
 /// Controller synthesis (the `loopsim-synth` crate of this workspace).
 pub use loopsim_synth as synth;
 pub mod tomlfile;

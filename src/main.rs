@@ -257,6 +257,10 @@ struct PaperOptions {
     /// citation, body, table and verdicts) as PREFIX.json.
     #[arg(long, value_name = "PREFIX")]
     out: Option<PathBuf>,
+    /// What to print: the report as text (markdown), or the reproduction as one JSON document
+    /// (nothing else on stdout; with --out, the written files are listed on stderr).
+    #[arg(long, default_value = "text", value_parser = ["text", "json"])]
+    format: String,
 }
 
 /// Exits with a usage error (exit 2) for a command-line option that does not fit.
@@ -285,7 +289,7 @@ impl PaperOptions {
                 "{flag} does not apply to `loopsim {}` (it takes {})",
                 paper.command(),
                 if allowed.is_empty() {
-                    "no options but --out".to_string()
+                    "no options but --out and --format".to_string()
                 } else {
                     allowed.join(", ")
                 }
@@ -326,14 +330,27 @@ impl PaperOptions {
 }
 
 /// Writes a report as PREFIX.md, its table as PREFIX.csv and the whole reproduction as
-/// PREFIX.json, and says where.
-fn write_tables(prefix: &std::path::Path, md: &str, csv: &str, json: &str) -> loopsim::Result<()> {
-    for (ext, text) in [(".md", md), (".csv", csv), (".json", json)] {
+/// PREFIX.json, and says where: on stdout, or on stderr when stdout holds the JSON document.
+fn write_tables(
+    prefix: &std::path::Path,
+    report: &loopsim::papers::Reproduction,
+    json_on_stdout: bool,
+) -> loopsim::Result<()> {
+    let files = [
+        (".md", report.to_markdown()),
+        (".csv", report.table.to_csv()),
+        (".json", report.to_json()),
+    ];
+    for (ext, text) in files {
         let mut p = prefix.to_path_buf().into_os_string();
         p.push(ext);
         let path = PathBuf::from(p);
         std::fs::write(&path, text).map_err(|e| loopsim::Error::io("cannot write", &path, e))?;
-        println!("written    {}", path.display());
+        if json_on_stdout {
+            eprintln!("written    {}", path.display());
+        } else {
+            println!("written    {}", path.display());
+        }
     }
     Ok(())
 }
@@ -444,10 +461,14 @@ fn cmd_reproduce(paper: Paper, o: &PaperOptions) -> loopsim::Result<ExitCode> {
             dob::reproduce(&dob::Options::default())?
         }
     };
-    let md = report.to_markdown();
-    print!("{md}");
+    let json = o.format == "json";
+    if json {
+        println!("{}", report.to_json());
+    } else {
+        print!("{}", report.to_markdown());
+    }
     if let Some(prefix) = &o.out {
-        write_tables(prefix, &md, &report.csv, &report.to_json())?;
+        write_tables(prefix, &report, json)?;
     }
     Ok(ExitCode::SUCCESS)
 }

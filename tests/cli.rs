@@ -436,3 +436,55 @@ fn tracking_and_drive_tables_are_printed_and_written() {
     let csv = std::fs::read_to_string(dir.path().join("d.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 2, "{csv}");
 }
+
+/// `loopsim reproduce dob --format json` prints one JSON document and nothing else (the files of
+/// --out are listed on stderr); it is the reproduction the text run prints: the same verdicts
+/// and headline texts, and PREFIX.json holds the same document.
+#[test]
+fn reproduce_format_json_prints_one_document() {
+    let dir = tempfile::tempdir().unwrap();
+    let prefix = dir.path().join("d");
+    let o = loopsim(
+        &[
+            "reproduce",
+            "dob",
+            "--format",
+            "json",
+            "--out",
+            prefix.to_str().unwrap(),
+        ],
+        &common::repo(),
+    );
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert!(
+        stderr.contains("written") && stderr.contains("d.json"),
+        "{stderr}"
+    );
+    let file = std::fs::read_to_string(dir.path().join("d.json")).unwrap();
+    assert_eq!(file.trim_end(), stdout.trim_end());
+    let o = loopsim(&["reproduce", "dob"], &common::repo());
+    let (md, stderr) = text(&o);
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        md.contains(v["citation"]["title"].as_str().unwrap()),
+        "{md}"
+    );
+    let headlines = v["headlines"].as_array().unwrap();
+    assert_eq!(headlines.len(), 5, "{stdout}");
+    for h in headlines {
+        let line = format!("- {}: ", h["quantity"].as_str().unwrap());
+        let shown = format!(
+            "sandbox {}, paper {} (",
+            h["sandbox"].as_str().unwrap(),
+            h["paper"].as_str().unwrap()
+        );
+        assert!(
+            md.lines()
+                .any(|l| l.starts_with(&line) && l.contains(&shown)),
+            "{shown} not in: {md}"
+        );
+    }
+    assert_eq!(v["table"]["columns"][1]["unit"], "s");
+}

@@ -35,7 +35,7 @@ fn the_report_carries_the_citation_and_one_verdict_per_headline() {
     // Twelve published numbers or claims: balance, four regions, two model checks, Theorem 1,
     // the measured ratio, unit variance, the own γ, the ILMI's iteration count.
     assert_eq!(report.headlines.len(), 12);
-    common::assert_no_internal_labels(&[&text, &report.csv]);
+    common::assert_no_internal_labels(&[&text, &report.table.to_csv(), &report.to_json()]);
 }
 
 /// The finite-tilt statement with the measured tilts. Brackets: the region scans bisect to
@@ -141,7 +141,7 @@ fn the_papers_gamma_beside_what_the_sandbox_certifies_and_measures() {
 /// failure (empty when none).
 #[test]
 fn the_csv_has_one_row_per_measure() {
-    let csv = study().report().csv;
+    let csv = study().report().table.to_csv();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("quantity,gains,model,value,unit"));
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();

@@ -7,7 +7,7 @@ mod common;
 use std::sync::OnceLock;
 
 use loopsim::papers::dob::{self, DobStudy, Options, CITATION};
-use loopsim::papers::Verdict;
+use loopsim::papers::{Reproduction, Verdict};
 
 fn study() -> &'static DobStudy {
     static STUDY: OnceLock<DobStudy> = OnceLock::new();
@@ -44,7 +44,7 @@ fn the_report_carries_the_citation_and_one_verdict_per_headline() {
         })
         .collect();
     assert_eq!(kinds, "rcrnc");
-    common::assert_no_internal_labels(&[&text, &report.csv]);
+    common::assert_no_internal_labels(&[&text, &report.table.to_csv(), &report.to_json()]);
 }
 
 /// Theorem 1 on the printed data: feasible with the sandbox's μ = 10, α = β = 1 (every strict
@@ -106,7 +106,7 @@ fn the_run_tracks_with_a_bounded_ripple_and_its_parts_are_measured() {
 /// The CSV: a header and one row of five fields per run.
 #[test]
 fn the_csv_has_one_row_per_run() {
-    let csv = study().report().csv;
+    let csv = study().report().table.to_csv();
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
@@ -117,4 +117,113 @@ fn the_csv_has_one_row_per_run() {
     assert!(rows
         .iter()
         .all(|r| r.len() == 5 && r[1].parse::<f64>().is_ok()));
+}
+
+/// The numbers printed in `s` (e.g. "7.8e-2", "-2.20e-4", "0.0114", "10"), each with half a unit
+/// of its last printed digit: how far the f64 it was printed from can lie.
+fn printed_numbers(s: &str) -> Vec<(f64, f64)> {
+    let c: Vec<char> = s.chars().collect();
+    let digits_from = |mut j: usize| {
+        while j < c.len() && c[j].is_ascii_digit() {
+            j += 1;
+        }
+        j
+    };
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < c.len() {
+        if !c[i].is_ascii_digit() {
+            i += 1;
+            continue;
+        }
+        let start = if i > 0 && matches!(c[i - 1], '-' | '+') {
+            i - 1
+        } else {
+            i
+        };
+        let mut j = digits_from(i);
+        let mut decimals = 0;
+        if j + 1 < c.len() && c[j] == '.' && c[j + 1].is_ascii_digit() {
+            let end = digits_from(j + 1);
+            decimals = end - j - 1;
+            j = end;
+        }
+        let mut exponent = 0;
+        let signed = j + 2 < c.len() && matches!(c[j + 1], '-' | '+') && c[j + 2].is_ascii_digit();
+        if j + 1 < c.len() && c[j] == 'e' && (c[j + 1].is_ascii_digit() || signed) {
+            let end = digits_from(j + if signed { 2 } else { 1 });
+            exponent = c[j + 1..end]
+                .iter()
+                .collect::<String>()
+                .parse::<i32>()
+                .unwrap();
+            j = end;
+        }
+        let value: f64 = c[start..j].iter().collect::<String>().parse().unwrap();
+        out.push((value, 0.5 * 10f64.powi(exponent - decimals as i32)));
+        i = j;
+    }
+    out
+}
+
+/// The reproduction as JSON (what `loopsim reproduce dob --format json` prints; this is the
+/// fastest reproduction, about 2 s): it parses with serde_json, each headline number is one of
+/// the numbers its verdict line prints (to that number's printed digits), and the file reads back
+/// through `Reproduction::from_json_file` as the same reproduction. A file that is not one is an
+/// error located in it.
+#[test]
+fn the_json_carries_the_verdict_lines_numbers_and_reads_back() {
+    let report = study().report();
+    let json = report.to_json();
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let text = report.to_markdown();
+    let lines = common::verdict_lines(&text);
+    let headlines = v["headlines"].as_array().unwrap();
+    assert_eq!(headlines.len(), lines.len());
+    let mut checked = 0;
+    for (h, line) in headlines.iter().zip(&lines) {
+        let (sandbox, paper) = (h["sandbox"].as_str().unwrap(), h["paper"].as_str().unwrap());
+        assert!(
+            line.contains(&format!("sandbox {sandbox}, paper {paper} (")),
+            "{line}"
+        );
+        for (value, shown) in [(&h["sandbox_value"], sandbox), (&h["paper_value"], paper)] {
+            let Some(x) = value.as_f64() else {
+                assert!(value.is_null(), "{h}");
+                continue;
+            };
+            // Within half a unit of the last printed digit, plus rounding of the parse itself.
+            let printed = printed_numbers(shown);
+            assert!(
+                printed
+                    .iter()
+                    .any(|(p, half)| (x - p).abs() <= half * (1.0 + 1e-9)),
+                "{x} is none of {printed:?} in `{shown}`"
+            );
+            checked += 1;
+        }
+    }
+    // Four sandbox numbers (LMI margin, mean error, peak error, estimate RMS) and the paper's
+    // two "→ 0"; the gains (matrices) and the paper's words carry none.
+    assert_eq!(checked, 6, "{json}");
+    assert_eq!(v["table"]["rows"].as_array().unwrap().len(), 6);
+    assert_eq!(
+        v["table"]["rows"][0][3].as_f64(),
+        Some(study().run.peak_error),
+        "the table's JSON number is the f64"
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("dob.json");
+    std::fs::write(&path, &json).unwrap();
+    let back = Reproduction::from_json_file(&path).unwrap();
+    assert_eq!(back, report);
+    assert_eq!(back.to_json(), json);
+
+    std::fs::write(&path, "{\n  \"citation\": 3\n}\n").unwrap();
+    let e = Reproduction::from_json_file(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("dob.json:2:") && e.contains("not a reproduction"),
+        "{e}"
+    );
 }

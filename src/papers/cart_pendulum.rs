@@ -41,6 +41,7 @@ use crate::region::{convergence_region, RegionResult};
 use crate::runner::{run_recording_to, RunReport};
 use crate::scenario::Scenario;
 use crate::sim::Trace;
+use crate::table::{Column, NumberFormat, Table};
 
 /// The paper, as far as the project's copy names it: the title only (no authors, venue or year
 /// are printed in it). `year` 0 stands for "not printed".
@@ -712,7 +713,7 @@ impl CartPendulumStudy {
         Reproduction {
             citation: CITATION,
             markdown: self.markdown(),
-            csv: self.csv(),
+            table: self.table(),
             headlines: self.headlines(),
         }
     }
@@ -827,82 +828,104 @@ impl CartPendulumStudy {
         rows
     }
 
-    fn csv(&self) -> String {
-        let mut s = String::from("quantity,gains,model,value,unit\n");
+    /// The measured table: one row per measure, keyed by quantity, gains and model.
+    fn table(&self) -> Table {
+        let mut t = Table::new(
+            "cart-pendulum: measured values",
+            vec![
+                Column::text("quantity"),
+                Column::text("gains"),
+                Column::text("model"),
+                Column::number("value", None, NumberFormat::Shortest),
+                Column::text("unit"),
+            ],
+        );
         for ((_, gains), (_, model), r) in self.region_rows() {
-            // An empty first failure: none up to the scan's limit (the region is ≥ max).
-            let failure = r.first_failure.map_or(String::new(), |f| f.to_string());
-            s.push_str(&format!(
-                "region_theta0,{gains},{model},{},rad\n",
-                r.largest
-            ));
-            s.push_str(&format!(
-                "region_first_failure,{gains},{model},{failure},rad\n"
-            ));
+            t.push(vec![
+                "region_theta0".into(),
+                gains.into(),
+                model.into(),
+                r.largest.into(),
+                "rad".into(),
+            ]);
+            // A missing first failure: none up to the scan's limit (the region is ≥ max).
+            t.push(vec![
+                "region_first_failure".into(),
+                gains.into(),
+                model.into(),
+                r.first_failure.into(),
+                "rad".into(),
+            ]);
         }
         let rows = [
             (
                 "final_abs_theta",
                 "printed",
                 "physics",
-                self.final_tilt.0,
+                Some(self.final_tilt.0),
                 "rad",
             ),
             (
                 "final_abs_theta",
                 "printed",
                 "analytic",
-                self.final_tilt.1,
+                Some(self.final_tilt.1),
                 "rad",
             ),
             (
                 "theorem1_slack",
                 "printed",
                 "printed_rules",
-                self.paper_slack.unwrap_or(f64::NAN),
+                self.paper_slack,
                 "1",
             ),
-            ("certified_gamma", "ilmi", "own_rules", self.ilmi_gamma, "1"),
+            (
+                "certified_gamma",
+                "ilmi",
+                "own_rules",
+                Some(self.ilmi_gamma),
+                "1",
+            ),
             (
                 "ratio_xSx_vv_printed_S",
                 "printed",
                 "analytic",
-                self.paper_ratio_s,
+                Some(self.paper_ratio_s),
                 "1",
             ),
             (
                 "ratio_xx_vv",
                 "printed",
                 "analytic",
-                self.paper_ratio_identity,
+                Some(self.paper_ratio_identity),
                 "1",
             ),
             (
                 "ratio_xx_vv",
                 "ilmi",
                 "analytic",
-                self.ilmi_ratio_identity,
+                Some(self.ilmi_ratio_identity),
                 "1",
             ),
             (
                 "unit_variance_final_abs_theta",
                 "printed",
                 "analytic",
-                self.unit_variance.0,
+                Some(self.unit_variance.0),
                 "rad",
             ),
             (
                 "unit_variance_peak_force",
                 "printed",
                 "analytic",
-                self.unit_variance.1,
+                Some(self.unit_variance.1),
                 "N",
             ),
         ];
         for (q, g, m, v, u) in rows {
-            s.push_str(&format!("{q},{g},{m},{v},{u}\n"));
+            t.push(vec![q.into(), g.into(), m.into(), v.into(), u.into()]);
         }
-        s
+        t
     }
 }
 

@@ -33,6 +33,7 @@ use crate::runner::run_recording_to;
 use crate::scenario::Scenario;
 use crate::sim::Trace;
 use crate::synth::dob_pi::{theorem1, DobPiDesign, ExoRule, NormBounded, Theorem1Scalars, TsRule};
+use crate::table::{Column, NumberFormat, Table};
 
 /// The paper, as far as the project's copy and its DOI name it. `year` 0 stands for "not
 /// printed".
@@ -408,7 +409,7 @@ impl DobStudy {
         Reproduction {
             citation: CITATION,
             markdown: self.markdown(),
-            csv: self.csv(),
+            table: self.table(),
             headlines: self.headlines(),
         }
     }
@@ -453,7 +454,7 @@ impl DobStudy {
         out.push_str(
             "Tracking of y_d = 5 from the printed initial states (20 s at 1 ms; errors e = y − y_d \
              over the last 10 s, the estimate over the last 5 s):\n\n\
-             | run | last |e| > 0.5 (s) | mean e | peak |e| | RMS d̂₁ − d₁ |\n|---|---|---|---|---|\n",
+             | run | last \\|e\\| > 0.5 (s) | mean e | peak \\|e\\| | RMS d̂₁ − d₁ |\n|---|---|---|---|---|\n",
         );
         out.push_str(&row("Theorem 1 with its robust terms", &self.run));
         out.push_str(&row("nominal LMIs", &self.run_nominal));
@@ -473,9 +474,21 @@ impl DobStudy {
         out
     }
 
-    fn csv(&self) -> String {
-        let mut s = String::from("run,settle_s,mean_error,peak_error,estimate_rms\n");
-        for (name, t) in [
+    /// The measured table: one row per tracking run.
+    fn table(&self) -> Table {
+        let number =
+            |name: &str, unit: Option<&str>| Column::number(name, unit, NumberFormat::Shortest);
+        let mut t = Table::new(
+            "disturbance-observer PI: tracking of y_d = 5 per run",
+            vec![
+                Column::text("run"),
+                number("settle_s", Some("s")),
+                number("mean_error", None),
+                number("peak_error", None),
+                number("estimate_rms", None),
+            ],
+        );
+        for (name, run) in [
             ("robust", &self.run),
             ("nominal", &self.run_nominal),
             ("robust_without_d2", &self.run_without_d2),
@@ -486,12 +499,15 @@ impl DobStudy {
                 &self.run_without_both_fine,
             ),
         ] {
-            s.push_str(&format!(
-                "{name},{},{},{},{}\n",
-                t.settle_s, t.mean_error, t.peak_error, t.estimate_rms
-            ));
+            t.push(vec![
+                name.into(),
+                run.settle_s.into(),
+                run.mean_error.into(),
+                run.peak_error.into(),
+                run.estimate_rms.into(),
+            ]);
         }
-        s
+        t
     }
 
     /// One headline per published claim, with its verdict.

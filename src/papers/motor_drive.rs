@@ -33,6 +33,7 @@ use crate::scenario::Setup;
 use crate::scenario::{ControllerSection, Scenario};
 use crate::sim::Trace;
 use crate::synth::regions::Region;
+use crate::table::{Column, NumberFormat, Table};
 
 /// One row: a scenario on one plant at one parameter corner.
 #[derive(Clone, Debug, PartialEq)]
@@ -387,35 +388,44 @@ pub fn markdown(rows: &[DriveRow]) -> String {
     s
 }
 
-/// The rows as CSV, the paper's Table 2 beside each.
-pub fn csv(rows: &[DriveRow]) -> String {
-    let mut s = String::from(
-        "scenario,controller,plant,rs_scale,bm_scale,e_max_deg,e_pp_deg,settling_s,peak_current_a,paper_e_max_deg,paper_e_pp_deg,paper_settling_s\n",
+/// The rows as a table, the paper's Table 2 beside each.
+pub fn table(rows: &[DriveRow]) -> Table {
+    use NumberFormat::{Fixed, Shortest};
+    let mut t = Table::new(
+        "motor drive: load rejection per run",
+        vec![
+            Column::text("scenario"),
+            Column::text("controller"),
+            Column::text("plant"),
+            Column::number("rs_scale", None, Shortest),
+            Column::number("bm_scale", None, Shortest),
+            Column::number("e_max_deg", Some("°"), Fixed(6)),
+            Column::number("e_pp_deg", Some("°"), Fixed(6)),
+            Column::number("settling_s", Some("s"), Fixed(6)),
+            Column::number("peak_current_a", Some("A"), Fixed(4)),
+            Column::number("paper_e_max_deg", Some("°"), Shortest),
+            Column::number("paper_e_pp_deg", Some("°"), Shortest),
+            Column::number("paper_settling_s", Some("s"), Shortest),
+        ],
     );
     for r in rows {
-        let (a, b, c) =
-            table2(&r.controller).map_or((String::new(), String::new(), String::new()), |p| {
-                (
-                    p.e_max_deg.to_string(),
-                    p.e_pp_deg.to_string(),
-                    p.settling_s.to_string(),
-                )
-            });
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{:.6},{:.6},{:.6},{:.4},{a},{b},{c}",
-            r.scenario,
-            r.controller,
-            r.plant,
-            r.rs_scale,
-            r.bm_scale,
-            r.e_max_deg,
-            r.e_pp_deg,
-            r.settling_s,
-            r.peak_current_a
-        );
+        let paper = table2(&r.controller);
+        t.push(vec![
+            r.scenario.as_str().into(),
+            r.controller.as_str().into(),
+            r.plant.into(),
+            r.rs_scale.into(),
+            r.bm_scale.into(),
+            r.e_max_deg.into(),
+            r.e_pp_deg.into(),
+            r.settling_s.into(),
+            r.peak_current_a.into(),
+            paper.map(|p| p.e_max_deg).into(),
+            paper.map(|p| p.e_pp_deg).into(),
+            paper.map(|p| p.settling_s).into(),
+        ]);
     }
-    s
+    t
 }
 
 /// For a `drive_pdc` scenario and its built setup: the closed-loop poles of every rule with its
@@ -546,7 +556,7 @@ pub fn reproduce(scenarios: &[Scenario], scales: &[f64], window: Window) -> Resu
     Ok(Reproduction {
         citation: CITATION,
         markdown: body,
-        csv: csv(&study.rows),
+        table: table(&study.rows),
         headlines,
     })
 }

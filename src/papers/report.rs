@@ -10,6 +10,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Location, Result};
+use crate::table::Table;
 
 /// A published paper, as a reference list would give it. The texts are borrowed in the papers'
 /// constants and owned when read back from JSON.
@@ -98,8 +99,8 @@ pub struct Reproduction {
     pub citation: Citation,
     /// The report body (markdown), without the verdicts.
     pub markdown: String,
-    /// The measured table (CSV, one header line).
-    pub csv: String,
+    /// The measured table (PREFIX.csv is its CSV form).
+    pub table: Table,
     pub headlines: Vec<Headline>,
 }
 
@@ -153,7 +154,7 @@ mod tests {
                 doi: Some("10.0/x".into()),
             },
             markdown: "body".into(),
-            csv: String::new(),
+            table: Table::default(),
             headlines: vec![Headline {
                 quantity: "region".into(),
                 paper: "0.5 rad".into(),

@@ -21,6 +21,7 @@ use crate::models::three_rrr::ThreeRrr;
 use crate::runner::run_recording_to;
 use crate::scenario::{ControllerSection, Scenario};
 use crate::sim::Trace;
+use crate::table::{Column, NumberFormat, Table};
 
 /// One row: a scenario on one plant; per joint (peak over the run, peak over the window, L2 over
 /// the window, peak |τ|).
@@ -217,29 +218,42 @@ pub fn markdown(rows: &[TrackingRow], window_start_s: f64) -> String {
     s
 }
 
-pub fn csv(rows: &[TrackingRow]) -> String {
-    let mut s = String::from("scenario,controller,plant,joint,peak_rad,window_peak_rad,window_l2_rad,peak_torque_n_m,closure_drift_m,paper_peak_rad\n");
+/// The rows as a table, one row per joint, the paper's peak beside each.
+pub fn table(rows: &[TrackingRow]) -> Table {
+    use NumberFormat::{Exp, Fixed, Shortest};
+    let mut t = Table::new(
+        "3-RRR: tracking errors per run and joint",
+        vec![
+            Column::text("scenario"),
+            Column::text("controller"),
+            Column::text("plant"),
+            Column::number("joint", None, Shortest),
+            Column::number("peak_rad", Some("rad"), Exp(6)),
+            Column::number("window_peak_rad", Some("rad"), Exp(6)),
+            Column::number("window_l2_rad", Some("rad"), Exp(6)),
+            Column::number("peak_torque_n_m", Some("N·m"), Fixed(4)),
+            Column::number("closure_drift_m", Some("m"), Exp(3)),
+            Column::number("paper_peak_rad", Some("rad"), Shortest),
+        ],
+    );
     for r in rows {
         for (j, v) in r.joints.iter().enumerate() {
-            let paper =
-                paper_peaks(&r.controller).map_or(String::new(), |p| p[j.min(2)].to_string());
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{:.6e},{:.6e},{:.6e},{:.4},{},{paper}",
-                r.scenario,
-                r.controller,
-                r.plant,
-                j + 1,
-                v[0],
-                v[1],
-                v[2],
-                v[3],
-                r.closure_drift_m
-                    .map_or(String::new(), |d| format!("{d:.3e}"))
-            );
+            let paper = paper_peaks(&r.controller).map(|p| p[j.min(2)]);
+            t.push(vec![
+                r.scenario.as_str().into(),
+                r.controller.as_str().into(),
+                r.plant.into(),
+                ((j + 1) as f64).into(),
+                v[0].into(),
+                v[1].into(),
+                v[2].into(),
+                v[3].into(),
+                r.closure_drift_m.into(),
+                paper.into(),
+            ]);
         }
     }
-    s
+    t
 }
 
 /// Where along the ellipse J_x is closest to singular.
@@ -341,7 +355,7 @@ pub fn reproduce(scenarios: &[Scenario], window_start_s: f64) -> Result<Reproduc
     Ok(Reproduction {
         citation: CITATION,
         markdown: body,
-        csv: csv(&rows),
+        table: table(&rows),
         headlines,
     })
 }

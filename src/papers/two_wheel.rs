@@ -25,6 +25,7 @@ use crate::models::Model;
 use crate::region::convergence_region;
 use crate::runner::run_recording_to;
 use crate::scenario::Scenario;
+use crate::table::{Column, NumberFormat, Table};
 
 /// The paper, as its first page gives it.
 pub const CITATION: Citation = Citation {
@@ -273,30 +274,42 @@ pub fn markdown(rows: &[Row], state: &str) -> String {
     s
 }
 
-/// The rows as CSV. The paper's εu is written to two decimals, as in earlier releases of this
-/// table (Table 3 prints four).
-pub fn csv(rows: &[Row]) -> String {
-    let mut s = String::from(
-        "scenario,controller,delay_s,plant,eps_e,eps_u,eps_u_percent,region,paper_eps_e,paper_eps_u_percent\n",
+/// The rows as a table, the paper's Table 3 beside each. The paper's εu is written to two
+/// decimals, as in earlier releases of this table (Table 3 prints four).
+pub fn table(rows: &[Row]) -> Table {
+    let shortest =
+        |name: &str, unit: Option<&str>| Column::number(name, unit, NumberFormat::Shortest);
+    let mut t = Table::new(
+        "two-wheel: RMS indices and convergence region per run",
+        vec![
+            Column::text("scenario"),
+            Column::text("controller"),
+            shortest("delay_s", Some("s")),
+            Column::text("plant"),
+            shortest("eps_e", None),
+            shortest("eps_u", None),
+            shortest("eps_u_percent", Some("%")),
+            shortest("region", None),
+            shortest("paper_eps_e", None),
+            Column::number("paper_eps_u_percent", Some("%"), NumberFormat::Fixed(2)),
+        ],
     );
     for r in rows {
-        let (pe, pu) = table3(&r.controller).map_or((String::new(), String::new()), |p| {
-            (p.eps_e.to_string(), format!("{:.2}", p.eps_u_percent))
-        });
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{pe},{pu}",
-            r.scenario,
-            r.controller,
-            r.delay_s,
-            r.plant,
-            r.eps_e,
-            r.eps_u,
-            r.eps_u_percent,
-            r.region
-        );
+        let paper = table3(&r.controller);
+        t.push(vec![
+            r.scenario.as_str().into(),
+            r.controller.as_str().into(),
+            r.delay_s.into(),
+            r.plant.into(),
+            r.eps_e.into(),
+            r.eps_u.into(),
+            r.eps_u_percent.into(),
+            r.region.into(),
+            paper.map(|p| p.eps_e).into(),
+            paper.map(|p| p.eps_u_percent).into(),
+        ]);
     }
-    s
+    t
 }
 
 /// The continuous LQR for the paper's W and R on one model, beside the paper's printed gain.
@@ -449,7 +462,7 @@ pub fn reproduce(scenarios: &[Scenario], opts: &StudyOptions) -> Result<Reproduc
     Ok(Reproduction {
         citation: CITATION,
         markdown: body,
-        csv: csv(&rows),
+        table: table(&rows),
         headlines,
     })
 }
