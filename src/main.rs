@@ -110,8 +110,8 @@ enum Command {
         tol: f64,
     },
     /// Reproduce a paper's study on its bundled scenarios (or on SCENARIOS): its table beside the
-    /// paper's numbers, then one verdict per headline number; writes PREFIX.md and PREFIX.csv
-    /// with --out.
+    /// paper's numbers, then one verdict per headline number; writes PREFIX.md, PREFIX.csv and
+    /// PREFIX.json with --out.
     Reproduce {
         /// The paper whose study to reproduce.
         paper: Paper,
@@ -300,9 +300,12 @@ struct PaperOptions {
     /// motor: end of the load window, s [default: 1.2].
     #[arg(long)]
     window_end_s: Option<f64>,
-    /// Also write the report as PREFIX.md and the table as PREFIX.csv.
+    /// Also write the report as PREFIX.md, the table as PREFIX.csv and the reproduction (its
+    /// citation, body, table and verdicts) as PREFIX.json.
     #[arg(long, value_name = "PREFIX")]
     out: Option<PathBuf>,
+    #[command(flatten)]
+    format: FormatArg,
 }
 
 /// Exits with a usage error (exit 2) for a command-line option that does not fit.
@@ -331,7 +334,7 @@ impl PaperOptions {
                 "{flag} does not apply to `loopsim {}` (it takes {})",
                 paper.command(),
                 if allowed.is_empty() {
-                    "no options but --out".to_string()
+                    "no options but --out and --format".to_string()
                 } else {
                     allowed.join(", ")
                 }
@@ -371,14 +374,28 @@ impl PaperOptions {
     }
 }
 
-/// Writes a report as PREFIX.md and its table as PREFIX.csv and says where.
-fn write_tables(prefix: &std::path::Path, md: &str, csv: &str) -> loopsim::Result<()> {
-    for (ext, text) in [(".md", md), (".csv", csv)] {
+/// Writes a report as PREFIX.md, its table as PREFIX.csv and the whole reproduction as
+/// PREFIX.json, and says where: on stdout, or on stderr when stdout holds the JSON document.
+fn write_tables(
+    prefix: &std::path::Path,
+    report: &loopsim::papers::Reproduction,
+    json_on_stdout: bool,
+) -> loopsim::Result<()> {
+    let files = [
+        (".md", report.to_markdown()),
+        (".csv", report.table.to_csv()),
+        (".json", report.to_json()),
+    ];
+    for (ext, text) in files {
         let mut p = prefix.to_path_buf().into_os_string();
         p.push(ext);
         let path = PathBuf::from(p);
         std::fs::write(&path, text).map_err(|e| loopsim::Error::io("cannot write", &path, e))?;
-        println!("written    {}", path.display());
+        if json_on_stdout {
+            eprintln!("written    {}", path.display());
+        } else {
+            println!("written    {}", path.display());
+        }
     }
     Ok(())
 }
@@ -489,10 +506,14 @@ fn cmd_reproduce(paper: Paper, o: &PaperOptions) -> loopsim::Result<ExitCode> {
             dob::reproduce(&dob::Options::default())?
         }
     };
-    let md = report.to_markdown();
-    print!("{md}");
+    let json = o.format.json();
+    if json {
+        println!("{}", report.to_json());
+    } else {
+        print!("{}", report.to_markdown());
+    }
     if let Some(prefix) = &o.out {
-        write_tables(prefix, &md, &report.csv)?;
+        write_tables(prefix, &report, json)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -22,10 +22,12 @@
 //!   does not depend on the path the ILMI's γ-descent took on the machine that wrote them);
 //! - the measured Σ xᵀS x / Σ v² under the paper's noise, delay and ΔA on the analytic twin.
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{DMatrix, DVector};
 
+use super::finite;
 use super::report::{Citation, Headline, Reproduction, Verdict};
 use crate::design::Spec;
 use crate::error::{Error, Result};
@@ -39,14 +41,16 @@ use crate::region::{convergence_region, RegionResult};
 use crate::runner::{run_recording_to, RunReport};
 use crate::scenario::Scenario;
 use crate::sim::Trace;
+use crate::table::{Column, NumberFormat, Table};
 
 /// The paper, as far as the project's copy names it: the title only (no authors, venue or year
 /// are printed in it). `year` 0 stands for "not printed".
 pub const CITATION: Citation = Citation {
-    authors: "authors not printed in the project's copy",
-    title:
+    authors: Cow::Borrowed("authors not printed in the project's copy"),
+    title: Cow::Borrowed(
         "Fuzzy Control of Inverter Pendulum Robot via Perturbed Time-Delay Affine T-S Fuzzy Models",
-    venue: "conference paper (venue not printed in the project's copy)",
+    ),
+    venue: Cow::Borrowed("conference paper (venue not printed in the project's copy)"),
     year: 0,
     doi: None,
 };
@@ -161,6 +165,15 @@ impl Region {
             largest: r.largest,
             first_failure: r.first_failure,
             runs: r.runs,
+        }
+    }
+
+    /// The number [`Region::describe`] prints, rad: the largest converging θ₀, or the scan's end
+    /// `max` when it found no boundary.
+    pub fn value(&self, max: f64) -> f64 {
+        match self.first_failure {
+            Some(_) => self.largest,
+            None => max,
         }
     }
 
@@ -700,7 +713,7 @@ impl CartPendulumStudy {
         Reproduction {
             citation: CITATION,
             markdown: self.markdown(),
-            csv: self.csv(),
+            table: self.table(),
             headlines: self.headlines(),
         }
     }
@@ -815,82 +828,104 @@ impl CartPendulumStudy {
         rows
     }
 
-    fn csv(&self) -> String {
-        let mut s = String::from("quantity,gains,model,value,unit\n");
+    /// The measured table: one row per measure, keyed by quantity, gains and model.
+    fn table(&self) -> Table {
+        let mut t = Table::new(
+            "cart-pendulum: measured values",
+            vec![
+                Column::text("quantity"),
+                Column::text("gains"),
+                Column::text("model"),
+                Column::number("value", None, NumberFormat::Shortest),
+                Column::text("unit"),
+            ],
+        );
         for ((_, gains), (_, model), r) in self.region_rows() {
-            // An empty first failure: none up to the scan's limit (the region is ≥ max).
-            let failure = r.first_failure.map_or(String::new(), |f| f.to_string());
-            s.push_str(&format!(
-                "region_theta0,{gains},{model},{},rad\n",
-                r.largest
-            ));
-            s.push_str(&format!(
-                "region_first_failure,{gains},{model},{failure},rad\n"
-            ));
+            t.push(vec![
+                "region_theta0".into(),
+                gains.into(),
+                model.into(),
+                r.largest.into(),
+                "rad".into(),
+            ]);
+            // A missing first failure: none up to the scan's limit (the region is ≥ max).
+            t.push(vec![
+                "region_first_failure".into(),
+                gains.into(),
+                model.into(),
+                r.first_failure.into(),
+                "rad".into(),
+            ]);
         }
         let rows = [
             (
                 "final_abs_theta",
                 "printed",
                 "physics",
-                self.final_tilt.0,
+                Some(self.final_tilt.0),
                 "rad",
             ),
             (
                 "final_abs_theta",
                 "printed",
                 "analytic",
-                self.final_tilt.1,
+                Some(self.final_tilt.1),
                 "rad",
             ),
             (
                 "theorem1_slack",
                 "printed",
                 "printed_rules",
-                self.paper_slack.unwrap_or(f64::NAN),
+                self.paper_slack,
                 "1",
             ),
-            ("certified_gamma", "ilmi", "own_rules", self.ilmi_gamma, "1"),
+            (
+                "certified_gamma",
+                "ilmi",
+                "own_rules",
+                Some(self.ilmi_gamma),
+                "1",
+            ),
             (
                 "ratio_xSx_vv_printed_S",
                 "printed",
                 "analytic",
-                self.paper_ratio_s,
+                Some(self.paper_ratio_s),
                 "1",
             ),
             (
                 "ratio_xx_vv",
                 "printed",
                 "analytic",
-                self.paper_ratio_identity,
+                Some(self.paper_ratio_identity),
                 "1",
             ),
             (
                 "ratio_xx_vv",
                 "ilmi",
                 "analytic",
-                self.ilmi_ratio_identity,
+                Some(self.ilmi_ratio_identity),
                 "1",
             ),
             (
                 "unit_variance_final_abs_theta",
                 "printed",
                 "analytic",
-                self.unit_variance.0,
+                Some(self.unit_variance.0),
                 "rad",
             ),
             (
                 "unit_variance_peak_force",
                 "printed",
                 "analytic",
-                self.unit_variance.1,
+                Some(self.unit_variance.1),
                 "N",
             ),
         ];
         for (q, g, m, v, u) in rows {
-            s.push_str(&format!("{q},{g},{m},{v},{u}\n"));
+            t.push(vec![q.into(), g.into(), m.into(), v.into(), u.into()]);
         }
-        s
+        t
     }
 }
 
@@ -905,6 +940,9 @@ impl CartPendulumStudy {
             quantity: "ILMI iterations to a feasible point (text after eq. (21))".into(),
             paper: format!("{ILMI_ITERATIONS}"),
             sandbox: "not counted here".into(),
+            paper_value: Some(ILMI_ITERATIONS as f64),
+            sandbox_value: None,
+            unit: None,
             verdict: Verdict::NotComparable {
                 why: "the paper gives neither its starting gains nor its stopping rule, and the \
                       sandbox's own ILMI descent follows the rounding of the BLAS kernel (least γ \
@@ -923,6 +961,9 @@ impl CartPendulumStudy {
             quantity: "printed gains (eq. (22)) balance the sampled plant from θ₀ = 0.3 rad".into(),
             paper: "stable (Figs. 3–6)".into(),
             sandbox: format!("|θ(10 s)| = {p:.1e} rad (physics), {a:.1e} rad (analytic)"),
+            paper_value: None,
+            sandbox_value: finite(p),
+            unit: Some("rad".into()),
             verdict: if ok {
                 Verdict::Reproduced {
                     tolerance: "|θ(10 s)| < 1e-3 rad on both plants; the paper does not print its \
@@ -988,6 +1029,9 @@ impl CartPendulumStudy {
             quantity: format!("{q} {model}"),
             paper: claim.into(),
             sandbox: self.region_text(&r),
+            paper_value: None,
+            sandbox_value: finite(r.value(self.options.max)),
+            unit: Some("rad".into()),
             verdict: self.region_verdict(&r, why),
         })
         .collect();
@@ -1006,6 +1050,9 @@ impl CartPendulumStudy {
                 quantity: format!("{q} the printed T-S rule model (18)"),
                 paper: claim.into(),
                 sandbox: self.region_text(&r),
+                paper_value: None,
+                sandbox_value: finite(r.value(self.options.max)),
+                unit: Some("rad".into()),
                 verdict: match self.region_verdict(&r, &rules_why) {
                     Verdict::Reproduced { tolerance } => Verdict::Reproduced {
                         tolerance: format!("{tolerance}; {rules_why}"),
@@ -1028,6 +1075,9 @@ impl CartPendulumStudy {
             } else {
                 m.upright_mismatches.join("; ")
             },
+            paper_value: None,
+            sandbox_value: None,
+            unit: None,
             verdict: if m.upright_mismatches.is_empty() {
                 Verdict::Reproduced {
                     tolerance: "6e-4 per entry (four printed digits)".into(),
@@ -1042,6 +1092,9 @@ impl CartPendulumStudy {
             quantity: "off-equilibrium rules A₁, A₃, B₁, B₃, a₁, a₃ at ±88° (eq. (18))".into(),
             paper: "printed matrices".into(),
             sandbox: format!("{} entries beyond 6e-4", m.outer_mismatches.len()),
+            paper_value: None,
+            sandbox_value: Some(m.outer_mismatches.len() as f64),
+            unit: None,
             verdict: if m.outer_mismatches.is_empty() {
                 Verdict::Reproduced {
                     tolerance: "6e-4 per entry (four printed digits)".into(),
@@ -1071,6 +1124,10 @@ impl CartPendulumStudy {
                 Some(t) => format!("not certified: least slack t = {t:+.2e}, no γ certifies them"),
                 None => "certified".into(),
             },
+            // The sandbox certifies no γ: its number is the slack t, another quantity.
+            paper_value: Some(g_paper),
+            sandbox_value: None,
+            unit: None,
             verdict: match self.paper_slack {
                 Some(_) => Verdict::NotReproduced {
                     reason: "no common P, P_d across the rule pairs: each printed rule alone is \
@@ -1089,6 +1146,9 @@ impl CartPendulumStudy {
                 .into(),
             paper: format!("< γ² = {GAMMA_SQUARED}"),
             sandbox: format!("{:.4} (noise std 0.3)", self.paper_ratio_s),
+            paper_value: Some(GAMMA_SQUARED),
+            sandbox_value: finite(self.paper_ratio_s),
+            unit: None,
             verdict: if self.paper_ratio_s < GAMMA_SQUARED {
                 Verdict::Reproduced {
                     tolerance:
@@ -1118,6 +1178,10 @@ impl CartPendulumStudy {
                 .into(),
             paper: format!("stable, variance {NOISE_VARIANCE}"),
             sandbox: format!("|θ(60 s)| = {theta:.2} rad, peak force {peak:.1} N"),
+            // The paper's number is the noise's variance, not the quantity.
+            paper_value: None,
+            sandbox_value: finite(theta),
+            unit: Some("rad".into()),
             verdict: if falls {
                 Verdict::NotReproduced {
                     reason: "the pole falls: kicks of 0.2 rad rms every 0.1 s drive the force to \
@@ -1145,6 +1209,9 @@ impl CartPendulumStudy {
                 self.ilmi_gamma * self.ilmi_gamma,
                 self.ilmi_ratio_identity
             ),
+            paper_value: Some(GAMMA_SQUARED.sqrt()),
+            sandbox_value: finite(self.ilmi_gamma),
+            unit: None,
             verdict: Verdict::NotComparable {
                 why:
                     "the paper's S is a solver output (eq. (21)) that makes its bound as weak as S \

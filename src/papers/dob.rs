@@ -19,11 +19,13 @@
 //! `ts_plant`), and the same with the nominal LMIs and with d₂ switched off, to see what the
 //! tracking error is made of.
 
+use std::borrow::Cow;
 use std::path::PathBuf;
 
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 
+use super::finite;
 use super::report::{Citation, Headline, Reproduction, Verdict};
 use crate::error::{Error, Result};
 use crate::fuzzy::membership::Memberships;
@@ -31,15 +33,18 @@ use crate::runner::run_recording_to;
 use crate::scenario::Scenario;
 use crate::sim::Trace;
 use crate::synth::dob_pi::{theorem1, DobPiDesign, ExoRule, NormBounded, Theorem1Scalars, TsRule};
+use crate::table::{Column, NumberFormat, Table};
 
 /// The paper, as far as the project's copy and its DOI name it. `year` 0 stands for "not
 /// printed".
 pub const CITATION: Citation = Citation {
-    authors: "authors not printed in the project's copy",
-    title: "Anti-disturbance Control for T-S Fuzzy Models Using Fuzzy Disturbance Modeling",
-    venue: "Chapter 17 of a Springer proceedings volume",
+    authors: Cow::Borrowed("authors not printed in the project's copy"),
+    title: Cow::Borrowed(
+        "Anti-disturbance Control for T-S Fuzzy Models Using Fuzzy Disturbance Modeling",
+    ),
+    venue: Cow::Borrowed("Chapter 17 of a Springer proceedings volume"),
     year: 0,
-    doi: Some("10.1007/978-3-662-48365-7_17"),
+    doi: Some(Cow::Borrowed("10.1007/978-3-662-48365-7_17")),
 };
 
 /// The airplane's rule matrices A₀₁, A₀₂, A₀₃ (section 17.5).
@@ -404,7 +409,7 @@ impl DobStudy {
         Reproduction {
             citation: CITATION,
             markdown: self.markdown(),
-            csv: self.csv(),
+            table: self.table(),
             headlines: self.headlines(),
         }
     }
@@ -449,7 +454,7 @@ impl DobStudy {
         out.push_str(
             "Tracking of y_d = 5 from the printed initial states (20 s at 1 ms; errors e = y − y_d \
              over the last 10 s, the estimate over the last 5 s):\n\n\
-             | run | last |e| > 0.5 (s) | mean e | peak |e| | RMS d̂₁ − d₁ |\n|---|---|---|---|---|\n",
+             | run | last \\|e\\| > 0.5 (s) | mean e | peak \\|e\\| | RMS d̂₁ − d₁ |\n|---|---|---|---|---|\n",
         );
         out.push_str(&row("Theorem 1 with its robust terms", &self.run));
         out.push_str(&row("nominal LMIs", &self.run_nominal));
@@ -469,9 +474,21 @@ impl DobStudy {
         out
     }
 
-    fn csv(&self) -> String {
-        let mut s = String::from("run,settle_s,mean_error,peak_error,estimate_rms\n");
-        for (name, t) in [
+    /// The measured table: one row per tracking run.
+    fn table(&self) -> Table {
+        let number =
+            |name: &str, unit: Option<&str>| Column::number(name, unit, NumberFormat::Shortest);
+        let mut t = Table::new(
+            "disturbance-observer PI: tracking of y_d = 5 per run",
+            vec![
+                Column::text("run"),
+                number("settle_s", Some("s")),
+                number("mean_error", None),
+                number("peak_error", None),
+                number("estimate_rms", None),
+            ],
+        );
+        for (name, run) in [
             ("robust", &self.run),
             ("nominal", &self.run_nominal),
             ("robust_without_d2", &self.run_without_d2),
@@ -482,12 +499,15 @@ impl DobStudy {
                 &self.run_without_both_fine,
             ),
         ] {
-            s.push_str(&format!(
-                "{name},{},{},{},{}\n",
-                t.settle_s, t.mean_error, t.peak_error, t.estimate_rms
-            ));
+            t.push(vec![
+                name.into(),
+                run.settle_s.into(),
+                run.mean_error.into(),
+                run.peak_error.into(),
+                run.estimate_rms.into(),
+            ]);
         }
-        s
+        t
     }
 
     /// One headline per published claim, with its verdict.
@@ -505,6 +525,9 @@ impl DobStudy {
                 self.scan_feasible,
                 self.scan_tried
             ),
+            paper_value: None,
+            sandbox_value: finite(least_margin(&self.robust.controller_margins)),
+            unit: None,
             verdict: Verdict::Reproduced {
                 tolerance: "a certificate: every strict LMI re-checked negative definite at the \
                             solution by its eigenvalues; with every Ξ_aj ≺ 0 instead of their sum"
@@ -515,6 +538,10 @@ impl DobStudy {
             quantity: "gains K_b and L".into(),
             paper: "—".into(),
             sandbox: self.gains_text(),
+            // Matrices, not one number.
+            paper_value: None,
+            sandbox_value: None,
+            unit: None,
             verdict: Verdict::NotComparable {
                 why:
                     "the paper prints no gains, and they depend on μ, α, β, which it does not give"
@@ -525,6 +552,9 @@ impl DobStudy {
             quantity: "mean tracking error y − y_d over the last 10 s".into(),
             paper: "→ 0 (Theorem 1)".into(),
             sandbox: format!("{:+.2e}", r.mean_error),
+            paper_value: Some(0.0),
+            sandbox_value: finite(r.mean_error),
+            unit: None,
             verdict: if r.mean_error.abs() < bound {
                 Verdict::Reproduced {
                     tolerance: format!(
@@ -556,6 +586,9 @@ impl DobStudy {
                 .into(),
             paper: "→ 0".into(),
             sandbox: peak(r),
+            paper_value: Some(0.0),
+            sandbox_value: finite(r.peak_error),
+            unit: None,
             verdict: if r.peak_error < bound {
                 Verdict::Reproduced {
                     tolerance: format!("peak |e| < {bound:.0e} (1e-3 of y_d)"),
@@ -587,6 +620,9 @@ impl DobStudy {
                 "{:.4} (d₁ of amplitude about 4); y within ±0.5 of y_d from {:.2} s",
                 self.run.estimate_rms, self.run.settle_s
             ),
+            paper_value: None,
+            sandbox_value: finite(self.run.estimate_rms),
+            unit: None,
             verdict: Verdict::NotComparable {
                 why: "the paper's figures are not in its text and it prints no number for them"
                     .into(),

@@ -16,10 +16,12 @@
 //! Fig. 11(a), where the bundled scenarios apply the 1 N·m load); T_s the last time before the
 //! window at which |e| is above 2 % of the step.
 
+use std::borrow::Cow;
 use std::fmt::Write as _;
 use std::sync::Arc;
 
 use super::controller_kind;
+use super::finite;
 use super::report::{Citation, Headline, Reproduction, Verdict};
 use crate::actuator::ipmsm::Ipmsm;
 use crate::error::{Error, Result};
@@ -31,6 +33,7 @@ use crate::scenario::Setup;
 use crate::scenario::{ControllerSection, Scenario};
 use crate::sim::Trace;
 use crate::synth::regions::Region;
+use crate::table::{Column, NumberFormat, Table};
 
 /// One row: a scenario on one plant at one parameter corner.
 #[derive(Clone, Debug, PartialEq)]
@@ -49,11 +52,11 @@ pub struct DriveRow {
 
 /// The paper, as its first page gives it.
 pub const CITATION: Citation = Citation {
-    authors: "Azimi, V., Nekoui, M. A. and Fakharian, A.",
-    title: "Robust multi-objective H2/H∞ tracking control based on the Takagi–Sugeno fuzzy model for a class of nonlinear uncertain drive systems",
-    venue: "Proc. IMechE Part I: Journal of Systems and Control Engineering 226(8), 1107–1118",
+    authors: Cow::Borrowed("Azimi, V., Nekoui, M. A. and Fakharian, A."),
+    title: Cow::Borrowed("Robust multi-objective H2/H∞ tracking control based on the Takagi–Sugeno fuzzy model for a class of nonlinear uncertain drive systems"),
+    venue: Cow::Borrowed("Proc. IMechE Part I: Journal of Systems and Control Engineering 226(8), 1107–1118"),
     year: 2012,
-    doi: Some("10.1177/0959651812443925"),
+    doi: Some(Cow::Borrowed("10.1177/0959651812443925")),
 };
 
 /// The bundled scenarios of the comparison (paths from the repository root).
@@ -385,35 +388,44 @@ pub fn markdown(rows: &[DriveRow]) -> String {
     s
 }
 
-/// The rows as CSV, the paper's Table 2 beside each.
-pub fn csv(rows: &[DriveRow]) -> String {
-    let mut s = String::from(
-        "scenario,controller,plant,rs_scale,bm_scale,e_max_deg,e_pp_deg,settling_s,peak_current_a,paper_e_max_deg,paper_e_pp_deg,paper_settling_s\n",
+/// The rows as a table, the paper's Table 2 beside each.
+pub fn table(rows: &[DriveRow]) -> Table {
+    use NumberFormat::{Fixed, Shortest};
+    let mut t = Table::new(
+        "motor drive: load rejection per run",
+        vec![
+            Column::text("scenario"),
+            Column::text("controller"),
+            Column::text("plant"),
+            Column::number("rs_scale", None, Shortest),
+            Column::number("bm_scale", None, Shortest),
+            Column::number("e_max_deg", Some("°"), Fixed(6)),
+            Column::number("e_pp_deg", Some("°"), Fixed(6)),
+            Column::number("settling_s", Some("s"), Fixed(6)),
+            Column::number("peak_current_a", Some("A"), Fixed(4)),
+            Column::number("paper_e_max_deg", Some("°"), Shortest),
+            Column::number("paper_e_pp_deg", Some("°"), Shortest),
+            Column::number("paper_settling_s", Some("s"), Shortest),
+        ],
     );
     for r in rows {
-        let (a, b, c) =
-            table2(&r.controller).map_or((String::new(), String::new(), String::new()), |p| {
-                (
-                    p.e_max_deg.to_string(),
-                    p.e_pp_deg.to_string(),
-                    p.settling_s.to_string(),
-                )
-            });
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{:.6},{:.6},{:.6},{:.4},{a},{b},{c}",
-            r.scenario,
-            r.controller,
-            r.plant,
-            r.rs_scale,
-            r.bm_scale,
-            r.e_max_deg,
-            r.e_pp_deg,
-            r.settling_s,
-            r.peak_current_a
-        );
+        let paper = table2(&r.controller);
+        t.push(vec![
+            r.scenario.as_str().into(),
+            r.controller.as_str().into(),
+            r.plant.into(),
+            r.rs_scale.into(),
+            r.bm_scale.into(),
+            r.e_max_deg.into(),
+            r.e_pp_deg.into(),
+            r.settling_s.into(),
+            r.peak_current_a.into(),
+            paper.map(|p| p.e_max_deg).into(),
+            paper.map(|p| p.e_pp_deg).into(),
+            paper.map(|p| p.settling_s).into(),
+        ]);
     }
-    s
+    t
 }
 
 /// For a `drive_pdc` scenario and its built setup: the closed-loop poles of every rule with its
@@ -544,7 +556,7 @@ pub fn reproduce(scenarios: &[Scenario], scales: &[f64], window: Window) -> Resu
     Ok(Reproduction {
         citation: CITATION,
         markdown: body,
-        csv: csv(&study.rows),
+        table: table(&study.rows),
         headlines,
     })
 }
@@ -594,6 +606,9 @@ fn table2_number(quantity: String, paper: f64, ours: f64, unit: &str, at: &str) 
         quantity,
         paper: format!("{paper}{unit}"),
         sandbox: format!("{ours:.3}{unit} ({at})"),
+        paper_value: finite(paper),
+        sandbox_value: finite(ours),
+        unit: Some(unit.trim().to_string()),
         verdict,
     }
 }
@@ -619,6 +634,9 @@ fn table2_headlines(rows: &[DriveRow]) -> Vec<Headline> {
                 quantity: q("E_p-p"),
                 paper: format!("{}°", p.e_pp_deg),
                 sandbox: format!("{:.3}° ({at})", r.e_pp_deg),
+                paper_value: finite(p.e_pp_deg),
+                sandbox_value: finite(r.e_pp_deg),
+                unit: Some("°".into()),
                 verdict: Verdict::NotComparable {
                     why: format!(
                         "Table 2 is internally inconsistent here: E_p-p = {}° > 2·E_max = {}°, impossible for one error signal (max e − min e ≤ 2·max |e|); the text's notation suggests E_max is from the step load and E_p-p from the benchmark load of its Fig. 7, which is not modelled here",
@@ -653,6 +671,9 @@ fn table2_headlines(rows: &[DriveRow]) -> Vec<Headline> {
                 fl.settling_s / pdc.settling_s,
                 pdc.plant
             ),
+            paper_value: finite(pf.e_max_deg / pp.e_max_deg),
+            sandbox_value: finite(fl.e_max_deg / pdc.e_max_deg),
+            unit: None,
             verdict: if better {
                 Verdict::Reproduced {
                     tolerance: "the order of both E_max and T_s (ratio > 1)".into(),
@@ -682,6 +703,9 @@ fn robustness_headline(poles: &[(String, bool)], scales: &[f64]) -> Option<Headl
             "{} at R_s, B_m × {lo}…{hi}",
             if all { "all inside" } else { "some outside" }
         ),
+        paper_value: None,
+        sandbox_value: None,
+        unit: None,
         verdict: if all {
             Verdict::Reproduced {
                 tolerance: "every pole of every rule at every corner in Re s < −decay ∩ the sector".into(),
@@ -719,6 +743,9 @@ fn local_matrix_headlines(motor: &Ipmsm) -> Vec<Headline> {
                 quantity: format!("{} at the paper's corner", e.name),
                 paper: format!("{}", e.printed),
                 sandbox: format!("{v:.2}"),
+                paper_value: finite(e.printed),
+                sandbox_value: finite(v),
+                unit: None,
                 verdict,
             }
         })

@@ -11,15 +11,17 @@
 //! section; and the smallest reciprocal condition number σ_min/σ_max of J_x (the differential
 //! kinematics ẋ = J_x q̇) along the scenario's ellipse, and where on it that minimum lies.
 
+use std::borrow::Cow;
 use std::fmt::Write as _;
 
 use super::report::{Citation, Headline, Reproduction, Verdict};
-use super::{controller_kind, within};
+use super::{controller_kind, finite, within};
 use crate::error::{Error, Result};
 use crate::models::three_rrr::ThreeRrr;
 use crate::runner::run_recording_to;
 use crate::scenario::{ControllerSection, Scenario};
 use crate::sim::Trace;
+use crate::table::{Column, NumberFormat, Table};
 
 /// One row: a scenario on one plant; per joint (peak over the run, peak over the window, L2 over
 /// the window, peak |τ|).
@@ -36,11 +38,11 @@ pub struct TrackingRow {
 
 /// The paper, as its first page gives it.
 pub const CITATION: Citation = Citation {
-    authors: "Salas, F. G., Orrante-Sakanassi, J., Juarez-del-Toro, R. and Parada, R. P.",
-    title: "A stable proportional–proportional integral tracking controller with self-organizing fuzzy-tuned gains for parallel robots",
-    venue: "International Journal of Advanced Robotic Systems, January–February 2019, 1–16",
+    authors: Cow::Borrowed("Salas, F. G., Orrante-Sakanassi, J., Juarez-del-Toro, R. and Parada, R. P."),
+    title: Cow::Borrowed("A stable proportional–proportional integral tracking controller with self-organizing fuzzy-tuned gains for parallel robots"),
+    venue: Cow::Borrowed("International Journal of Advanced Robotic Systems, January–February 2019, 1–16"),
     year: 2019,
-    doi: Some("10.1177/1729881418819956"),
+    doi: Some(Cow::Borrowed("10.1177/1729881418819956")),
 };
 
 /// The bundled scenarios of the comparison (paths from the repository root).
@@ -216,29 +218,42 @@ pub fn markdown(rows: &[TrackingRow], window_start_s: f64) -> String {
     s
 }
 
-pub fn csv(rows: &[TrackingRow]) -> String {
-    let mut s = String::from("scenario,controller,plant,joint,peak_rad,window_peak_rad,window_l2_rad,peak_torque_n_m,closure_drift_m,paper_peak_rad\n");
+/// The rows as a table, one row per joint, the paper's peak beside each.
+pub fn table(rows: &[TrackingRow]) -> Table {
+    use NumberFormat::{Exp, Fixed, Shortest};
+    let mut t = Table::new(
+        "3-RRR: tracking errors per run and joint",
+        vec![
+            Column::text("scenario"),
+            Column::text("controller"),
+            Column::text("plant"),
+            Column::number("joint", None, Shortest),
+            Column::number("peak_rad", Some("rad"), Exp(6)),
+            Column::number("window_peak_rad", Some("rad"), Exp(6)),
+            Column::number("window_l2_rad", Some("rad"), Exp(6)),
+            Column::number("peak_torque_n_m", Some("N·m"), Fixed(4)),
+            Column::number("closure_drift_m", Some("m"), Exp(3)),
+            Column::number("paper_peak_rad", Some("rad"), Shortest),
+        ],
+    );
     for r in rows {
         for (j, v) in r.joints.iter().enumerate() {
-            let paper =
-                paper_peaks(&r.controller).map_or(String::new(), |p| p[j.min(2)].to_string());
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{:.6e},{:.6e},{:.6e},{:.4},{},{paper}",
-                r.scenario,
-                r.controller,
-                r.plant,
-                j + 1,
-                v[0],
-                v[1],
-                v[2],
-                v[3],
-                r.closure_drift_m
-                    .map_or(String::new(), |d| format!("{d:.3e}"))
-            );
+            let paper = paper_peaks(&r.controller).map(|p| p[j.min(2)]);
+            t.push(vec![
+                r.scenario.as_str().into(),
+                r.controller.as_str().into(),
+                r.plant.into(),
+                ((j + 1) as f64).into(),
+                v[0].into(),
+                v[1].into(),
+                v[2].into(),
+                v[3].into(),
+                r.closure_drift_m.into(),
+                paper.into(),
+            ]);
         }
     }
-    s
+    t
 }
 
 /// Where along the ellipse J_x is closest to singular.
@@ -340,7 +355,7 @@ pub fn reproduce(scenarios: &[Scenario], window_start_s: f64) -> Result<Reproduc
     Ok(Reproduction {
         citation: CITATION,
         markdown: body,
-        csv: csv(&rows),
+        table: table(&rows),
         headlines,
     })
 }
@@ -406,6 +421,9 @@ fn peak_headlines(rows: &[TrackingRow], window_start_s: f64) -> Vec<Headline> {
                 joints_text(r, 1),
                 r.plant
             ),
+            paper_value: finite(p.peaks_rad[0]),
+            sandbox_value: r.joints.first().and_then(|j| finite(j[1])),
+            unit: Some("rad".into()),
             verdict,
         });
     }
@@ -436,6 +454,9 @@ fn peak_headlines(rows: &[TrackingRow], window_start_s: f64) -> Vec<Headline> {
             quantity: "ranking of the controllers by their largest joint peak".into(),
             paper: theirs.clone(),
             sandbox: format!("{ours} (from {window_start_s} s)"),
+            paper_value: None,
+            sandbox_value: None,
+            unit: None,
             verdict: if ours == theirs {
                 Verdict::Reproduced {
                     tolerance: "the same order".into(),
@@ -461,6 +482,12 @@ fn l2_headline(rows: &[TrackingRow], window_start_s: f64) -> Option<Headline> {
             .map(|(p, r)| format!("{} {} rad", p.label, joints_text(r, 2)))
             .collect::<Vec<_>>()
             .join("; "),
+        paper_value: None,
+        sandbox_value: picked
+            .first()
+            .and_then(|(_, r)| r.joints.first())
+            .and_then(|j| finite(j[2])),
+        unit: Some("rad".into()),
         verdict: Verdict::NotComparable {
             why: "Table 6's values are missing from the paper's text".into(),
         },
@@ -485,6 +512,9 @@ fn condition_headline(c: &ConditionMinimum) -> Headline {
             "{:.4} at t = {:.3} s (ωt = {:.1}°)",
             c.value, c.t_s, c.phase_deg
         ),
+        paper_value: Some(PAPER_MIN_RECIPROCAL_CONDITION),
+        sandbox_value: finite(c.value),
+        unit: None,
         verdict,
     }
 }
