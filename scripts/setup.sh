@@ -2,7 +2,9 @@
 # One-time set-up on a fresh Debian machine; safe to run again (installs only what is missing):
 # - the system OpenBLAS that clarabel's SDP cones link (see build.rs);
 # - the stock rerun CLI of the version loopsim writes (rerun-sdk 0.36.3), which the tests use to
-#   verify recordings and people use to view them.
+#   verify recordings and people use to view them;
+# - Chromium, which tests/report.rs and scripts/report_shots.sh run headless to render the pages
+#   of `loopsim report`.
 set -euo pipefail
 
 if ! dpkg -s libopenblas-dev >/dev/null 2>&1; then
@@ -13,6 +15,16 @@ if ! dpkg -s libopenblas-dev >/dev/null 2>&1; then
     echo "setup: installing libopenblas-dev (BLAS/LAPACK for clarabel)" >&2
     $sudo apt-get update -qq
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq libopenblas-dev >/dev/null
+fi
+
+if ! command -v chromium >/dev/null 2>&1; then
+    sudo=""
+    if [ "$(id -u)" -ne 0 ]; then
+        sudo="sudo"
+    fi
+    echo "setup: installing chromium (headless rendering of the report pages)" >&2
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium >/dev/null
 fi
 
 rerun_version() {

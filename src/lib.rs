@@ -22,6 +22,7 @@ pub mod perturbation;
 pub mod plant;
 pub mod record;
 pub mod region;
+pub mod report;
 pub mod robot;
 pub mod robots;
 pub mod runner;

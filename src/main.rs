@@ -122,6 +122,9 @@ enum Command {
     /// Run a sweep: a scenario's values varied along axes (grids, random draws), the runs on all
     /// cores, one row each in PREFIX.parquet and PREFIX.csv; `loopsim sweep merge` joins shards.
     Sweep(SweepArgs),
+    /// Write a self-contained HTML report (inline SVG plots, no script, nothing fetched) of a
+    /// recording (.rrd), a sweep table (.parquet, .csv) or a reproduction (PREFIX.json).
+    Report(ReportArgs),
     /// Check a scenario (and its URDF and controller design) without running it.
     Validate {
         /// The scenario file (TOML).
@@ -151,6 +154,16 @@ struct SweepArgs {
     /// Which runs keep a recording, in PREFIX.runs/run-NNNNNN.rrd.
     #[arg(long, value_enum, default_value = "none")]
     record: RecordArg,
+}
+
+/// `loopsim report`'s arguments.
+#[derive(Args, Debug)]
+struct ReportArgs {
+    /// The recording (.rrd), sweep table (.parquet, .csv) or reproduction (.json).
+    input: PathBuf,
+    /// The page to write [default: INPUT with .html].
+    #[arg(long, value_name = "PAGE.html")]
+    out: Option<PathBuf>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -526,6 +539,7 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             tol,
         } => cmd_region(&scenario, &state, [band, step, max, tol]),
         Command::Validate { scenario } => cmd_validate(&scenario),
+        Command::Report(args) => cmd_report(&args),
         Command::Sweep(args) => match args.action {
             Some(SweepAction::Merge { out, inputs }) => cmd_sweep_merge(&out, &inputs),
             None => cmd_sweep(&args),
@@ -827,4 +841,21 @@ fn jobs_or_cores(jobs: Option<u16>) -> usize {
         || std::thread::available_parallelism().map_or(1, usize::from),
         usize::from,
     )
+}
+
+/// `loopsim report`: writes the HTML page of a recording, a sweep table or a reproduction.
+fn cmd_report(args: &ReportArgs) -> loopsim::Result<ExitCode> {
+    let built = loopsim::report::build(&args.input)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| loopsim::report::default_out(&args.input));
+    loopsim::report::write(&built, &out)?;
+    println!(
+        "written    {} ({} plots, {} KB)",
+        out.display(),
+        built.plots,
+        built.html.len().div_ceil(1024)
+    );
+    Ok(ExitCode::SUCCESS)
 }
