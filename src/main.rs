@@ -102,8 +102,8 @@ enum Command {
         tol: f64,
     },
     /// Reproduce a paper's study on its bundled scenarios (or on SCENARIOS): its table beside the
-    /// paper's numbers, then one verdict per headline number; writes PREFIX.md and PREFIX.csv
-    /// with --out.
+    /// paper's numbers, then one verdict per headline number; writes PREFIX.md, PREFIX.csv and
+    /// PREFIX.json with --out.
     Reproduce {
         /// The paper whose study to reproduce.
         paper: Paper,
@@ -158,12 +158,28 @@ struct SweepArgs {
 
 /// `loopsim report`'s arguments.
 #[derive(Args, Debug)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 struct ReportArgs {
+    #[command(subcommand)]
+    action: Option<ReportAction>,
     /// The recording (.rrd), sweep table (.parquet, .csv) or reproduction (.json).
-    input: PathBuf,
+    #[arg(required = true)]
+    input: Option<PathBuf>,
     /// The page to write [default: INPUT with .html].
     #[arg(long, value_name = "PAGE.html")]
     out: Option<PathBuf>,
+}
+
+#[derive(Subcommand, Debug)]
+enum ReportAction {
+    /// Run `loopsim reproduce PAPER --out PREFIX` (PREFIX defaults to the paper's name), then
+    /// write the page of its PREFIX.json as PREFIX.html.
+    Reproduce {
+        /// The paper whose study to reproduce.
+        paper: Paper,
+        #[command(flatten)]
+        options: PaperOptions,
+    },
 }
 
 #[derive(Subcommand, Debug)]
@@ -266,7 +282,8 @@ struct PaperOptions {
     /// motor: end of the load window, s [default: 1.2].
     #[arg(long)]
     window_end_s: Option<f64>,
-    /// Also write the report as PREFIX.md and the table as PREFIX.csv.
+    /// Also write the report as PREFIX.md, the table as PREFIX.csv and the reproduction (its
+    /// citation, body, table and verdicts) as PREFIX.json.
     #[arg(long, value_name = "PREFIX")]
     out: Option<PathBuf>,
 }
@@ -337,9 +354,10 @@ impl PaperOptions {
     }
 }
 
-/// Writes a report as PREFIX.md and its table as PREFIX.csv and says where.
-fn write_tables(prefix: &std::path::Path, md: &str, csv: &str) -> loopsim::Result<()> {
-    for (ext, text) in [(".md", md), (".csv", csv)] {
+/// Writes a report as PREFIX.md, its table as PREFIX.csv and the whole reproduction as
+/// PREFIX.json, and says where.
+fn write_tables(prefix: &std::path::Path, md: &str, csv: &str, json: &str) -> loopsim::Result<()> {
+    for (ext, text) in [(".md", md), (".csv", csv), (".json", json)] {
         let mut p = prefix.to_path_buf().into_os_string();
         p.push(ext);
         let path = PathBuf::from(p);
@@ -458,7 +476,7 @@ fn cmd_reproduce(paper: Paper, o: &PaperOptions) -> loopsim::Result<ExitCode> {
     let md = report.to_markdown();
     print!("{md}");
     if let Some(prefix) = &o.out {
-        write_tables(prefix, &md, &report.csv)?;
+        write_tables(prefix, &md, &report.csv, &report.to_json())?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -539,7 +557,7 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             tol,
         } => cmd_region(&scenario, &state, [band, step, max, tol]),
         Command::Validate { scenario } => cmd_validate(&scenario),
-        Command::Report(args) => cmd_report(&args),
+        Command::Report(args) => cmd_report(args),
         Command::Sweep(args) => match args.action {
             Some(SweepAction::Merge { out, inputs }) => cmd_sweep_merge(&out, &inputs),
             None => cmd_sweep(&args),
@@ -843,13 +861,26 @@ fn jobs_or_cores(jobs: Option<u16>) -> usize {
     )
 }
 
-/// `loopsim report`: writes the HTML page of a recording, a sweep table or a reproduction.
-fn cmd_report(args: &ReportArgs) -> loopsim::Result<ExitCode> {
-    let built = loopsim::report::build(&args.input)?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| loopsim::report::default_out(&args.input));
+/// `loopsim report`: writes the HTML page of a recording, a sweep table or a reproduction (run
+/// first, for `report reproduce`).
+fn cmd_report(args: ReportArgs) -> loopsim::Result<ExitCode> {
+    let (input, out) = match args.action {
+        Some(ReportAction::Reproduce { paper, mut options }) => {
+            let name = paper.command().trim_start_matches("reproduce ");
+            let prefix = options
+                .out
+                .get_or_insert_with(|| PathBuf::from(name))
+                .clone();
+            cmd_reproduce(paper, &options)?;
+            (
+                with_suffix(&prefix, ".json"),
+                Some(with_suffix(&prefix, ".html")),
+            )
+        }
+        None => (args.input.expect("clap requires INPUT"), args.out),
+    };
+    let built = loopsim::report::build(&input)?;
+    let out = out.unwrap_or_else(|| loopsim::report::default_out(&input));
     loopsim::report::write(&built, &out)?;
     println!(
         "written    {} ({} plots, {} KB)",

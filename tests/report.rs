@@ -203,7 +203,8 @@ fn a_run_page_plots_every_state_twice_and_every_input_with_the_inspect_numbers()
         .split("max |Δ| per state:")
         .nth(1)
         .expect("the differences");
-    for line in diffs.lines().take(layout.states.len()) {
+    // The rest of the header line is empty; one line per state follows.
+    for line in diffs.lines().skip(1).take(layout.states.len()) {
         let mut words = line.split_whitespace();
         let (state, max) = (words.next().unwrap(), words.next().unwrap());
         let at = line
@@ -224,10 +225,19 @@ fn a_run_page_plots_every_state_twice_and_every_input_with_the_inspect_numbers()
         "the run page rendered almost blank: {:.2} % inked",
         100.0 * inked
     );
-    // The plots were drawn, not only the tables: the physics blue covers a measurable area
-    // (measured 0.5 %; a page without plots has none of it).
-    let blue = share_of(&pixels, [70, 130, 220]);
-    assert!(blue > 0.001, "physics blue covers {:.3} %", 100.0 * blue);
+    // The plots were drawn, not only the tables: the analytic orange (drawn over the physics
+    // line) covers a measurable area; the colour key's one swatch alone is 0.01 %.
+    let orange = share_of(&pixels, [240, 150, 40]);
+    eprintln!(
+        "run page: {:.2} % inked, {:.3} % orange",
+        100.0 * inked,
+        100.0 * orange
+    );
+    assert!(
+        orange > 0.0005,
+        "analytic orange covers {:.3} %",
+        100.0 * orange
+    );
 }
 
 /// A sweep file of the cart LQR in `dir` with the given axes (and samples line).
@@ -381,4 +391,82 @@ fn bad_inputs_are_located_errors_with_exit_2() {
         );
         assert!(!err.contains("panicked"), "{err}");
     }
+}
+
+#[test]
+fn a_reproduction_page_has_a_bar_pair_per_headline_with_two_numbers_and_every_verdict() {
+    let dir = tempfile::tempdir().unwrap();
+    let prefix = dir.path().join("dob");
+    // `report reproduce` runs the reproduction (writing PREFIX.md, .csv, .json), then the page.
+    ok(&[
+        "report",
+        "reproduce",
+        "dob",
+        "--out",
+        prefix.to_str().unwrap(),
+    ]);
+    let page = prefix.with_extension("html");
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert_self_contained(&html);
+    // The same page from the JSON alone.
+    let again = report(
+        &prefix.with_extension("json"),
+        &dir.path().join("again.html"),
+    );
+    assert_eq!(svg_count(&again), svg_count(&html));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(prefix.with_extension("json")).unwrap())
+            .unwrap();
+    let headlines = json["headlines"].as_array().unwrap();
+    let numeric = headlines
+        .iter()
+        .filter(|h| h["paper_value"].is_f64() && h["sandbox_value"].is_f64())
+        .count();
+    assert!(numeric >= 1, "the DOB paper has numbers on both sides");
+    assert_eq!(
+        svg_count(&html),
+        numeric,
+        "one bar pair per headline with two numbers"
+    );
+    // Every headline's verdict is in the table, spelled as the markdown report spells it.
+    let md = std::fs::read_to_string(prefix.with_extension("md")).unwrap();
+    for h in headlines {
+        let (tag, detail) = h["verdict"].as_object().unwrap().iter().next().unwrap();
+        let word = match tag.as_str() {
+            "Reproduced" => "reproduced",
+            "NotReproduced" => "not reproduced",
+            "NotComparable" => "not comparable",
+            other => panic!("verdict {other}"),
+        };
+        let why = detail
+            .as_object()
+            .unwrap()
+            .values()
+            .next()
+            .unwrap()
+            .as_str()
+            .unwrap();
+        let quantity = h["quantity"].as_str().unwrap();
+        assert!(
+            md.contains(&format!("- {quantity}: {word} — ")),
+            "{quantity}"
+        );
+        let escaped = why
+            .replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+            .replace('"', "&quot;")
+            .replace('\'', "&#39;");
+        assert!(
+            html.contains(&format!("<td>{word}</td><td>{escaped}</td>")),
+            "{quantity}: {why}"
+        );
+    }
+    assert!(html.contains(json["citation"]["title"].as_str().unwrap()));
+    let (_, _, pixels) = screenshot(&page, dir.path());
+    assert!(
+        ink(&pixels) > MIN_INK,
+        "reproduction page {:.2} % inked",
+        100.0 * ink(&pixels)
+    );
 }

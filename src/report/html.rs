@@ -26,7 +26,7 @@ const STYLE: &str =
 h1{font-size:1.5em}h2{font-size:1.2em;margin-top:1.6em;border-bottom:1px solid #ccc}\
 table{border-collapse:collapse;margin:0.6em 0;font-size:0.9em}\
 th,td{border:1px solid #ccc;padding:0.2em 0.5em;text-align:right}\
-th{background:#f2f2f2}td.l,th.l{text-align:left}\
+th{background:#f2f2f2}td.l,th.l,table.text td,table.text th{text-align:left}\
 pre{background:#f7f7f7;padding:0.6em;overflow-x:auto;font-size:0.85em}\
 .plots{display:flex;flex-wrap:wrap;gap:8px}figure{margin:0}\
 .note{color:#555;font-size:0.9em}\
@@ -82,6 +82,15 @@ impl Page {
         }
         s.push_str("</p>\n");
         self.body.push_str(&s);
+    }
+
+    /// A table of texts (every column left-aligned): a header row, then the rows, plain text.
+    pub fn text_table(&mut self, header: &[String], rows: &[Vec<String>]) {
+        self.table(header, rows);
+        if let Some(at) = self.body.rfind("<table>") {
+            self.body
+                .replace_range(at..at + "<table>".len(), "<table class=\"text\">");
+        }
     }
 
     /// A table: a header row, then the rows; every cell plain text, the first column left-aligned.

@@ -173,7 +173,7 @@ pub fn page(r: &ReproductionJson, from: &str) -> Result<Built> {
             ]
         })
         .collect();
-    page.table(
+    page.text_table(
         &["quantity", "paper", "sandbox", "verdict", "why"].map(String::from),
         &rows,
     );
@@ -185,14 +185,33 @@ pub fn page(r: &ReproductionJson, from: &str) -> Result<Built> {
     })
 }
 
+/// The markdown with a blank line before each table that follows a line of text: the reports
+/// write a table right under its caption, and a table cannot interrupt a paragraph in markdown.
+fn tables_apart(markdown: &str) -> String {
+    let mut out = String::with_capacity(markdown.len() + 64);
+    let mut previous = "";
+    for line in markdown.lines() {
+        let text = |l: &str| !l.trim().is_empty() && !l.trim_start().starts_with('|');
+        if line.trim_start().starts_with('|') && text(previous) {
+            out.push('\n');
+        }
+        out.push_str(line);
+        out.push('\n');
+        previous = line;
+    }
+    out
+}
+
 /// The markdown as HTML (tables included); any raw HTML in it is shown as text.
 pub fn markdown_html(markdown: &str) -> String {
     use pulldown_cmark::{Event, Options, Parser};
-    let events = Parser::new_ext(markdown, Options::ENABLE_TABLES).map(|e| match e {
+    let markdown = tables_apart(markdown);
+    let events = Parser::new_ext(&markdown, Options::ENABLE_TABLES).map(|e| match e {
         Event::Html(t) | Event::InlineHtml(t) => Event::Text(t),
         other => other,
     });
     let mut out = String::new();
     pulldown_cmark::html::push_html(&mut out, events);
+    out = out.replace("<table>", "<table class=\"text\">");
     out
 }
