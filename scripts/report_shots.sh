@@ -6,8 +6,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v chromium >/dev/null || { echo "report_shots: chromium missing; run scripts/setup.sh" >&2; exit 1; }
-cargo build --release --bin loopsim
+# The release binary (`cargo test --release` builds it too); built if missing.
 bin=target/release/loopsim
+[ -x "$bin" ] || cargo build --release --bin loopsim
 work=target/report-shots
 mkdir -p "$work" docs/images
 
