@@ -130,6 +130,9 @@ enum Command {
     /// Run a sweep: a scenario's values varied along axes (grids, random draws), the runs on all
     /// cores, one row each in PREFIX.parquet and PREFIX.csv; `loopsim sweep merge` joins shards.
     Sweep(SweepArgs),
+    /// Write a self-contained HTML report (inline SVG plots, no script, nothing fetched) of a
+    /// recording (.rrd), a sweep table (.parquet, .csv) or a reproduction (PREFIX.json).
+    Report(ReportArgs),
     /// Check a scenario (and its URDF and controller design) without running it.
     Validate {
         /// The scenario file (TOML).
@@ -198,6 +201,32 @@ struct SweepArgs {
     record: RecordArg,
     #[command(flatten)]
     format: FormatArg,
+}
+
+/// `loopsim report`'s arguments.
+#[derive(Args, Debug)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct ReportArgs {
+    #[command(subcommand)]
+    action: Option<ReportAction>,
+    /// The recording (.rrd), sweep table (.parquet, .csv) or reproduction (.json).
+    #[arg(required = true)]
+    input: Option<PathBuf>,
+    /// The page to write [default: INPUT with .html].
+    #[arg(long, value_name = "PAGE.html")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Subcommand, Debug)]
+enum ReportAction {
+    /// Run `loopsim reproduce PAPER --out PREFIX` (PREFIX defaults to the paper's name), then
+    /// write the page of its PREFIX.json as PREFIX.html.
+    Reproduce {
+        /// The paper whose study to reproduce.
+        paper: Paper,
+        #[command(flatten)]
+        options: PaperOptions,
+    },
 }
 
 #[derive(Subcommand, Debug)]
@@ -609,6 +638,7 @@ fn execute(command: Command) -> loopsim::Result<ExitCode> {
             tol,
         } => cmd_region(&scenario, &state, [band, step, max, tol]),
         Command::Validate { scenario, format } => cmd_validate(&scenario, format),
+        Command::Report(args) => cmd_report(args),
         Command::Sweep(args) => match args.action {
             Some(SweepAction::Merge { out, inputs }) => cmd_sweep_merge(&out, &inputs),
             None => cmd_sweep(&args),
@@ -974,4 +1004,34 @@ fn jobs_or_cores(jobs: Option<u16>) -> usize {
         || std::thread::available_parallelism().map_or(1, usize::from),
         usize::from,
     )
+}
+
+/// `loopsim report`: writes the HTML page of a recording, a sweep table or a reproduction (run
+/// first, for `report reproduce`).
+fn cmd_report(args: ReportArgs) -> loopsim::Result<ExitCode> {
+    let (input, out) = match args.action {
+        Some(ReportAction::Reproduce { paper, mut options }) => {
+            let name = paper.command().trim_start_matches("reproduce ");
+            let prefix = options
+                .out
+                .get_or_insert_with(|| PathBuf::from(name))
+                .clone();
+            cmd_reproduce(paper, &options)?;
+            (
+                with_suffix(&prefix, ".json"),
+                Some(with_suffix(&prefix, ".html")),
+            )
+        }
+        None => (args.input.expect("clap requires INPUT"), args.out),
+    };
+    let built = loopsim::report::build(&input)?;
+    let out = out.unwrap_or_else(|| loopsim::report::default_out(&input));
+    loopsim::report::write(&built, &out)?;
+    println!(
+        "written    {} ({} plots, {} KB)",
+        out.display(),
+        built.plots,
+        built.html.len().div_ceil(1024)
+    );
+    Ok(ExitCode::SUCCESS)
 }
