@@ -469,7 +469,7 @@ pub fn exit_code(paths: &[PathBuf], results: &[ScenarioResult]) -> Result<i32> {
         return Err(Error::input(
             Location::file(paths.first().map_or(Path::new("."), PathBuf::as_path)),
             format!("no scenario in {} has an [expect] section: nothing to test", names.join(", ")),
-            "add an [expect] section (README: Expectations and `loopsim test`) or run the scenario with `loopsim run`",
+            "add an [expect] section (docs/testing.md, section \"Expectations and `loopsim test`\") or run the scenario with `loopsim run`",
         ));
     }
     Ok(if results.iter().any(|r| r.bad_input) {

@@ -89,7 +89,7 @@ pub fn parse<T: DeserializeOwned>(path: &Path, source: &str) -> Result<T> {
         } else if message.contains("missing field") {
             "add the key; see scenarios/ for complete examples"
         } else {
-            "see the README's reference for the keys, their types and units"
+            "see docs/scenarios.md for the keys, their types and units"
         };
         Error::input(location, message, help)
     })

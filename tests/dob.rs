@@ -85,7 +85,7 @@ fn a_malformed_exosystem_is_rejected() {
             "v = [0.0, 4.0]\nw0 = ",
             "27:1",
             shape,
-            "see the README's disturbance section",
+            "see docs/scenarios.md, section \"Disturbances, perturbations and the disturbance observer\"",
         ),
         (
             "w0_hat = [0.0, 0.0, 0.0]",

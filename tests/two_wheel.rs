@@ -178,7 +178,7 @@ fn kalman_estimate_beats_the_accelerometer_tilt() {
 /// The convergence region of the PID at 1 kHz on the Kalman estimate (searched over the initial
 /// tilt up to 1.5 rad) shrinks with the actuator delay on both plants: physics 0.758, 0.684, 0.570
 /// rad and analytic ≥ 1.5 (the scan's end), 0.920, 0.695 at 0, 2, 5 ms. (The fuzzy PD's analytic
-/// region is flat within 3 %, and the LQR loses its region at 2 ms: see the README's table.)
+/// region is flat within 3 %, and the LQR loses its region at 2 ms: see the table in docs/papers/two-wheel.md.)
 #[test]
 fn pid_region_shrinks_with_loop_delay() {
     let s = common::scenario("two_wheel_pid.toml", &[]);

@@ -46,7 +46,7 @@ impl ControllerSpec for PdcSection {
         }
         self.memberships
             .check()
-            .map_err(|why| cx.error("memberships", why, "see the README's PDC section"))?;
+            .map_err(|why| cx.error("memberships", why, "see docs/controllers.md, the `pdc` keys"))?;
         if self.memberships.rules() != mats.len() {
             return Err(cx.error(
                 "memberships",

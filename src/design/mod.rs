@@ -268,7 +268,7 @@ impl Spec {
                 return Err(Error::input(
                     self.locate(&["system"]),
                     "no system: give [[system.models]] with `a` and `b2`, a `scenario` or a `urdf`",
-                    "see the README's `loopsim synth` section",
+                    "see docs/synthesis.md, section \"The design spec\"",
                 ))
             }
             1 => {}

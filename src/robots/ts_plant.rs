@@ -41,7 +41,7 @@ impl RobotSpec for TsPlantRobotSection {
         )?);
         let plant = TsPlant::from_section(ts).map_err(|why| {
             cx.file
-                .error(&["model", "ts"], why, "see the README's ts_plant section")
+                .error(&["model", "ts"], why, "see docs/scenarios.md, the `ts_plant` row")
         })?;
         analytic_only(&cx.file, cx.plants, &["run", "plants"], "a T-S matrix plant")?;
         let mut built = BuiltRobot::plain(robot, Arc::new(plant));

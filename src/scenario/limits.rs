@@ -68,7 +68,7 @@ fn role(keys: &[String]) -> &str {
     }
 }
 
-/// The bound on a scenario number, by its key (see the README's scenario table).
+/// The bound on a scenario number, by its key (see docs/scenarios.md).
 pub fn scenario_bound(n: &Number) -> Bound {
     const ANY: Bound = Bound::magnitude(
         MAX_MAGNITUDE,

@@ -111,7 +111,7 @@ impl Scenario {
             Error::input(
                 self.locate(&["disturbance"]),
                 why,
-                "see the README's disturbance section",
+                "see docs/scenarios.md, section \"Disturbances, perturbations and the disturbance observer\"",
             )
         })?;
         let channel = match target {
@@ -150,7 +150,7 @@ impl Scenario {
             Error::input(
                 self.locate(&["disturbance"]),
                 why,
-                "see the README's disturbance section",
+                "see docs/scenarios.md, section \"Disturbances, perturbations and the disturbance observer\"",
             )
         })?;
         Ok(crate::disturbance::Disturbance::sample(

@@ -218,7 +218,7 @@ pub fn check(path: &Path, source: &str, bound_of: impl Fn(&Number) -> Bound) -> 
                     b.what
                 ),
                 format!(
-                    "give a value in {} (the key's unit is its suffix; see the README's table)",
+                    "give a value in {} (the key's unit is its suffix; see docs/scenarios.md)",
                     b.interval()
                 ),
             ));

@@ -4,7 +4,7 @@
 //! settings, bit for bit), so any change of a model, a weight or a tolerance is a miss. A hit
 //! returns the solver's status and point only: every LMI is re-checked at that point as after a
 //! fresh solve, so a stale or damaged entry can never pass as a certificate. Off unless a
-//! directory is set ([`set_dir`]); the CLI sets one (see `LOOPSIM_CACHE_DIR` in the README).
+//! directory is set ([`set_dir`]); the CLI sets one (see `LOOPSIM_CACHE_DIR` in docs/synthesis.md).
 
 use std::path::{Path, PathBuf};
 use std::sync::RwLock;
