@@ -145,10 +145,11 @@ enum Command {
 /// How a command prints its result (docs/output-formats.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum Format {
-    /// Aligned text for people.
+    // Aligned text for people. (Plain comments: doc comments on the values would turn every
+    // command's help into the long form.)
     Text,
-    /// One JSON document (pretty-printed) on stdout and nothing else; warnings and errors stay
-    /// on stderr as text.
+    // One JSON document (pretty-printed) on stdout and nothing else; warnings and errors stay
+    // on stderr as text.
     Json,
 }
 

@@ -355,7 +355,7 @@ fn validate_prints_what_it_checked_as_json() {
             "{} [{}], |u| ≤ {}",
             u["name"].as_str().unwrap(),
             u["unit"].as_str().unwrap(),
-            u["limit"]
+            u["limit"].as_f64().unwrap()
         )
     );
     assert_eq!(

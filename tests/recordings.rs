@@ -400,6 +400,9 @@ struct PanelContents {
     queries: Vec<String>,
 }
 
+/// One blueprint store's views: view entity path → (title, queries).
+type StoreViews = std::collections::BTreeMap<String, (String, Vec<String>)>;
+
 /// The views of the last blueprint in the file (the one the viewer activates last), by title.
 fn last_blueprint(path: &Path) -> Vec<PanelContents> {
     use rerun::external::re_log_encoding::DecoderApp;
@@ -408,7 +411,7 @@ fn last_blueprint(path: &Path) -> Vec<PanelContents> {
     use std::collections::BTreeMap;
     let bytes = std::fs::read(path).unwrap();
     // store id → view path → (title, queries)
-    let mut stores: Vec<(String, BTreeMap<String, (String, Vec<String>)>)> = Vec::new();
+    let mut stores: Vec<(String, StoreViews)> = Vec::new();
     for msg in DecoderApp::decode_lazy(bytes.as_slice()) {
         let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() else {
             continue;
