@@ -51,6 +51,22 @@ fn failed(what: &str, e: impl std::fmt::Display) -> Error {
     )
 }
 
+/// The legend every plot shares: top right, on white of opacity `background`, thin border.
+fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    background: f64,
+    title: &str,
+) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(("sans-serif", 12))
+        .background_style(WHITE.mix(background))
+        .border_style(BLACK.mix(0.3))
+        .draw()
+        .map_err(|e| failed(title, e))
+}
+
 /// Runs `draw` on a fresh SVG canvas of [`SIZE`] and returns the SVG markup.
 fn svg(
     what: &str,
@@ -173,15 +189,7 @@ pub fn time_plot(title: &str, y_label: &str, lines: &[Line], levels: &[Level]) -
                 });
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 12))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK.mix(0.3))
-            .draw()
-            .map_err(e)?;
-        Ok(())
+        draw_legend(&mut chart, 0.8, title)
     })
 }
 
@@ -270,15 +278,7 @@ pub fn heatmap(
                     Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.color().filled())
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 12))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.3))
-            .draw()
-            .map_err(e)?;
-        Ok(())
+        draw_legend(&mut chart, 0.85, title)
     })
 }
 
@@ -346,15 +346,7 @@ pub fn histogram(title: &str, x_label: &str, samples: &[Sample]) -> Result<Strin
                     Rectangle::new([(x, y - 5), (x + 12, y + 5)], color.mix(0.55).filled())
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 12))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.3))
-            .draw()
-            .map_err(e)?;
-        Ok(())
+        draw_legend(&mut chart, 0.85, title)
     })
 }
 
