@@ -243,6 +243,20 @@ fn labelled(name: &str, unit: Option<&str>) -> String {
     }
 }
 
+/// One line per plant, in its colour and width, of the series `values` picks from its trace.
+fn plant_lines<'a>(traces: &'a [Trace], values: impl Fn(&'a Trace) -> &'a [f64]) -> Vec<Line<'a>> {
+    traces
+        .iter()
+        .map(|t| Line {
+            label: t.plant.name().into(),
+            color: color(t.plant),
+            width: width(t.plant),
+            t_s: &t.t_s,
+            values: values(t),
+        })
+        .collect()
+}
+
 /// The plots: states, differences, inputs; returns how many.
 fn plots(page: &mut Page, source: &Source, traces: &[Trace]) -> Result<usize> {
     let names: Vec<(&str, plot::RGBColor)> = traces
@@ -256,16 +270,7 @@ fn plots(page: &mut Page, source: &Source, traces: &[Trace]) -> Result<usize> {
     page.plant_key(&key);
     let mut states = Vec::new();
     for (i, name) in first.state_names.iter().enumerate() {
-        let lines: Vec<Line> = traces
-            .iter()
-            .map(|t| Line {
-                label: t.plant.name().into(),
-                color: color(t.plant),
-                width: width(t.plant),
-                t_s: &t.t_s,
-                values: &t.states[i],
-            })
-            .collect();
+        let lines = plant_lines(traces, |t| &t.states[i]);
         states.push(plot::time_plot(
             name,
             &labelled(name, unit(name)),
@@ -304,16 +309,7 @@ fn plots(page: &mut Page, source: &Source, traces: &[Trace]) -> Result<usize> {
     let mut inputs = Vec::new();
     for (i, name) in first.input_names.iter().enumerate() {
         let info = source.model.as_ref().and_then(|m| m.input(name));
-        let lines: Vec<Line> = traces
-            .iter()
-            .map(|t| Line {
-                label: t.plant.name().into(),
-                color: color(t.plant),
-                width: width(t.plant),
-                t_s: &t.t_s,
-                values: &t.inputs[i],
-            })
-            .collect();
+        let lines = plant_lines(traces, |t| &t.inputs[i]);
         let levels: Vec<Level> = info
             .filter(|(_, l)| l.is_finite())
             .map(|(_, l)| {
