@@ -23,11 +23,32 @@ use crate::sim::{run_loop_into, Trace};
 /// recording, if any, is written from them after the run.
 pub fn run_kept(scenario: &Scenario, recording: Option<&Path>) -> Result<RunReport> {
     let setup = scenario.build()?;
-    scenario.check_kept_traces(&setup)?;
+    run_kept_setup(scenario, &setup, recording, PlantOrder::Parallel)
+}
+
+/// How the plants of one run are run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlantOrder {
+    /// Each plant a task of the current rayon pool.
+    Parallel,
+    /// One after another in plant order, on the calling thread: for a controller that must not
+    /// be called from two loops at once (a Python object, whose `clone_box` shares it).
+    Sequential,
+}
+
+/// [`run_kept`] with a setup built (and perhaps changed, for example another controller put in
+/// the loop) by the caller.
+pub fn run_kept_setup(
+    scenario: &Scenario,
+    setup: &Setup,
+    recording: Option<&Path>,
+    order: PlantOrder,
+) -> Result<RunReport> {
+    scenario.check_kept_traces(setup)?;
     if let Some(p) = recording {
         check_output_path(scenario, p)?;
     }
-    let traces = run_plant_tasks(scenario, &setup, recording.is_some())?;
+    let traces = run_plant_tasks(scenario, setup, recording.is_some(), order)?;
     let band = super::settling_band(scenario);
     let summaries: Vec<PlantSummary> = traces
         .iter()
@@ -35,7 +56,7 @@ pub fn run_kept(scenario: &Scenario, recording: Option<&Path>) -> Result<RunRepo
         .collect();
     let diffs = physics_and_analytic(&traces).map(|(p, a)| max_state_differences(p, a));
     let warnings = match recording {
-        Some(path) => record(scenario, &setup, &traces, &summaries, path)?,
+        Some(path) => record(scenario, setup, &traces, &summaries, path)?,
         None => Vec::new(),
     };
     Ok(RunReport {
@@ -51,31 +72,36 @@ pub fn run_kept(scenario: &Scenario, recording: Option<&Path>) -> Result<RunRepo
     })
 }
 
-/// Each plant of the setup built and run in its own task, in plant order.
-fn run_plant_tasks(scenario: &Scenario, setup: &Setup, poses: bool) -> Result<Vec<Trace>> {
+/// Each plant of the setup built and run (in its own task, or in turn), in plant order.
+fn run_plant_tasks(
+    scenario: &Scenario,
+    setup: &Setup,
+    poses: bool,
+    order: PlantOrder,
+) -> Result<Vec<Trace>> {
     let f = &scenario.file;
     let opts = setup.loop_options(f);
     let settings = f.physics_settings();
-    setup
-        .plants
-        .par_iter()
-        .map(|&kind| -> Result<Trace> {
-            let mut plant = build_plant(kind, setup, &settings)?;
-            let mut controller = setup.controller.clone_box();
-            let mut trace = Trace::new(plant.as_ref()).with_poses(poses);
-            let sensing = setup.sensing.clone().map(Sensing::new);
-            run_loop_into(
-                plant.as_mut(),
-                controller.as_mut(),
-                &opts,
-                setup.disturbance.as_ref(),
-                sensing,
-                &mut trace,
-            );
-            Ok(trace)
-        })
-        .collect::<Result<Vec<Trace>>>()
-        .map_err(|e| physics_fault(scenario, e))
+    let run_one = |&kind: &PlantKind| -> Result<Trace> {
+        let mut plant = build_plant(kind, setup, &settings)?;
+        let mut controller = setup.controller.clone_box();
+        let mut trace = Trace::new(plant.as_ref()).with_poses(poses);
+        let sensing = setup.sensing.clone().map(Sensing::new);
+        run_loop_into(
+            plant.as_mut(),
+            controller.as_mut(),
+            &opts,
+            setup.disturbance.as_ref(),
+            sensing,
+            &mut trace,
+        );
+        Ok(trace)
+    };
+    let traces: Result<Vec<Trace>> = match order {
+        PlantOrder::Parallel => setup.plants.par_iter().map(run_one).collect(),
+        PlantOrder::Sequential => setup.plants.iter().map(run_one).collect(),
+    };
+    traces.map_err(|e| physics_fault(scenario, e))
 }
 
 /// The physics and the analytic trace, when both ran.

@@ -5,7 +5,7 @@
 pub mod batch;
 mod stream;
 
-pub use batch::run_kept;
+pub use batch::{run_kept, run_kept_setup, PlantOrder};
 
 use std::path::{Path, PathBuf};
 

@@ -1,0 +1,100 @@
+//! numpy arrays in and out, through the buffer protocol and `numpy.frombuffer` (no numpy crate:
+//! its `num-complex` features would change the whole tree's build, see Cargo.toml).
+
+use nalgebra::{DMatrix, DVector};
+use pyo3::buffer::PyBuffer;
+use pyo3::prelude::*;
+use pyo3::types::PyByteArray;
+
+use crate::errors::argument;
+
+/// A fresh, writable 1-D float64 array holding `v`.
+pub fn vector<'py>(py: Python<'py>, v: &[f64]) -> PyResult<Bound<'py, PyAny>> {
+    let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_ne_bytes()).collect();
+    let buffer = PyByteArray::new(py, &bytes);
+    py.import("numpy")?
+        .getattr("frombuffer")?
+        .call1((buffer, "float64"))
+}
+
+/// A fresh 2-D float64 array (rows × cols) of `m`.
+pub fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> PyResult<Bound<'py, PyAny>> {
+    let row_major: Vec<f64> = m.transpose().iter().copied().collect();
+    vector(py, &row_major)?.call_method1("reshape", ((m.nrows(), m.ncols()),))
+}
+
+/// A 2-D array (samples × series) of equally long columns.
+pub fn columns<'py>(py: Python<'py>, cols: &[&[f64]]) -> PyResult<Bound<'py, PyAny>> {
+    let rows = cols.first().map_or(0, |c| c.len());
+    let mut row_major = Vec::with_capacity(rows * cols.len());
+    for k in 0..rows {
+        row_major.extend(cols.iter().map(|c| c[k]));
+    }
+    vector(py, &row_major)?.call_method1("reshape", ((rows, cols.len()),))
+}
+
+/// `obj` as a C-contiguous float64 numpy array, with its shape.
+fn as_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
+    let py = obj.py();
+    let np = py.import("numpy")?;
+    let array = np
+        .getattr("ascontiguousarray")?
+        .call1((obj, "float64"))
+        .map_err(|e| {
+            argument(
+                format!("{name} is not an array of numbers: {e}"),
+                format!("give {name} as a numpy array or nested lists of floats"),
+            )
+        })?;
+    let shape: Vec<usize> = array.getattr("shape")?.extract()?;
+    let data = PyBuffer::<f64>::get(&array)?.to_vec(py)?;
+    if let Some(i) = data.iter().position(|v| !v.is_finite()) {
+        return Err(argument(
+            format!(
+                "{name} holds a non-finite number ({}) at flat index {i}",
+                data[i]
+            ),
+            format!("give {name} finite numbers"),
+        ));
+    }
+    Ok((shape, data))
+}
+
+/// `obj` (a float, a sequence or a 1-D array) as a vector.
+pub fn to_vector(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<DVector<f64>> {
+    let (shape, data) = as_array(obj, name)?;
+    if shape.len() > 1 {
+        return Err(argument(
+            format!("{name} has shape {shape:?}, not a vector"),
+            format!("give {name} as a 1-D array"),
+        ));
+    }
+    Ok(DVector::from_vec(data))
+}
+
+/// `obj` (a 2-D array or nested lists; a scalar is 1 × 1) as a matrix.
+pub fn to_matrix(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<DMatrix<f64>> {
+    let (shape, data) = as_array(obj, name)?;
+    let (rows, cols) = match shape[..] {
+        [] => (1, 1),
+        [r, c] => (r, c),
+        _ => {
+            return Err(argument(
+                format!("{name} has shape {shape:?}, not a matrix"),
+                format!("give {name} as a 2-D array"),
+            ))
+        }
+    };
+    Ok(DMatrix::from_row_slice(rows, cols, &data))
+}
+
+/// A square matrix of size `n`, or an error naming it and what it should be.
+pub fn square(m: DMatrix<f64>, n: usize, name: &str) -> PyResult<DMatrix<f64>> {
+    if m.shape() != (n, n) {
+        return Err(argument(
+            format!("{name} is {}×{}, not {n}×{n}", m.nrows(), m.ncols()),
+            format!("give {name} with one row and one column per entry ({n})"),
+        ));
+    }
+    Ok(m)
+}
