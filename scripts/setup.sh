@@ -4,7 +4,9 @@
 # - the stock rerun CLI of the version loopsim writes (rerun-sdk 0.36.3), which the tests use to
 #   verify recordings and people use to view them;
 # - Chromium, which tests/report.rs and scripts/report_shots.sh run headless to render the pages
-#   of `loopsim report`.
+#   of `loopsim report`;
+# - Python's venv module, with which scripts/python_tests.sh installs the Python package
+#   (python/) into a fresh virtual environment.
 set -euo pipefail
 
 if ! dpkg -s libopenblas-dev >/dev/null 2>&1; then
@@ -25,6 +27,16 @@ if ! command -v chromium >/dev/null 2>&1; then
     echo "setup: installing chromium (headless rendering of the report pages)" >&2
     $sudo apt-get update -qq
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium >/dev/null
+fi
+
+if ! python3 -c "import venv, ensurepip" >/dev/null 2>&1; then
+    sudo=""
+    if [ "$(id -u)" -ne 0 ]; then
+        sudo="sudo"
+    fi
+    echo "setup: installing python3-venv (virtual environments for the Python package)" >&2
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq python3-venv >/dev/null
 fi
 
 rerun_version() {

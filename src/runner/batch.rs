@@ -140,3 +140,25 @@ fn record(
     recorder.end(&paths, summaries);
     Ok(recorder.finish()?.0)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The plants in turn give the numbers of the plants as tasks, bit for bit (each plant's loop
+    /// is the same code on its own plant and controller copy).
+    #[test]
+    fn sequential_plants_give_the_parallel_numbers() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/cart_pendulum_lqr.toml");
+        let scenario = Scenario::load(&path).expect("the bundled scenario loads");
+        let setup = scenario.build().expect("it builds");
+        let par = run_kept_setup(&scenario, &setup, None, PlantOrder::Parallel).expect("runs");
+        let seq = run_kept_setup(&scenario, &setup, None, PlantOrder::Sequential).expect("runs");
+        assert_eq!(par.traces.len(), 2);
+        for (p, s) in par.traces.iter().zip(&seq.traces) {
+            assert_eq!(p.plant, s.plant);
+            assert_eq!(p.states, s.states);
+            assert_eq!(p.inputs, s.inputs);
+        }
+    }
+}
