@@ -10,22 +10,38 @@ a force through the model's equations. Within 0.3 rad of upright an LQR takes ov
 """
 
 import math
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 
 import loopsim
 
-# urdf/cart_pendulum.urdf: cart M, pole m with its centre of mass l above the hinge, inertia J
-# about it, cart friction b; g from the scenario's [world].
-M, m, l, J, b, g = 1.378, 0.051, 0.325, 8.16e-6, 12.98, 9.8
-I = m * l * l + J  # the pole's inertia about the hinge
-
 ROOT = Path(__file__).resolve().parents[2]
 s = loopsim.Scenario.load(
     str(ROOT / "scenarios" / "cart_pendulum_lqr.toml"),
     overrides={"initial.theta": math.pi, "run.duration_s": 10.0},  # hanging straight down
 )
+
+
+def urdf_parameters(scenario: loopsim.Scenario) -> tuple[float, float, float, float, float]:
+    """Cart mass M, pole mass m with its centre of mass l above the hinge, the pole's inertia J
+    about its centre of mass, and the cart's viscous friction b, read from the scenario's URDF
+    (the file both plants are built from)."""
+    urdf = Path(scenario.path).parent / scenario.table["model"]["urdf"]
+    robot = ET.parse(urdf).getroot()
+    link = {e.get("name"): e.find("inertial") for e in robot.iter("link")}
+    joint = {e.get("name"): e for e in robot.iter("joint")}
+    mass = lambda name: float(link[name].find("mass").get("value"))  # noqa: E731
+    com_z = float(link["pole"].find("origin").get("xyz").split()[2])
+    iyy = float(link["pole"].find("inertia").get("iyy"))
+    damping = float(joint["cart_slider"].find("dynamics").get("damping"))
+    return mass("cart"), mass("pole"), com_z, iyy, damping
+
+
+M, m, l, J, b = urdf_parameters(s)
+g = s.table["world"]["gravity_m_s2"]
+I = m * l * l + J  # the pole's inertia about the hinge
 A, B = loopsim.linearize(s)  # about upright
 K, _, _ = loopsim.lqr(A, B, np.diag([1.0, 1.0, 10.0, 1.0]), np.eye(1))
 

@@ -4,17 +4,38 @@
 use nalgebra::{DMatrix, DVector};
 use pyo3::buffer::PyBuffer;
 use pyo3::prelude::*;
-use pyo3::types::PyByteArray;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyByteArray, PyList, PyTuple};
 
 use crate::errors::argument;
+
+/// `numpy.frombuffer`, looked up once (a Python controller makes an array at every sample).
+static FROMBUFFER: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 
 /// A fresh, writable 1-D float64 array holding `v`.
 pub fn vector<'py>(py: Python<'py>, v: &[f64]) -> PyResult<Bound<'py, PyAny>> {
     let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_ne_bytes()).collect();
     let buffer = PyByteArray::new(py, &bytes);
-    py.import("numpy")?
-        .getattr("frombuffer")?
-        .call1((buffer, "float64"))
+    let frombuffer = FROMBUFFER.import(py, "numpy", "frombuffer")?;
+    frombuffer.call1((buffer, "float64"))
+}
+
+/// `obj` as a vector without numpy's conversion when it already is one: a C-contiguous 1-D
+/// float64 array (read through the buffer protocol) or a list or tuple of floats. `None` for
+/// anything else (which [`to_vector`] then converts).
+pub fn fast_vector(obj: &Bound<'_, PyAny>) -> Option<DVector<f64>> {
+    let py = obj.py();
+    let values: Vec<f64> = if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        obj.extract().ok()?
+    } else {
+        let buffer = PyBuffer::<f64>::get(obj).ok()?;
+        if buffer.dimensions() != 1 || !buffer.is_c_contiguous() {
+            return None;
+        }
+        buffer.to_vec(py).ok()?
+    };
+    // Non-finite entries pass: the loop stops the run there as diverged, with the time.
+    Some(DVector::from_vec(values))
 }
 
 /// A fresh 2-D float64 array (rows × cols) of `m`.

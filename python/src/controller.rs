@@ -86,7 +86,10 @@ impl PyController {
                 return Ok(DVector::from_element(1, f.value()));
             }
         }
-        let u = arrays::to_vector(&out, "the controller's output")?;
+        let u = match arrays::fast_vector(&out) {
+            Some(u) => u,
+            None => arrays::to_vector(&out, "the controller's output")?,
+        };
         if u.len() != m {
             return Err(argument(
                 format!(

@@ -62,6 +62,8 @@ def test_plants_analytic_only(lqr_scenario: loopsim.Scenario) -> None:
     for i, name in enumerate(["x", "x_dot", "theta", "theta_dot"]):
         np.testing.assert_array_equal(a["X"][:, i], a[name])
     np.testing.assert_array_equal(a["U"][:, 0], a["force"])
+    # Peak 22.6 N, far from the 100 N limit: the command is applied as it is.
+    np.testing.assert_array_equal(a["command.force"], a["force"])
     assert a["diverged"] is None
     assert isinstance(r["controller"], str) and r["controller"]
     assert isinstance(r["report"], dict)

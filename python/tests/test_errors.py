@@ -105,3 +105,21 @@ def test_unknown_plant_name(lqr_scenario: loopsim.Scenario) -> None:
         loopsim.run(lqr_scenario, plants=["physicss"])
     with pytest.raises((loopsim.InputError, TypeError)):
         loopsim.Plant(lqr_scenario, kind="physicss")
+
+
+def test_a_nan_from_a_python_controller_stops_the_run_as_diverged(
+    lqr_scenario: loopsim.Scenario,
+) -> None:
+    """A non-finite output is a divergence of the loop (as for a compiled law): the run stops
+    at that sample and says when and why; the samples before it are kept."""
+
+    def law(t: float, x: np.ndarray) -> np.ndarray:
+        return np.array([np.nan]) if t >= 1.0 else np.zeros(1)
+
+    r = loopsim.run(lqr_scenario, controller=law, plants=["analytic"])
+    d = r["analytic"]["diverged"]
+    assert d is not None
+    # The first sample at t ≥ 1 s (1 ms samples): t = 1.000 s, to rounding of the step count.
+    assert abs(d["time_s"] - 1.0) < 1e-9
+    assert "non-finite" in d["reason"] and "force" in d["reason"]
+    assert r["analytic"]["t"][-1] <= 1.0 + 1e-9

@@ -133,3 +133,20 @@ def test_control_period_holds_action(lqr_scenario: loopsim.Scenario) -> None:
     assert info["t_s"] == pytest.approx(0.01, abs=1e-12)
     with pytest.raises(ValueError, match="whole number"):
         LoopsimEnv(lqr_scenario, plant="analytic", control_period_s=0.0015)
+
+
+@pytest.mark.parametrize("plant", PLANTS)
+def test_state_bound_terminates_and_clips(lqr_path: Path, plant: str) -> None:
+    """Leaving [run] state_bound terminates; the observation is clipped into the space."""
+    s = loopsim.Scenario.load(str(lqr_path), overrides={"run.state_bound": 1.0})
+    env = LoopsimEnv(s, plant=plant)
+    env.reset(seed=0)
+    for n in range(1, 100):
+        obs, _, term, trunc, _ = env.step(np.array([100.0]))
+        if term or trunc:
+            break
+    # Full force throws the pole back: θ̇ passes −1 rad/s at the 6th step on both plants
+    # (measured −1.184 rad/s analytic, −1.183 physics), while ẋ is 0.42 m/s and θ 0.296 rad.
+    assert term and not trunc and n == 6
+    assert obs in env.observation_space
+    assert obs[3] == -1.0
