@@ -3,7 +3,7 @@
 # - the system OpenBLAS that clarabel's SDP cones link (see build.rs);
 # - the stock rerun CLI of the version loopsim writes (rerun-sdk 0.36.3), which the tests use to
 #   verify recordings and people use to view them;
-# - Chromium, which tests/report.rs and scripts/report_shots.sh run headless to render the pages
+# - Chromium, which tests/suite/report.rs and scripts/report_shots.sh run headless to render the pages
 #   of `loopsim report`;
 # - Python's venv module, with which scripts/python_tests.sh installs the Python package
 #   (python/) into a fresh virtual environment.

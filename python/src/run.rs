@@ -33,10 +33,14 @@ pub fn run<'py>(
     let mut setup = scenario.setup()?;
     if let Some(p) = plants {
         setup.plants = plant_kinds(p)?;
-        if setup.plants.is_empty() {
+        let count = |k| setup.plants.iter().filter(|&&p| p == k).count();
+        if setup.plants.is_empty()
+            || count(PlantKind::Physics) > 1
+            || count(PlantKind::Analytic) > 1
+        {
             return Err(argument(
-                "plants is empty",
-                "name \"physics\", \"analytic\" or both",
+                format!("plants = {} names no plant or one twice", p.repr()?),
+                "name \"physics\", \"analytic\" or both, each once",
             ));
         }
     }

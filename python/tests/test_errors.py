@@ -123,3 +123,10 @@ def test_a_nan_from_a_python_controller_stops_the_run_as_diverged(
     assert abs(d["time_s"] - 1.0) < 1e-9
     assert "non-finite" in d["reason"] and "force" in d["reason"]
     assert r["analytic"]["t"][-1] <= 1.0 + 1e-9
+
+
+def test_plants_named_twice_or_none(lqr_scenario: loopsim.Scenario) -> None:
+    for plants in (["physics", "physics"], []):
+        with pytest.raises(loopsim.InputError) as info:
+            loopsim.run(lqr_scenario, plants=plants)
+        assert "each once" in str(info.value)

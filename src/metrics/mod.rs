@@ -6,7 +6,7 @@ mod diff;
 mod summary;
 
 pub use diff::StateDiffs;
-pub use summary::{PlantSummary, DEFAULT_SETTLING_BAND, SLIP_M_S};
+pub use summary::{settling_time_s, PlantSummary, DEFAULT_SETTLING_BAND, SLIP_M_S};
 
 use crate::sim::Trace;
 

@@ -12,6 +12,28 @@ pub const SLIP_M_S: f64 = 1e-3;
 /// `[expect] settling_band`), in each state's unit.
 pub const DEFAULT_SETTLING_BAND: f64 = 0.01;
 
+/// The settling time of `state` in a whole trace: the last sample time at which |x| exceeds
+/// `band` (or x is NaN), 0 if it never does, s; none for a run that diverged (it never settled)
+/// or a state the trace does not have. The one definition of `run`'s summary, `loopsim report`
+/// and the sweep table's `settling_s.…` columns.
+pub fn settling_time_s(t: &Trace, state: &str, band: f64) -> Option<f64> {
+    if t.divergence.is_some() {
+        return None;
+    }
+    let i = t.state_names.iter().position(|n| n == state)?;
+    Some(last_outside_s(&t.states[i], &t.t_s, band).unwrap_or(0.0))
+}
+
+/// The last of `times` at which |value| > `band` or the value is NaN (samples in time order).
+fn last_outside_s(values: &[f64], times: &[f64], band: f64) -> Option<f64> {
+    values
+        .iter()
+        .zip(times)
+        .rev()
+        .find(|(v, _)| v.abs() > band || v.is_nan())
+        .map(|(_, t)| *t)
+}
+
 /// The running summary of one plant's samples, fed chunk by chunk in time order.
 #[derive(Clone, Debug)]
 pub struct PlantSummary {
@@ -125,11 +147,7 @@ impl PlantSummary {
         }
         self.limit_events.extend(t.limit_events.iter().cloned());
         for (last, col) in self.last_outside_s.iter_mut().zip(&t.states) {
-            for (v, time) in col.iter().zip(&t.t_s) {
-                if v.abs() > self.settling_band || v.is_nan() {
-                    *last = *time;
-                }
-            }
+            *last = last_outside_s(col, &t.t_s, self.settling_band).unwrap_or(*last);
         }
         self.feed_signals(t);
         if !t.disturbance.is_empty() {

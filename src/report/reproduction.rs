@@ -4,7 +4,7 @@
 //! and the verdicts.
 //!
 //! The page reads the JSON, not the library type, so that this module stays below the papers
-//! (tests/layering.rs): the JSON is the interface, and the fields here mirror it.
+//! (tests/suite/layering.rs): the JSON is the interface, and the fields here mirror it.
 
 use std::path::Path;
 

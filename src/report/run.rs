@@ -9,7 +9,7 @@ use super::plot::{self, Level, Line};
 use super::source::Source;
 use super::Built;
 use crate::error::{Error, Location, Result};
-use crate::metrics::{max_state_differences, state_difference, PlantSummary};
+use crate::metrics::{max_state_differences, settling_time_s, state_difference, PlantSummary};
 use crate::plant::PlantKind;
 use crate::record::read::RecordingContents;
 use crate::sim::Trace;
@@ -110,18 +110,6 @@ fn status(
     }
 }
 
-/// The last time |state| is above `band` (0 if never), s.
-fn settling_s(t: &Trace, state: &str, band: f64) -> Option<f64> {
-    let i = t.state_names.iter().position(|n| n == state)?;
-    Some(
-        t.states[i]
-            .iter()
-            .zip(&t.t_s)
-            .filter(|(v, _)| v.abs() > band || v.is_nan())
-            .fold(0.0, |m, (_, time)| f64::max(m, *time)),
-    )
-}
-
 /// The summary tables.
 fn summary(page: &mut Page, source: &Source, rec: &RecordingContents, traces: &[Trace]) {
     page.heading("Summary");
@@ -131,7 +119,7 @@ fn summary(page: &mut Page, source: &Source, rec: &RecordingContents, traces: &[
         .map(|t| {
             let settle: Vec<String> = states
                 .iter()
-                .filter_map(|s| settling_s(t, s, band).map(|v| format!("{s}: {v:.3} s")))
+                .filter_map(|s| settling_time_s(t, s, band).map(|v| format!("{s}: {v:.3} s")))
                 .collect();
             vec![
                 t.plant.name().to_string(),

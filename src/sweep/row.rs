@@ -7,6 +7,7 @@
 
 use super::table::{Column, Values};
 use crate::expect::Check;
+use crate::metrics::settling_time_s;
 use crate::plant::PlantKind;
 use crate::runner::RunReport;
 use crate::sim::Trace;
@@ -126,7 +127,7 @@ impl Schema {
                 t.and_then(|t| t.divergence.as_ref().map(|d| d.time_s)),
             ));
             for (s, band) in &self.converged {
-                cells.push(Cell::F64(t.and_then(|t| settling_time(t, s, *band))));
+                cells.push(Cell::F64(t.and_then(|t| settling_time_s(t, s, *band))));
             }
             let summary = report.plants.iter().find(|s| s.plant == *p);
             for s in &self.states {
@@ -198,22 +199,6 @@ impl Schema {
                 .all(|(_, v)| v.abs() <= *band)
         })
     }
-}
-
-/// The last time |state| is outside `band` (0 if never; none if the run diverged).
-fn settling_time(t: &Trace, state: &str, band: f64) -> Option<f64> {
-    if t.divergence.is_some() {
-        return None;
-    }
-    let i = t.state_names.iter().position(|n| n == state)?;
-    Some(
-        t.states[i]
-            .iter()
-            .zip(&t.t_s)
-            .filter(|(v, _)| v.abs() > band || v.is_nan())
-            .map(|(_, time)| *time)
-            .fold(0.0, f64::max),
-    )
 }
 
 /// The rows as table columns (rows in the order given).

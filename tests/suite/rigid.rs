@@ -2,7 +2,7 @@
 //! hand-derived models of the same URDFs, against itself (energy, exact Jacobians), and on URDFs
 //! it must refuse.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

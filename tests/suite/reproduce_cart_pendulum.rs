@@ -2,7 +2,7 @@
 //! scenarios: one run of the whole study (about 20 s in release on two cores), shared by the
 //! tests below, which check its report and its numbers.
 
-mod common;
+use crate::common;
 
 use std::sync::OnceLock;
 
@@ -40,7 +40,7 @@ fn the_report_carries_the_citation_and_one_verdict_per_headline() {
 
 /// The finite-tilt statement with the measured tilts. Brackets: the region scans bisect to
 /// 2e-3 rad; measured 0.8109 rad on the Euler model (deterministic f64 arithmetic: ±5e-3), and
-/// 0.8547 rad on both sampled plants (as tests/ts_pdc.rs; ±0.015 for rapier's f32 and the
+/// 0.8547 rad on both sampled plants (as tests/suite/ts_pdc.rs; ±0.015 for rapier's f32 and the
 /// bisection's grid). The paper claims global stability: every one of them has a first failure.
 #[test]
 fn the_printed_gains_converge_only_up_to_a_finite_tilt() {

@@ -3,7 +3,7 @@
 //! hanging down by `kind = "energy_swing_up"` and caught by its LQR on both plants. Every bound
 //! is from a measured run (the number in the comment) with its margin.
 
-mod common;
+use crate::common;
 
 use std::f64::consts::PI;
 

@@ -1,7 +1,7 @@
 //! Expectations in scenario files: every bundled scenario's `[expect]` holds, a violated one fails
 //! readably, golden recordings are compared within tolerances.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

@@ -3,7 +3,7 @@
 //! cart-pendulum: an exosystem push on the cart, the composite observer's estimate of it, and the
 //! regulation with and without the observer.
 
-mod common;
+use crate::common;
 
 use loopsim::sim::Trace;
 

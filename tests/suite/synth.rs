@@ -1,7 +1,7 @@
 //! `loopsim synth`: design specs solved, reported and saved; the saved gains driving a scenario;
 //! bad specs rejected with the key that is wrong.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

@@ -1,7 +1,7 @@
 //! Gains files and inline gains that do not fit the controller or the model are bad input at the
 //! scenario key that names them (exit 2), never gains paired up short by `zip`.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;

@@ -3,7 +3,7 @@
 //! airplane tracks y_d = 5 under its T-S disturbance, uncertainty and d₂ with the composite DOB-PI,
 //! and d̂₁ follows d₁.
 
-mod common;
+use crate::common;
 
 use loopsim::scenario::Scenario;
 

@@ -20,7 +20,7 @@
 //! proptest: the mutations must follow the document's structure anyway, the budget is wall time
 //! as much as cases, and a failing input is kept as it is (a whole file) rather than shrunk.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;

@@ -1,7 +1,7 @@
 //! Saved recordings: the stock rerun CLI of the same version accepts them, `inspect` reproduces
 //! the run's printed metrics, `compare` finds planted differences, bad files are clear errors.
 
-mod common;
+use crate::common;
 
 use std::os::unix::process::CommandExt;
 use std::path::Path;

@@ -2,7 +2,7 @@
 //! and the bundled scenario: one run of the whole study (about 4 s in release: 2 + 27 Theorem 1
 //! designs and six 20 s runs), shared by the tests below.
 
-mod common;
+use crate::common;
 
 use std::sync::OnceLock;
 
@@ -65,7 +65,7 @@ fn theorem1_is_feasible_on_the_printed_data() {
     assert_eq!((s.scan_tried, s.scan_feasible), (27, 27));
 }
 
-/// What the run measures (as tests/airplane.rs): y settles within ±0.5 of 5 by 1.30 s, its mean
+/// What the run measures (as tests/suite/airplane.rs): y settles within ±0.5 of 5 by 1.30 s, its mean
 /// error over the last 10 s is −2.2e-4 (bound 5e-3: the verdict's 1e-3 of y_d) and its peak 0.0114
 /// (bounds 0.008–0.02), d̂₁ − d₁ RMS 0.0225 (bound 0.04). The ripple's parts: 0.0126 without d₂,
 /// 0.0119 without ΔA, ΔB, 0.0077 without both, 0.0019 at a quarter of the step and period, so

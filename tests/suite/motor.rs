@@ -1,7 +1,7 @@
 //! The IPMSM of Azimi, Nekoui and Fakharian (2012) as a joint actuator: its current limit, its
 //! energy balance, and the lever rig's physics against the analytic rotor under the same voltages.
 
-mod common;
+use crate::common;
 
 use loopsim::sim::Trace;
 

@@ -1,7 +1,7 @@
 //! The 3-RRR parallel robot of Salas et al. (2019) on its constrained analytic model: ellipse tracking with the
 //! paper's PID under the 4 N·m bound, the peak and L2 errors per joint against the paper's.
 
-mod common;
+use crate::common;
 
 /// Peak |q̃ᵢ| over the run and over 2.5–8 s, the L2 norm sqrt(1/(T − t₀) ∫ q̃ᵢ² dt) over 2.5–8 s,
 /// and the peak |τᵢ|, per joint, from the controller's recorded errors.

@@ -2,7 +2,7 @@
 //! set from measurements (numbers in each comment; dt = 1 ms, rapier's default 4 solver
 //! iterations).
 
-mod common;
+use crate::common;
 
 use common::{max_diff, run_quiet, scenario};
 use loopsim::plant::PlantKind;

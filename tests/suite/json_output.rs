@@ -6,7 +6,7 @@
 //! Every run here is the bundled cart LQR shortened to 2 s (a few hundred ms each); the whole
 //! file takes a few seconds.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

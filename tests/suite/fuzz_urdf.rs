@@ -18,7 +18,7 @@
 //! written to `target/tmp/fuzz_urdf/`; keep it in `tests/fuzz_regressions/urdf/`, where
 //! [`regressions_replay_cleanly`] replays every file.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;

@@ -3,7 +3,7 @@
 //! `help:` line — and only a genuine divergence of a valid scenario exits 1. The sweep at the end
 //! puts NaN, ±inf and ±1e308 into every number of every bundled scenario.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

@@ -1,7 +1,7 @@
 //! The cart-pendulum LQR: its gain checked against the Riccati equation (recomputed here, not the
 //! solver's own number) and against the cost it promises.
 
-mod common;
+use crate::common;
 
 use loopsim::control::lqr::{Lqr, LqrDesign};
 use loopsim::models::cart_pendulum::CartPendulum;

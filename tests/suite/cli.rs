@@ -1,7 +1,7 @@
 //! The `loopsim` binary end to end: a bundled scenario run through the CLI, its recording read
 //! back, and bad input turned into clear errors (file, line, hint; exit code 2), never a panic.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Output};

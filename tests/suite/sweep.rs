@@ -2,7 +2,7 @@
 //! sharding, byte for byte), a bad point kept as that point's error, and URDF changes that reach
 //! both plants exactly as an edited URDF file would.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

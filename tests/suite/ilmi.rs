@@ -4,7 +4,7 @@
 //! paper's printed gains checked, a clear failure for an impossible γ, and the designs run with the
 //! paper's noise, delay and ΔA(t).
 
-mod common;
+use crate::common;
 
 use loopsim::design::Spec;
 use loopsim::gains::read_gains;
@@ -188,7 +188,7 @@ fn an_impossible_gamma_ends_the_ilmi_with_a_report() {
 }
 
 /// Convergence regions (search over θ₀): loopsim's ILMI gains 1.237 rad on both plants, against
-/// the paper's 0.855 rad (tests/ts_pdc.rs) — not the global stability the paper claims.
+/// the paper's 0.855 rad (tests/suite/ts_pdc.rs) — not the global stability the paper claims.
 #[test]
 fn ilmi_gains_converge_from_larger_tilts_than_the_papers() {
     let s = Scenario::load(&common::repo().join("scenarios/cart_pendulum_pdc_ilmi.toml")).unwrap();

@@ -3,7 +3,7 @@
 //! wheel slip, the Kalman tilt estimate, the convergence region against loop delay, the LQR gain
 //! against the paper's, and bit-identical repeated runs.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

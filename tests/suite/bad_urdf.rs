@@ -2,7 +2,7 @@
 //! ends in exit 2 with `error: FILE:LINE:COL: what` and a `help:` line — never a panic, a hang,
 //! a stack overflow, or a "divergence" at step 0.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

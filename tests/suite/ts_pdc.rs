@@ -3,7 +3,7 @@
 //! exact at their operating points, the printed rule matrices against loopsim's own linearisation,
 //! and the paper's PDC gains on both plants with their measured convergence region.
 
-mod common;
+use crate::common;
 
 use loopsim::fuzzy::membership::Memberships;
 use loopsim::models::cart_pendulum::CartPendulum;
@@ -88,7 +88,7 @@ fn ts_rules_are_exact_at_their_operating_points() {
 
 /// The printed off-equilibrium matrix A1 (eq. (18)) against loopsim's Euler-discretised Jacobian
 /// (T = 0.1 s, J = 0): it matches the Jacobian at 90° to print precision, not the stated 88°
-/// (the paper states ±88° for its outer rules). The upright rule matches A2 (tests/model.rs).
+/// (the paper states ±88° for its outer rules). The upright rule matches A2 (tests/suite/model.rs).
 #[test]
 fn printed_a1_is_the_jacobian_at_90_degrees_not_88() {
     let printed_a1 = DMatrix::from_row_slice(
