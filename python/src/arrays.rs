@@ -14,8 +14,12 @@ static FROMBUFFER: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 
 /// A fresh, writable 1-D float64 array holding `v`.
 pub fn vector<'py>(py: Python<'py>, v: &[f64]) -> PyResult<Bound<'py, PyAny>> {
-    let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_ne_bytes()).collect();
-    let buffer = PyByteArray::new(py, &bytes);
+    let buffer = PyByteArray::new_with(py, std::mem::size_of_val(v), |bytes| {
+        for (b, x) in bytes.chunks_exact_mut(8).zip(v) {
+            b.copy_from_slice(&x.to_ne_bytes());
+        }
+        Ok(())
+    })?;
     let frombuffer = FROMBUFFER.import(py, "numpy", "frombuffer")?;
     frombuffer.call1((buffer, "float64"))
 }
@@ -118,4 +122,11 @@ pub fn square(m: DMatrix<f64>, n: usize, name: &str) -> PyResult<DMatrix<f64>> {
         ));
     }
     Ok(m)
+}
+
+/// `obj` as a square matrix (of any size), or an error naming it.
+pub fn to_square(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<DMatrix<f64>> {
+    let m = to_matrix(obj, name)?;
+    let n = m.nrows();
+    square(m, n, name)
 }

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use loopsim::metrics::state_difference;
 use loopsim::plant::PlantKind;
 use loopsim::runner::{run_kept_setup, PlantOrder, RunReport};
+use loopsim::scenario::whole_steps;
 use loopsim::sim::Trace;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -13,7 +14,7 @@ use pyo3::types::{PyDict, PyList};
 use crate::arrays;
 use crate::controller::PyController;
 use crate::errors::{argument, to_py};
-use crate::scenario::{plant_kinds, PyScenario};
+use crate::scenario::PyScenario;
 
 /// Runs `scenario` — with its own `[controller]`, or with `controller` (a callable
 /// `u = f(t, x)` or an object with `update(t, x)` and optional `reset()`) in its place — on its
@@ -30,23 +31,15 @@ pub fn run<'py>(
     record: Option<PathBuf>,
     period_s: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    // Other plants are the scenario's `run.plants` overridden, checked as the file's own.
+    let scenario = match plants {
+        Some(p) => scenario.with_changes(&[("run.plants", p.as_any())])?,
+        None => scenario.clone_ref(),
+    };
     let mut setup = scenario.setup()?;
-    if let Some(p) = plants {
-        setup.plants = plant_kinds(p)?;
-        let count = |k| setup.plants.iter().filter(|&&p| p == k).count();
-        if setup.plants.is_empty()
-            || count(PlantKind::Physics) > 1
-            || count(PlantKind::Analytic) > 1
-        {
-            return Err(argument(
-                format!("plants = {} names no plant or one twice", p.repr()?),
-                "name \"physics\", \"analytic\" or both, each once",
-            ));
-        }
-    }
     let mut python_law = None;
     if let Some(obj) = controller {
-        let period = controller_period(scenario, obj, period_s)?;
+        let period = controller_period(&scenario, obj, period_s)?;
         let law = PyController::new(obj, period, setup.model.layout().input_names())?;
         python_law = Some(law.copy());
         setup.controller = Box::new(law);
@@ -76,9 +69,7 @@ fn controller_period(
         None => scenario.inner.controller_period(),
     };
     let dt = scenario.inner.file.physics.dt_s;
-    let steps = period / dt;
-    if !period.is_finite() || period <= 0.0 || (steps - steps.round()).abs() > 1e-9 * steps.max(1.0)
-    {
+    if whole_steps(period, dt).is_none() {
         return Err(argument(
             format!("the controller period {period} s is not a positive multiple of the physics step {dt} s"),
             "give period_s as a whole number of physics steps ([physics] dt_s)",

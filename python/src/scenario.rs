@@ -9,7 +9,7 @@ use loopsim::scenario::{Scenario, Setup};
 use loopsim::sweep::point::{scenario_with, Change};
 use nalgebra::DVector;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyDict;
 
 use crate::arrays;
 use crate::errors::{argument, to_py};
@@ -56,6 +56,32 @@ impl PyScenario {
         self.built
             .get()
             .ok_or_else(|| argument("the scenario could not be built", "call validate()"))
+    }
+}
+
+impl PyScenario {
+    /// This scenario with `changes` (dotted path, Python value) written in and checked again.
+    pub fn with_changes(&self, changes: &[(&str, &Bound<'_, PyAny>)]) -> PyResult<Self> {
+        let changes: PyResult<Vec<Change>> = changes
+            .iter()
+            .map(|(key, v)| {
+                Ok(Change {
+                    key: (*key).to_string(),
+                    value: to_toml(v)?,
+                    relative: false,
+                })
+            })
+            .collect();
+        let s = scenario_with(&self.inner, &changes?, None, false).map_err(to_py)?;
+        Ok(Self::new(s))
+    }
+
+    /// Another handle on the same scenario.
+    pub fn clone_ref(&self) -> Self {
+        Self {
+            inner: self.inner.clone(),
+            built: self.built.clone(),
+        }
     }
 }
 
@@ -218,20 +244,4 @@ impl PyScenario {
     fn __repr__(&self) -> String {
         format!("Scenario({:?})", self.inner.path.display().to_string())
     }
-}
-
-/// Plant names as plant kinds, or an error naming the bad one.
-pub fn plant_kinds(names: &Bound<'_, PyList>) -> PyResult<Vec<loopsim::plant::PlantKind>> {
-    use loopsim::plant::PlantKind;
-    names
-        .iter()
-        .map(|n| match n.extract::<String>()?.as_str() {
-            "physics" => Ok(PlantKind::Physics),
-            "analytic" => Ok(PlantKind::Analytic),
-            other => Err(argument(
-                format!("unknown plant {other:?}"),
-                "plants are \"physics\" and \"analytic\"",
-            )),
-        })
-        .collect()
 }

@@ -8,7 +8,7 @@ use nalgebra::{DMatrix, DVector};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use crate::arrays::{self, square, to_matrix, to_vector};
+use crate::arrays::{self, square, to_matrix, to_square, to_vector};
 use crate::errors::{argument, design};
 use crate::scenario::PyScenario;
 
@@ -53,9 +53,8 @@ fn lqr_problem(
     q: &Bound<'_, PyAny>,
     r: &Bound<'_, PyAny>,
 ) -> PyResult<[DMatrix<f64>; 4]> {
-    let a = to_matrix(a, "A")?;
+    let a = to_square(a, "A")?;
     let n = a.nrows();
-    let a = square(a, n, "A")?;
     let b = to_matrix(b, "B")?;
     if b.nrows() != n {
         return Err(argument(
@@ -70,6 +69,28 @@ fn lqr_problem(
         square(to_matrix(q, "Q")?, n, "Q")?,
         square(to_matrix(r, "R")?, m, "R")?,
     ])
+}
+
+/// A Riccati equation's solver, as `riccati::care` and `riccati::dare` are.
+type RiccatiSolver = fn(
+    &DMatrix<f64>,
+    &DMatrix<f64>,
+    &DMatrix<f64>,
+    &DMatrix<f64>,
+) -> Result<RiccatiSolution, riccati::RiccatiError>;
+
+/// (K, X, poles) from `solve` (named `what` in its errors) on the checked (A, B, Q, R).
+fn solve_riccati<'py>(
+    py: Python<'py>,
+    [a, b, q, r]: [&Bound<'py, PyAny>; 4],
+    what: &str,
+    solve: RiccatiSolver,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let [a, b, q, r] = lqr_problem(a, b, q, r)?;
+    let s = py
+        .detach(|| solve(&a, &b, &q, &r))
+        .map_err(|e| design(what, e))?;
+    riccati_tuple(py, &s)
 }
 
 /// (K, X, closed-loop poles) of a Riccati solution.
@@ -99,11 +120,7 @@ pub fn lqr<'py>(
     q: &Bound<'py, PyAny>,
     r: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    let [a, b, q, r] = lqr_problem(a, b, q, r)?;
-    let s = py
-        .detach(|| riccati::care(&a, &b, &q, &r))
-        .map_err(|e| design("CARE", e))?;
-    riccati_tuple(py, &s)
+    solve_riccati(py, [a, b, q, r], "CARE", riccati::care)
 }
 
 /// The discrete LQR: u = −K x minimising Σ xᵀQx + uᵀRu, from the DARE. Returns (K, X, poles
@@ -116,11 +133,7 @@ pub fn dlqr<'py>(
     q: &Bound<'py, PyAny>,
     r: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    let [a, b, q, r] = lqr_problem(a, b, q, r)?;
-    let s = py
-        .detach(|| riccati::dare(&a, &b, &q, &r))
-        .map_err(|e| design("DARE", e))?;
-    riccati_tuple(py, &s)
+    solve_riccati(py, [a, b, q, r], "DARE", riccati::dare)
 }
 
 /// The exact zero-order-hold discretisation (Ad, Bd) of (A, B) at `period_s`.
@@ -131,8 +144,7 @@ pub fn c2d<'py>(
     b: &Bound<'py, PyAny>,
     period_s: f64,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    let a = to_matrix(a, "A")?;
-    let a = square(a.clone(), a.nrows(), "A")?;
+    let a = to_square(a, "A")?;
     let b = to_matrix(b, "B")?;
     if b.nrows() != a.nrows() || !(period_s.is_finite() && period_s > 0.0) {
         return Err(argument(
@@ -172,8 +184,7 @@ pub fn lyapunov_lmi<'py>(
     a: &Bound<'py, PyAny>,
     discrete: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let a = to_matrix(a, "A")?;
-    let a = square(a.clone(), a.nrows(), "A")?;
+    let a = to_square(a, "A")?;
     let p = py
         .detach(|| feedback::lyapunov_certificate(&a, time(discrete)))
         .map_err(|e| design("Lyapunov LMI", e))?;

@@ -126,7 +126,8 @@ def test_a_nan_from_a_python_controller_stops_the_run_as_diverged(
 
 
 def test_plants_named_twice_or_none(lqr_scenario: loopsim.Scenario) -> None:
-    for plants in (["physics", "physics"], []):
+    # plants= overrides `run.plants`, so the scenario's own checks answer, located there.
+    for plants, why in ((["physics", "physics"], "listed twice"), ([], "no plant to run")):
         with pytest.raises(loopsim.InputError) as info:
             loopsim.run(lqr_scenario, plants=plants)
-        assert "each once" in str(info.value)
+        assert why in str(info.value) and info.value.line is not None

@@ -93,8 +93,7 @@ impl Scenario {
             &["controller", "period_s"],
             "the controller period (s)",
         )?;
-        let ratio = period / f.physics.dt_s;
-        if (ratio - ratio.round()).abs() > 1e-9 * ratio.max(1.0) || ratio.round() < 1.0 {
+        if whole_steps(period, f.physics.dt_s).is_none() {
             return Err(Error::input(
                 self.locate(&["controller", "period_s"]),
                 format!("controller.period_s = {period} s is not a whole multiple of physics.dt_s = {} s", f.physics.dt_s),
@@ -198,4 +197,12 @@ impl Scenario {
         }
         Ok(())
     }
+}
+
+/// The number of physics steps of `dt_s` in `period_s`, if it is a whole number ≥ 1 (to 1e-9
+/// relative): the controller samples on physics steps.
+pub fn whole_steps(period_s: f64, dt_s: f64) -> Option<usize> {
+    let ratio = period_s / dt_s;
+    let whole = ratio.is_finite() && (ratio - ratio.round()).abs() <= 1e-9 * ratio.max(1.0);
+    (whole && ratio.round() >= 1.0).then(|| ratio.round() as usize)
 }

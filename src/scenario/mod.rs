@@ -25,6 +25,7 @@ pub use crate::controllers::ControllerSection;
 pub use crate::robots::ModelSection;
 
 mod check;
+pub use check::whole_steps;
 pub mod limits;
 mod loop_parts;
 
