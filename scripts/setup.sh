@@ -46,3 +46,15 @@ if ! rerun_version | grep -q "0\.36\.3"; then
     echo "setup: installing rerun-sdk 0.36.3 (the rerun viewer and CLI)" >&2
     python3 -m pip install --quiet --disable-pip-version-check rerun-sdk==0.36.3
 fi
+
+# The published robots that tests/suite/published_robots.rs loads as shipped: example-robot-data
+# 6.0.0 from PyPI (69 URDFs with their meshes, 415 MB unpacked; the wheel is 131 MB), unpacked
+# under target/ where `cargo clean` removes it with the build.
+robots="$(dirname "$0")/../target/published-robots/example-robot-data-6.0.0"
+if [ ! -f "$robots/.complete" ]; then
+    echo "setup: installing example-robot-data 6.0.0 (published robot URDFs for the tests)" >&2
+    rm -rf "$robots"
+    python3 -m pip install --quiet --disable-pip-version-check --no-deps --target "$robots" \
+        example-robot-data==6.0.0
+    touch "$robots/.complete"
+fi

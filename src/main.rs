@@ -874,6 +874,9 @@ fn cmd_validate(scenario: &Path, format: FormatArg) -> loopsim::Result<ExitCode>
     } else {
         print!("{}", v.text());
     }
+    for w in &v.warnings {
+        eprintln!("warning: {w}");
+    }
     Ok(ExitCode::SUCCESS)
 }
 

@@ -6,6 +6,9 @@
 //! [`JointDynamics`] to the plants that apply them.
 
 pub mod edit;
+mod reading;
+
+pub use reading::position_limits;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -20,6 +23,9 @@ pub struct RobotDescription {
     pub path: PathBuf,
     pub source: String,
     pub urdf: urdf_rs::Robot,
+    /// The liberties taken in reading the file as ROS reads it (`file:line:col: message`), each
+    /// said once as a warning by `validate` and `run`.
+    pub warnings: Vec<String>,
 }
 
 /// What a rapier joint does not hold: viscous damping, Coulomb friction, effort limit.
@@ -66,8 +72,8 @@ impl RobotDescription {
     /// The text is checked first ([`crate::urdf_check::check`]: XML, depth, structure, numbers,
     /// the link tree), so urdf-rs only ever sees a file it can read.
     pub fn from_source(path: &Path, source: String) -> Result<Self> {
-        crate::urdf_check::check(path, &source)?;
-        let urdf = urdf_rs::read_from_string(&source).map_err(|e| {
+        let checked = crate::urdf_check::check(path, &source)?;
+        let urdf = urdf_rs::read_from_string(&checked.blanked(&source)).map_err(|e| {
             let at = Self::root_location(path, &source);
             Error::input(
                 at,
@@ -75,11 +81,13 @@ impl RobotDescription {
                 "check that the file is well-formed XML with a <robot> root and valid <link>/<joint> elements",
             )
         })?;
-        let desc = Self {
+        let mut desc = Self {
             path: path.to_path_buf(),
             source,
             urdf,
+            warnings: checked.warnings,
         };
+        reading::normalize(&mut desc);
         desc.validate()?;
         Ok(desc)
     }

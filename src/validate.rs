@@ -23,6 +23,8 @@ pub struct Validated {
     pub steps: usize,
     pub dt_s: f64,
     pub plants: Vec<PlantKind>,
+    /// The liberties taken in reading the URDF as ROS reads it, `file:line:col: message`.
+    pub warnings: Vec<String>,
 }
 
 /// One state of the model.
@@ -45,6 +47,8 @@ pub struct Input {
 pub fn validate(path: &Path) -> Result<Validated> {
     let s = Scenario::load(path)?;
     let setup = s.build()?;
+    // What `run` builds before its first step, so that validate refuses what run refuses.
+    let plant_warnings = crate::runner::check_plants(&s, &setup)?;
     let mut checked = vec![
         "scenario file",
         "robot description",
@@ -81,6 +85,7 @@ pub fn validate(path: &Path) -> Result<Validated> {
         steps: setup.steps,
         dt_s: s.file.physics.dt_s,
         plants: setup.plants.clone(),
+        warnings: [setup.robot.warnings.clone(), plant_warnings].concat(),
     })
 }
 

@@ -14,8 +14,9 @@ use crate::error::Result;
 #[serde(deny_unknown_fields)]
 pub struct ConstantSection {
     pub period_s: f64,
-    /// One value per input, in the input's unit.
-    pub u: Vec<f64>,
+    /// One value per input, in the input's unit; zero on every input when omitted (a passive
+    /// release).
+    pub u: Option<Vec<f64>>,
 }
 
 impl ControllerSpec for ConstantSection {
@@ -25,18 +26,19 @@ impl ControllerSpec for ConstantSection {
 
     fn build(&self, cx: &ControllerContext) -> Result<Box<dyn Controller>> {
         let m = cx.model.input_dim();
-        if self.u.len() != m {
+        let u = self.u.clone().unwrap_or_else(|| vec![0.0; m]);
+        if u.len() != m {
             return Err(cx.error(
                 "u",
                 format!(
                     "controller.u has {} entries; the model has {m} input(s) ({})",
-                    self.u.len(),
+                    u.len(),
                     cx.model.layout().input_names().join(", ")
                 ),
                 "give one value per input",
             ));
         }
-        if self.u.iter().any(|v| !v.is_finite()) {
+        if u.iter().any(|v| !v.is_finite()) {
             return Err(cx.error(
                 "u",
                 "controller.u holds a non-finite value",
@@ -44,7 +46,7 @@ impl ControllerSpec for ConstantSection {
             ));
         }
         Ok(Box::new(ConstantInput {
-            u: DVector::from_column_slice(&self.u),
+            u: DVector::from_vec(u),
             period_s: self.period_s,
         }))
     }

@@ -110,6 +110,13 @@ impl ControllerSpec for SwingUpSection {
 impl SwingUpSection {
     /// The body index of `pendulum`, a revolute joint of the model.
     fn pendulum_joint(&self, cx: &ControllerContext, model: &RigidModel) -> Result<usize> {
+        if model.coupling.is_some() {
+            return Err(cx.error(
+                "kind",
+                "the energy swing-up works on robots without <mimic> joints",
+                "remove the <mimic> elements, or swing up with another controller",
+            ));
+        }
         let names = model.joint_names();
         let Some(j) = names.iter().position(|n| *n == self.pendulum) else {
             return Err(cx.error(

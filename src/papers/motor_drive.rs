@@ -342,6 +342,7 @@ fn with_model(setup: &Setup, m: Arc<ActuatedModel>) -> Setup {
         noise: setup.noise.clone(),
         noise_seed: setup.noise_seed,
         memory: setup.memory,
+        analytic_substeps: setup.analytic_substeps,
     }
 }
 

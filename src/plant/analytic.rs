@@ -1,21 +1,71 @@
-//! The analytic model as a plant: RK4 at the physics step, poses from the URDF's kinematics.
+//! The analytic model as a plant: RK4 at the physics step (split into substeps where the model
+//! is too stiff for it, [`stable_substeps`]), poses from the URDF's kinematics.
 
 use std::collections::VecDeque;
 use std::sync::Arc;
 
+use nalgebra::linalg::Schur;
 use nalgebra::{DVector, Isometry3};
 
 use super::{Plant, PlantKind};
 use crate::kinematics::KinematicPlan;
-use crate::models::{rk4_step_forced, rk4_step_into, Layout, Model, Rk4Work};
+use crate::models::{linearize, rk4_step_forced, rk4_step_into, Layout, Model, Rk4Work};
 use crate::perturbation::Perturbation;
 use crate::robot::RobotDescription;
+
+/// RK4's region of absolute stability holds every h·λ of the left half-plane with
+/// |h·λ| ≤ 2.61 (it reaches 2.785 on the negative real axis and 2.83 on the imaginary one;
+/// Hairer & Wanner, *Solving Ordinary Differential Equations II*, §IV.2): the radius used, with a margin.
+pub const RK4_STABLE_RADIUS: f64 = 2.5;
+
+/// How much faster than at the initial state the model's fastest mode may become over the run
+/// (the mass matrix changes with the posture): the step is chosen for this multiple of it.
+pub const STIFFNESS_MARGIN: f64 = 2.0;
+
+/// The most RK4 substeps per physics step chosen automatically (a model stiffer than this asks
+/// for `[model] max_step_s` or a longer look at its parameters).
+pub const MAX_SUBSTEPS: usize = 1000;
+
+/// The RK4 substeps per physics step of `dt_s`: ⌈dt_s / max_step_s⌉ when the scenario gives a
+/// step; otherwise the fewest that keep h·ρ(A) within [`RK4_STABLE_RADIUS`] /
+/// [`STIFFNESS_MARGIN`], with ρ(A) the spectral radius of A = ∂f/∂x at `x0` and zero input.
+/// The stiff modes of real URDFs are the viscous damping of light links: a joint damping d on
+/// a link of inertia I gives λ = −d / I (xArm7's fifth joint: 1.5e4 1/s, fifteen times what RK4
+/// takes at 1 ms). One substep (the physics step itself) is the answer for every model that is
+/// not stiff at that step.
+pub fn stable_substeps(
+    model: &dyn Model,
+    x0: &DVector<f64>,
+    dt_s: f64,
+    max_step_s: Option<f64>,
+) -> usize {
+    if let Some(h) = max_step_s {
+        return ((dt_s / h).ceil() as usize).max(1);
+    }
+    let u = DVector::zeros(model.input_dim());
+    let (a, _) = linearize(model, x0, &u);
+    if a.is_empty() || !a.iter().all(|v| v.is_finite()) {
+        return 1;
+    }
+    let Some(schur) = Schur::try_new(a, 1e-12, 10_000) else {
+        return 1;
+    };
+    let rho = schur
+        .complex_eigenvalues()
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0_f64, f64::max);
+    let needed = (rho * dt_s * STIFFNESS_MARGIN / RK4_STABLE_RADIUS).ceil();
+    (needed as usize).clamp(1, MAX_SUBSTEPS)
+}
 
 pub struct AnalyticPlant {
     model: Arc<dyn Model>,
     robot: Arc<RobotDescription>,
     x: DVector<f64>,
     dt_s: f64,
+    /// RK4 substeps per step (1: the step itself).
+    substeps: usize,
     /// Steps taken (the time of a perturbation ΔA(t)).
     steps: u64,
     perturbation: Option<Perturbation>,
@@ -53,10 +103,22 @@ impl AnalyticPlant {
             robot,
             x: x0,
             dt_s,
+            substeps: 1,
             steps: 0,
             perturbation: None,
             history: VecDeque::new(),
         }
+    }
+
+    /// Splits each step into `n` RK4 substeps of dt_s / n (the input and forces held over all).
+    pub fn with_substeps(mut self, n: usize) -> Self {
+        self.substeps = n.max(1);
+        self
+    }
+
+    /// The RK4 step, s.
+    pub fn substep_s(&self) -> f64 {
+        self.dt_s / self.substeps as f64
     }
 
     /// Adds ΔA(t) and delayed-state terms to the model's field; the initial state is the history
@@ -101,41 +163,48 @@ impl Plant for AnalyticPlant {
         }
         self.model.limit_input_into(&self.x, u, self.dt_s, applied);
         let q = forces.unwrap_or(&self.no_forces);
-        rk4_step_into(
-            self.model.as_ref(),
-            &mut self.x,
-            applied,
-            q,
-            self.dt_s,
-            &mut self.work,
-        );
+        let h = self.substep_s();
+        for _ in 0..self.substeps {
+            rk4_step_into(
+                self.model.as_ref(),
+                &mut self.x,
+                applied,
+                q,
+                h,
+                &mut self.work,
+            );
+        }
         self.steps += 1;
     }
 
     fn step_forced(&mut self, u: &DVector<f64>, q: &[f64]) -> DVector<f64> {
         let applied = self.model.limit_input(&self.x, u, self.dt_s);
-        let t = self.steps as f64 * self.dt_s;
-        self.x = match &self.perturbation {
-            None => rk4_step_forced(self.model.as_ref(), &self.x, &applied, q, self.dt_s),
-            Some(p) => {
-                // The delayed state is held over the step.
-                let delayed = self.history.front().unwrap_or(&self.x).clone();
-                let f = |x: &DVector<f64>, t: f64| {
-                    self.model.derivative_forced(x, &applied, q) + p.field(t, x, &delayed)
-                };
-                let h = self.dt_s;
-                let k1 = f(&self.x, t);
-                let k2 = f(&(&self.x + &k1 * (h / 2.0)), t + h / 2.0);
-                let k3 = f(&(&self.x + &k2 * (h / 2.0)), t + h / 2.0);
-                let k4 = f(&(&self.x + &k3 * h), t + h);
-                let next = &self.x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
-                if p.delay_steps > 0 {
-                    self.history.pop_front();
-                    self.history.push_back(self.x.clone());
+        let h = self.substep_s();
+        let start = self.x.clone();
+        for k in 0..self.substeps {
+            let t = self.steps as f64 * self.dt_s + k as f64 * h;
+            self.x = match &self.perturbation {
+                None => rk4_step_forced(self.model.as_ref(), &self.x, &applied, q, h),
+                Some(p) => {
+                    // The delayed state is held over the step.
+                    let delayed = self.history.front().unwrap_or(&start);
+                    let f = |x: &DVector<f64>, t: f64| {
+                        self.model.derivative_forced(x, &applied, q) + p.field(t, x, delayed)
+                    };
+                    let k1 = f(&self.x, t);
+                    let k2 = f(&(&self.x + &k1 * (h / 2.0)), t + h / 2.0);
+                    let k3 = f(&(&self.x + &k2 * (h / 2.0)), t + h / 2.0);
+                    let k4 = f(&(&self.x + &k3 * h), t + h);
+                    &self.x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
                 }
-                next
+            };
+        }
+        if let Some(p) = &self.perturbation {
+            if p.delay_steps > 0 {
+                self.history.pop_front();
+                self.history.push_back(start);
             }
-        };
+        }
         self.steps += 1;
         applied
     }

@@ -115,6 +115,11 @@ pub trait Plant: Send {
         Vec::new()
     }
 
+    /// What building the plant had to say (`file: message`), each said once by a run.
+    fn warnings(&self) -> Vec<String> {
+        Vec::new()
+    }
+
     /// The links [`Self::link_poses_into`] writes, in its order (asked once per run).
     fn link_names(&self) -> Vec<String> {
         self.link_poses().into_iter().map(|(n, _)| n).collect()

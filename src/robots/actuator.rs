@@ -60,6 +60,7 @@ pub fn apply(section: &IpmsmSection, file: &FileContext, built: BuiltRobot) -> R
         model: act.clone(),
         physics: actuated_physics(act),
         parts,
+        max_step_s: built.max_step_s,
     })
 }
 

@@ -37,6 +37,9 @@ pub struct BuiltRobot {
     pub physics: Arc<dyn PhysicsSide>,
     /// Typed parts controllers and reproductions may ask for (see [`Parts`]).
     pub parts: Parts,
+    /// The longest step the analytic plant may take (`[model] max_step_s`); `None`: chosen
+    /// from the model's fastest mode ([`crate::plant::analytic::stable_substeps`]).
+    pub max_step_s: Option<f64>,
 }
 
 /// How a robot's physics plant is built: a plain rapier body tree for most robots, wrapped where
@@ -91,6 +94,7 @@ impl BuiltRobot {
             model,
             physics,
             parts: Parts::default(),
+            max_step_s: None,
         }
     }
 }

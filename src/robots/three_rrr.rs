@@ -73,6 +73,7 @@ impl RobotSpec for ThreeRrrSection {
             model: m.clone(),
             physics: Arc::new(ClosedChains(m)),
             parts,
+            max_step_s: None,
         })
     }
 }

@@ -11,6 +11,7 @@ use super::{load_urdf, BuiltRobot, RobotSpec};
 use crate::context::RobotContext;
 use crate::error::Result;
 use crate::models::rigid::RigidModel;
+use crate::robot::RobotDescription;
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -20,6 +21,54 @@ pub struct UrdfSection {
     /// The Baumgarte rate of the loop closures' stabilisation (1/s; 0 for none).
     #[serde(default)]
     pub baumgarte_per_s: f64,
+    /// The longest step the analytic plant's RK4 may take, s: the physics step is split into
+    /// as many equal substeps as this needs. Default: chosen from the model's fastest mode at
+    /// the initial state ([`crate::plant::analytic::stable_substeps`]).
+    pub max_step_s: Option<f64>,
+    /// What to do with the URDF's Coulomb friction (`<dynamics friction>`).
+    #[serde(default)]
+    pub friction: FrictionChoice,
+    /// The width of the twin's regularised friction τ = −F tanh(q̇ / v_s), rad/s or m/s.
+    #[serde(default = "default_friction_velocity")]
+    pub friction_velocity: f64,
+}
+
+/// `[model] friction`: the URDF's Coulomb friction on both plants, or on neither.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrictionChoice {
+    /// Applied: rapier's friction constraint in the physics, the regularised law in the twin.
+    #[default]
+    Apply,
+    /// Dropped on both plants, with a warning naming the joints that had it.
+    Ignore,
+}
+
+fn default_friction_velocity() -> f64 {
+    crate::models::rigid::DEFAULT_FRICTION_VELOCITY
+}
+
+/// The robot with every joint's Coulomb friction set to zero, and a warning naming them.
+fn without_friction(robot: &RobotDescription) -> RobotDescription {
+    let mut r = robot.clone();
+    let mut named = Vec::new();
+    for j in &mut r.urdf.joints {
+        if let Some(d) = &mut j.dynamics {
+            if d.friction != 0.0 {
+                named.push(format!("{} ({})", j.name, d.friction));
+                d.friction = 0.0;
+            }
+        }
+    }
+    if !named.is_empty() {
+        r.warnings.push(format!(
+            "{}: [model] friction = \"ignore\": the Coulomb friction of {} joint(s) is dropped on both plants: {}",
+            robot.path.display(),
+            named.len(),
+            named.join(", ")
+        ));
+    }
+    r
 }
 
 impl RobotSpec for UrdfSection {
@@ -36,12 +85,35 @@ impl RobotSpec for UrdfSection {
                 "0 for none; about 10 1/s for long runs of a closed chain",
             ));
         }
-        let robot = load_urdf(cx, self.urdf.as_deref())?;
+        if let Some(h) = self.max_step_s {
+            if !(h.is_finite() && h > 0.0) {
+                return Err(cx.file.error(
+                    &["model", "max_step_s"],
+                    format!("max_step_s = {h} must be a positive step in seconds"),
+                    "remove it to let the step be chosen from the model, or give e.g. 1e-4",
+                ));
+            }
+        }
+        let v = self.friction_velocity;
+        if !(v.is_finite() && v > 0.0) {
+            return Err(cx.file.error(
+                &["model", "friction_velocity"],
+                format!("friction_velocity = {v} must be a positive rate (rad/s or m/s)"),
+                "the default is 1e-3; larger is smoother and creeps more while the physics sticks",
+            ));
+        }
+        let mut robot = load_urdf(cx, self.urdf.as_deref())?;
+        if self.friction == FrictionChoice::Ignore {
+            robot = Arc::new(without_friction(&robot));
+        }
         let model = Arc::new(
-            RigidModel::from_urdf(&robot, cx.gravity_m_s2)?.with_baumgarte(b),
+            RigidModel::from_urdf(&robot, cx.gravity_m_s2)?
+                .with_baumgarte(b)
+                .with_friction_velocity(v),
         );
         let mut built = BuiltRobot::plain(robot, model.clone());
         built.parts.insert(model);
+        built.max_step_s = self.max_step_s;
         Ok(built)
     }
 }

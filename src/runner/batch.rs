@@ -55,14 +55,15 @@ pub fn run_kept_setup(
         .map(|t| PlantSummary::of_with_band(t, band))
         .collect();
     let diffs = physics_and_analytic(&traces).map(|(p, a)| max_state_differences(p, a));
-    let warnings = match recording {
-        Some(path) => record(scenario, setup, &traces, &summaries, path)?,
-        None => Vec::new(),
-    };
+    let mut warnings = setup.robot.warnings.clone();
+    if let Some(path) = recording {
+        warnings.extend(record(scenario, setup, &traces, &summaries, path)?);
+    }
     Ok(RunReport {
         name: scenario.name(),
         controller: setup.controller.describe(),
         dt_s: scenario.file.physics.dt_s,
+        analytic_substeps: setup.analytic_substeps,
         plants: summaries,
         traces,
         diffs,

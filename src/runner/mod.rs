@@ -29,6 +29,8 @@ pub struct RunReport {
     pub name: String,
     pub controller: String,
     pub dt_s: f64,
+    /// RK4 substeps of the analytic plant per physics step (1: RK4 at `dt_s`).
+    pub analytic_substeps: usize,
     /// Per plant, what its summary says (always there).
     pub plants: Vec<PlantSummary>,
     /// Per plant, the whole trace, when the run was asked to keep it
@@ -85,8 +87,16 @@ impl RunReport {
     pub fn summary(&self) -> String {
         let mut s = format!("scenario   {}\ncontroller {}\n", self.name, self.controller);
         for p in &self.plants {
+            let substeps = match p.plant {
+                PlantKind::Analytic if self.analytic_substeps > 1 => format!(
+                    " (RK4 in {} substeps of {:e} s)",
+                    self.analytic_substeps,
+                    self.dt_s / self.analytic_substeps as f64
+                ),
+                _ => String::new(),
+            };
             s += &format!(
-                "{:<10} {} steps of {} s to t = {:.3} s\n",
+                "{:<10} {} steps of {} s{substeps} to t = {:.3} s\n",
                 p.plant.name(),
                 p.steps,
                 self.dt_s,
@@ -188,6 +198,8 @@ pub fn run(scenario: &Scenario, outputs: &RunOutputs) -> Result<RunReport> {
     if let Some(p) = outputs.recording {
         check_output_path(scenario, p)?;
     }
+    // A plant that cannot be built is refused before the recording is opened: no partial file.
+    let plant_warnings = check_plants(scenario, &setup)?;
     let mut recorder = Recorder::default();
     if let Some(p) = outputs.recording {
         recorder.add_file(p, &scenario.name())?;
@@ -208,11 +220,15 @@ pub fn run(scenario: &Scenario, outputs: &RunOutputs) -> Result<RunReport> {
         },
         &mut recorder,
     )?;
-    let (warnings, reached_viewer) = recorder.finish()?;
+    let (recorder_warnings, reached_viewer) = recorder.finish()?;
+    let mut warnings = setup.robot.warnings.clone();
+    warnings.extend(plant_warnings);
+    warnings.extend(recorder_warnings);
     Ok(RunReport {
         name: scenario.name(),
         controller: setup.controller.describe(),
         dt_s: f.physics.dt_s,
+        analytic_substeps: setup.analytic_substeps,
         plants: streamed.summaries,
         traces: streamed.traces,
         diffs: streamed.diffs,
@@ -223,6 +239,18 @@ pub fn run(scenario: &Scenario, outputs: &RunOutputs) -> Result<RunReport> {
             .map(str::to_string),
         warnings,
     })
+}
+
+/// Builds every plant of the setup once (and drops it): what a run would refuse at its start,
+/// refused before anything is written. Returns what the plants had to say.
+pub fn check_plants(scenario: &Scenario, setup: &Setup) -> Result<Vec<String>> {
+    let settings = scenario.file.physics_settings();
+    let mut warnings = Vec::new();
+    for &kind in &setup.plants {
+        let plant = build_plant(kind, setup, &settings).map_err(|e| physics_fault(scenario, e))?;
+        warnings.extend(plant.warnings());
+    }
+    Ok(warnings)
 }
 
 /// A recording path must name a file (checked before the run, so that no run is lost to it;
@@ -312,6 +340,7 @@ pub fn build_plant(
                 setup.x0.clone(),
                 settings.dt_s,
             )
+            .with_substeps(setup.analytic_substeps)
             .with_perturbation(setup.perturbation.clone()),
         ),
     })

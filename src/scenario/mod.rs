@@ -132,6 +132,7 @@ impl ScenarioFile {
             solver_iterations: self.physics.solver_iterations,
             floor_friction: self.world.floor_friction,
             joints: self.physics.joints,
+            self_collision: self.physics.self_collision,
         }
     }
 }
@@ -259,6 +260,10 @@ pub struct PhysicsSection {
     /// joints, for robots whose wheels need floor friction).
     #[serde(default)]
     pub joints: crate::plant::physics::JointBackend,
+    /// Whether the robot's links collide with each other (off, as in MuJoCo, PyBullet and
+    /// Gazebo; then the links of a joint and links overlapping at the start never touch).
+    #[serde(default)]
+    pub self_collision: bool,
 }
 
 fn default_dt() -> f64 {
@@ -275,6 +280,7 @@ impl Default for PhysicsSection {
             dt_s: default_dt(),
             solver_iterations: default_iterations(),
             joints: Default::default(),
+            self_collision: false,
         }
     }
 }
@@ -350,6 +356,9 @@ pub struct Setup {
     /// What the run holds in memory if it keeps its traces (checked by
     /// [`Scenario::check_kept_traces`]).
     pub memory: limits::MemoryEstimate,
+    /// RK4 substeps of the analytic plant per physics step
+    /// ([`crate::plant::analytic::stable_substeps`]).
+    pub analytic_substeps: usize,
 }
 
 impl Setup {
@@ -468,7 +477,14 @@ impl Scenario {
             None => controller,
             Some(o) => self.observer(o, model, controller)?,
         };
+        let analytic_substeps = crate::plant::analytic::stable_substeps(
+            built.model.as_ref(),
+            &x0,
+            self.file.physics.dt_s,
+            built.max_step_s,
+        );
         Ok(Setup {
+            analytic_substeps,
             noise: parts.noise,
             memory: parts.memory,
             noise_seed: self.file.noise.as_ref().map_or(0, |n| n.seed),

@@ -9,11 +9,16 @@
 //! - [`decode`]: the bytes are UTF-8;
 //! - [`check`]: well-formed XML, a bounded nesting depth, a `<robot>` root, the element
 //!   structure urdf-rs expects ([`schema`]), every number finite and physically sane
-//!   ([`numbers`]), and the links and joints forming one tree ([`tree`]).
+//!   ([`numbers`]), and the links and joints forming one tree ([`tree`]);
+//! - what published files write and ROS's parser accepts although a strict reading would not
+//!   ([`liberties`]) passes with a warning, returned in a [`Reading`].
 
-mod numbers;
+pub mod liberties;
+pub mod numbers;
 mod schema;
 mod tree;
+
+pub use liberties::Reading;
 
 use std::path::Path;
 
@@ -44,8 +49,9 @@ pub fn decode(path: &Path, bytes: Vec<u8>) -> Result<String> {
     })
 }
 
-/// Checks URDF text: XML, depth, root, structure, numbers and the link tree.
-pub fn check(path: &Path, source: &str) -> Result<()> {
+/// Checks URDF text: XML, depth, root, structure, numbers and the link tree; returns the
+/// liberties taken (warnings, and elements urdf-rs must not see).
+pub fn check(path: &Path, source: &str) -> Result<Reading> {
     let doc = Document::parse(source).map_err(|e| {
         let at = match e {
             // roxmltree places these at 1:1; the file ends where they are noticed.
@@ -76,8 +82,11 @@ pub fn check(path: &Path, source: &str) -> Result<()> {
         ));
     }
     schema::check(&at, root)?;
-    numbers::check(&at, root)?;
-    tree::check(&at, root)
+    let mut reading = Reading::default();
+    numbers::check(&at, root, &mut reading)?;
+    liberties::textures(&at, root, &mut reading);
+    tree::check(&at, root)?;
+    Ok(reading)
 }
 
 /// Rejects nesting deeper than [`MAX_DEPTH`], at the first element that goes too deep.

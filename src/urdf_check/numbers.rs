@@ -9,6 +9,7 @@
 
 use roxmltree::Node;
 
+use super::liberties::{self, Reading};
 use super::schema::{kind, Kind};
 use super::{owner, Locator};
 use crate::error::{Error, Result};
@@ -143,12 +144,13 @@ fn attrs(k: Kind) -> Vec<Attr> {
     }
 }
 
-/// Checks every numeric attribute of every element that is read, then the joint limits' order.
-pub(crate) fn check(at: &Locator, root: Node) -> Result<()> {
+/// Checks every numeric attribute of every element that is read, then the joint limits' order;
+/// what ROS's reading accepts ([`liberties`]) passes with a warning in `reading`.
+pub(crate) fn check(at: &Locator, root: Node, reading: &mut Reading) -> Result<()> {
     for n in root.descendants() {
         let Some(k) = kind(n) else { continue };
         for a in &attrs(k) {
-            check_attr(at, n, a)?;
+            check_attr(at, n, a, reading)?;
         }
         if k == Kind::Limit {
             check_limit_order(at, n)?;
@@ -164,8 +166,8 @@ pub(crate) fn check(at: &Locator, root: Node) -> Result<()> {
     Ok(())
 }
 
-/// One attribute: present if required, `count` numbers, each within its rule.
-fn check_attr(at: &Locator, n: Node, a: &Attr) -> Result<()> {
+/// One attribute: present if required, `count` numbers, each within its rule (or tolerated).
+fn check_attr(at: &Locator, n: Node, a: &Attr, reading: &mut Reading) -> Result<()> {
     let tag = n.tag_name().name();
     let what = format!("<{tag} {}> of {}", a.name, owner(n));
     let Some(text) = n.attribute(a.name) else {
@@ -189,7 +191,10 @@ fn check_attr(at: &Locator, n: Node, a: &Attr) -> Result<()> {
             return Err(bad(format!("`{t}` is not a finite number")));
         }
         if !within(a.rule, v) {
-            return Err(bad(format!("`{t}` is out of range")));
+            match liberties::tolerated(n, a.name, v) {
+                Some(warning) => reading.warn(at.attr(n, a.name), warning),
+                None => return Err(bad(format!("`{t}` is out of range"))),
+            }
         }
         values.push(v);
     }
@@ -201,6 +206,19 @@ fn check_attr(at: &Locator, n: Node, a: &Attr) -> Result<()> {
         )));
     }
     if a.nonzero_norm && values.iter().all(|v| *v == 0.0) {
+        if liberties::axis_is_unread(n) {
+            reading.warn(
+                at.attr(n, a.name),
+                format!(
+                    "<axis xyz=\"{text}\"> of {}: ignored (a {} joint has no axis)",
+                    owner(n),
+                    n.parent_element()
+                        .and_then(|j| j.attribute("type"))
+                        .unwrap_or("fixed")
+                ),
+            );
+            return Ok(());
+        }
         return Err(bad("the direction is zero".into()));
     }
     Ok(())

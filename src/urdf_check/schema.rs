@@ -97,7 +97,8 @@ fn required_text(k: Kind) -> &'static [(&'static str, bool)] {
         Link | Joint | LoopClosure => &[("name", false)],
         JointParent | JointChild | LoopParent | LoopChild => &[("link", false)],
         Material => &[("name", true)],
-        Texture | Mesh => &[("filename", false)],
+        // A <texture> without a file name is skipped with a warning (liberties.rs).
+        Mesh => &[("filename", false)],
         Mimic => &[("joint", false)],
         _ => &[],
     }

@@ -303,12 +303,14 @@ fn wrong_run_checks(path: &std::path::Path, real: &RunReport, how: Wrong) -> Opt
         Wrong::ZeroOutput => {
             let zero = vec![0.0; inputs];
             if let ControllerSection::Constant(c) = &scenario.file.controller {
-                if c.u == zero {
+                if c.u.as_ref().is_none_or(|u| *u == zero) {
                     return None; // the scenario is this run (a passive release)
                 }
             }
             with_constant_controller(path, &zero)
         }
+        // A robot without inputs has no saturated run other than its own (a passive release).
+        Wrong::Saturated if inputs == 0 => return None,
         Wrong::Saturated => {
             let zero = with_constant_controller(path, &vec![0.0; inputs]);
             let limits: Vec<f64> = zero

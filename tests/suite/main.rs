@@ -30,6 +30,7 @@ mod lqr;
 mod model;
 mod motor;
 mod physics_vs_model;
+mod published_robots;
 mod recordings;
 mod report;
 mod reproduce_cart_pendulum;

@@ -30,12 +30,13 @@ fn load(name: &str) -> RobotDescription {
 fn undamped(name: &str) -> RobotDescription {
     let path = urdf(name);
     let text = std::fs::read_to_string(&path).unwrap();
-    let re = |s: &str| -> String {
+    // Every `key="…"` value set to 0.
+    let zero = |s: &str, key: &str| -> String {
         let mut out = String::new();
         let mut rest = s;
-        while let Some(i) = rest.find("damping=\"") {
-            out.push_str(&rest[..i + 9]);
-            rest = &rest[i + 9..];
+        while let Some(i) = rest.find(key) {
+            out.push_str(&rest[..i + key.len()]);
+            rest = &rest[i + key.len()..];
             let end = rest.find('"').unwrap();
             out.push('0');
             rest = &rest[end..];
@@ -43,7 +44,8 @@ fn undamped(name: &str) -> RobotDescription {
         out.push_str(rest);
         out
     };
-    RobotDescription::from_source(&path, re(&text)).unwrap()
+    let text = zero(&zero(&text, "damping=\""), "friction=\"");
+    RobotDescription::from_source(&path, text).unwrap()
 }
 
 /// A seeded random state: positions in ±π (±1 m for prismatic), rates in ±4.
@@ -185,9 +187,16 @@ fn without_damping_rk4_conserves_energy_over_ten_seconds() {
         );
         eprintln!("{name}: energy drift over 10 s of RK4: {coarse:e} at 1 ms, {fine:e} at 0.5 ms");
         // Measured at 1 ms / 0.5 ms: double cart-pendulum 1.3e-7 / 8.5e-9, acrobot 6.7e-8 /
-        // 4.5e-9 (both chaotic here), Furuta 7.7e-9 / 5.0e-10, cart-pendulum 7.4e-12 / 4.6e-13.
+        // 4.5e-9 (both chaotic here), Furuta 7.7e-9 / 5.0e-10, cart-pendulum 7.4e-12 / 4.6e-13;
+        // example-robot-data's double pendulum 3.7e-6 / 1.5e-7 (inverted, 0.27 and 0.33 kg links
+        // of 1e-3 kg·m²: its motion is ten times faster, and the drift goes as dt⁴ as it should).
+        let bound = if name == "double_pendulum.urdf" {
+            3e-7
+        } else {
+            2e-8
+        };
         assert!(
-            fine < 2e-8,
+            fine < bound,
             "{name}: relative energy drift {fine:e} at 0.5 ms"
         );
         // Fourth order: halving the step divides the drift by about 16 (unless it is at rounding).
@@ -203,7 +212,8 @@ fn the_energy_rate_is_input_power_minus_dissipation() {
     for name in bundled_trees() {
         let model = RigidModel::from_urdf(&load(&name), G).unwrap();
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let damping: Vec<f64> = model.tree.bodies.iter().map(|b| b.damping).collect();
+        let bodies = &model.tree.bodies;
+        let v_s = model.friction_velocity;
         let mut worst = 0.0_f64;
         for _ in 0..1000 {
             let x = random_state(&model, &mut rng);
@@ -220,9 +230,17 @@ fn the_energy_rate_is_input_power_minus_dissipation() {
                 .collect();
             let rate = model.energy(&xe).eps;
             let qd = |j: usize| x[2 * j + 1];
-            let mut power: f64 = (0..model.dof())
-                .map(|j| (ext[j] - damping[j] * qd(j)) * qd(j))
+            // Every tree joint's rate (mimic joints' from the joints they follow) loses power to
+            // its damping and its Coulomb friction, the twin's −F tanh(q̇ / v_s).
+            let q_r: Vec<f64> = (0..model.dof()).map(|j| x[2 * j]).collect();
+            let qd_r: Vec<f64> = (0..model.dof()).map(qd).collect();
+            let (_, qd_tree) = model.expand(&q_r, &qd_r);
+            let mut power: f64 = bodies
+                .iter()
+                .zip(&qd_tree)
+                .map(|(b, v)| -(b.damping * v + b.friction * (v / v_s).tanh()) * v)
                 .sum();
+            power += (0..model.dof()).map(|j| ext[j] * qd(j)).sum::<f64>();
             for (k, input) in model.layout().inputs.iter().enumerate() {
                 let j = model
                     .joint_names()
@@ -309,36 +327,34 @@ fn urdfs_the_generic_model_cannot_represent_are_refused_at_their_element() {
         planar.contains("bad.urdf:7") && planar.contains("is planar"),
         "{planar}"
     );
-    let friction = refused(&format!(
-        "{POLE}{}",
-        joint(
-            "continuous",
-            "    <dynamics damping=\"0.1\" friction=\"0.2\"/>\n"
-        )
-    ));
-    assert!(
-        friction.contains("bad.urdf:7") && friction.contains("Coulomb friction"),
-        "{friction}"
-    );
-    // A massless link is refused by the loader already; one carrying a massive link is not.
+    // A moving link without <inertial> is massless, as Pinocchio reads it: one carrying a
+    // massive link is a model (a virtual link); the loader refuses one that moves no mass.
     let bob = "  <link name=\"bob\">\n    <inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial>\n  </link>\n  <joint name=\"weld\" type=\"fixed\">\n    <parent link=\"pole\"/>\n    <child link=\"bob\"/>\n  </joint>\n";
-    let no_inertial = refused(&format!(
-        "  <link name=\"pole\"/>\n{bob}{}",
+    let virtual_link = format!(
+        "<?xml version=\"1.0\"?>\n<robot name=\"v\">\n  <link name=\"world\"/>\n  <link name=\"pole\"/>\n{bob}{}</robot>\n",
+        joint("continuous", "")
+    );
+    let d = RobotDescription::from_source(Path::new("v.urdf"), virtual_link).unwrap();
+    assert!(RigidModel::from_urdf(&d, G).is_ok());
+    let empty = refused(&format!(
+        "  <link name=\"pole\"/>\n{}",
         joint("continuous", "")
     ));
     assert!(
-        no_inertial.contains("bad.urdf:4") && no_inertial.contains("no <inertial>"),
-        "{no_inertial}"
+        empty.contains("bad.urdf:") && empty.contains("zero mass"),
+        "{empty}"
     );
-    let flat = POLE.replace("izz=\"0.01\"", "izz=\"0\"");
-    let not_pd = refused(&format!("{flat}{}", joint("continuous", "")));
+    // Every moment non-negative, but ixy makes an eigenvalue 0.1 − 0.5 < 0: not a body.
+    let skew = POLE.replace("ixy=\"0\"", "ixy=\"0.5\"");
+    let not_psd = refused(&format!("{skew}{}", joint("continuous", "")));
     assert!(
-        not_pd.contains("bad.urdf:4") && not_pd.contains("not positive definite"),
-        "{not_pd}"
+        not_psd.contains("bad.urdf:4") && not_psd.contains("not positive semi-definite"),
+        "{not_psd}"
     );
+    // Two joints each mimicking the other: no independent joint to end at.
     let two = format!(
         "{POLE}  <link name=\"arm\">\n    <inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial>\n  </link>\n{}  <joint name=\"follower\" type=\"continuous\">\n    <parent link=\"world\"/>\n    <child link=\"arm\"/>\n    <mimic joint=\"hinge\"/>\n  </joint>\n",
-        joint("continuous", "")
+        joint("continuous", "    <mimic joint=\"follower\"/>\n")
     );
     // A cycle is refused when the file is read, before any model is built.
     let cycle = format!(
@@ -352,7 +368,7 @@ fn urdfs_the_generic_model_cannot_represent_are_refused_at_their_element() {
     );
     let mimic = refused(&two);
     assert!(
-        mimic.contains("`follower`") && mimic.contains("<mimic>"),
+        mimic.contains("bad.urdf:") && mimic.contains("cycle of mimics"),
         "{mimic}"
     );
 }
@@ -555,4 +571,49 @@ fn a_position_limit_reached_by_the_physics_is_reported_with_its_time() {
     assert!(physics
         .text()
         .contains("joint `cart_slider` reached its upper limit 0.2 at t ="));
+}
+
+/// A `<mimic>` joint in the twin against the equation written by hand: two pendulums on the
+/// world's y axis, the second following the first as q₂ = k q₁ + c. One coordinate; the
+/// generalised inertia is I₁ + k² I₂ about the axis and the gravity torque
+/// −m₁ g l₁ sin q − k m₂ g l₂ sin(k q + c) (the equations of a single body, by hand).
+#[test]
+fn a_mimic_joint_is_a_reduced_coordinate_with_the_hand_written_dynamics() {
+    let (m1, l1, i1) = (1.0, 0.3, 0.01);
+    let (m2, l2, i2) = (0.5, 0.2, 0.004);
+    let (k, c) = (-1.5, 0.2);
+    let body = format!(
+        "  <link name=\"a\"><inertial><origin xyz=\"0 0 -{l1}\"/><mass value=\"{m1}\"/><inertia ixx=\"{i1}\" ixy=\"0\" ixz=\"0\" iyy=\"{i1}\" iyz=\"0\" izz=\"{i1}\"/></inertial></link>\n\
+         <link name=\"b\"><inertial><origin xyz=\"0 0 -{l2}\"/><mass value=\"{m2}\"/><inertia ixx=\"{i2}\" ixy=\"0\" ixz=\"0\" iyy=\"{i2}\" iyz=\"0\" izz=\"{i2}\"/></inertial></link>\n\
+         <joint name=\"lead\" type=\"continuous\"><parent link=\"world\"/><child link=\"a\"/><axis xyz=\"0 1 0\"/><dynamics damping=\"0.05\"/></joint>\n\
+         <joint name=\"follow\" type=\"continuous\"><parent link=\"world\"/><child link=\"b\"/><axis xyz=\"0 1 0\"/><dynamics damping=\"0.02\"/><mimic joint=\"lead\" multiplier=\"{k}\" offset=\"{c}\"/></joint>\n"
+    );
+    let text = format!(
+        "<?xml version=\"1.0\"?>\n<robot name=\"m\">\n  <link name=\"world\"/>\n{body}</robot>\n"
+    );
+    let d = RobotDescription::from_source(Path::new("m.urdf"), text).unwrap();
+    let model = RigidModel::from_urdf(&d, G).unwrap();
+    assert_eq!(model.layout().state_names(), ["lead", "lead_dot"]);
+    assert!(model.layout().inputs.is_empty());
+    let inertia = i1 + m1 * l1 * l1 + k * k * (i2 + m2 * l2 * l2);
+    for (q, qd) in [(0.0, 0.0), (0.7, -1.3), (-2.0, 3.0)] {
+        let x = nalgebra::DVector::from_vec(vec![q, qd]);
+        let f = model.derivative(&x, &nalgebra::DVector::zeros(0));
+        let torque = -m1 * G * l1 * f64::sin(q)
+            - k * m2 * G * l2 * f64::sin(k * q + c)
+            - 0.05 * qd
+            - k * k * 0.02 * qd;
+        let want = torque / inertia;
+        // Recursions against one line of algebra: rounding only (measured ≤ 2e-15 relative).
+        assert!(
+            (f[1] - want).abs() <= 1e-12 * want.abs().max(1.0),
+            "q = {q}: {} vs {want}",
+            f[1]
+        );
+        assert_eq!(f[0], qd);
+        let signals = model.signals(&x);
+        assert_eq!(signals.len(), 1);
+        assert_eq!(signals[0].0, "follow");
+        assert!((signals[0].1 - (k * q + c)).abs() < 1e-15);
+    }
 }

@@ -5,11 +5,14 @@
 //! State: for each moving joint in depth-first order from the root (children in the URDF's
 //! order), its coordinate `<joint>` (rad or m) then its rate `<joint>_dot`. Inputs: the joints
 //! with `<limit effort>` > 0, each bounded by its effort. Joint `<dynamics damping>` acts as
-//! viscous damping τ = −b q̇; Coulomb friction is refused (the twin would model it differently
-//! from rapier's friction constraint).
+//! viscous damping τ = −b q̇; Coulomb friction `<dynamics friction>` F as the regularised law
+//! τ = −F tanh(q̇ / v_s) with v_s the model's [`RigidModel::friction_velocity`]: where rapier
+//! holds a joint exactly still while |τ| < F (a velocity constraint with a force bound), the
+//! twin creeps at q̇ ≈ v_s atanh(τ / F), and it slides alike.
 
 pub mod closure;
 pub mod dynamics;
+pub mod mimic;
 mod refuse;
 pub mod scalar;
 pub mod spatial;
@@ -18,12 +21,17 @@ pub mod tree;
 use nalgebra::{DMatrix, DVector};
 
 use self::closure::{Anchor, Closure};
-use self::dynamics::{forward_dynamics, transforms, PerBody};
+use self::dynamics::{forward_dynamics, inverse_dynamics, mass_matrix, transforms, Ldl, PerBody};
+use self::mimic::Coupling;
 use self::scalar::{Dual, Real};
 use self::tree::{Joint, Tree};
 use super::{InputVar, Layout, Model, Quantity, StateVar};
 use crate::error::{Error, Result};
 use crate::robot::RobotDescription;
+
+/// The default width of the twin's regularised Coulomb friction, rad/s or m/s: the twin's
+/// joints creep at about this rate where rapier's stick (measured in docs/robots.md).
+pub const DEFAULT_FRICTION_VELOCITY: f64 = 1e-3;
 
 /// The generic rigid-body model of a URDF.
 #[derive(Clone, Debug)]
@@ -34,6 +42,10 @@ pub struct RigidModel {
     pub gravity_m_s2: f64,
     /// Baumgarte rate α of the closure stabilisation, 1/s (0: none).
     pub baumgarte_per_s: f64,
+    /// The width v_s of the regularised Coulomb friction, rad/s or m/s.
+    pub friction_velocity: f64,
+    /// The `<mimic>` joints' coupling (None: every joint independent).
+    pub coupling: Option<Coupling>,
     /// For each input, the body (joint) it drives.
     input_joint: Vec<usize>,
     layout: Layout,
@@ -46,8 +58,22 @@ impl RigidModel {
         refuse::unsupported(desc)?;
         let tree = Tree::from_robot(desc);
         let closures = closures(desc, &tree)?;
+        let coupling = Coupling::of(desc, &tree)?;
+        if coupling.is_some() && !closures.is_empty() {
+            return Err(Error::input(
+                desc.locate("<mimic"),
+                "this URDF has both <mimic> joints and loop closures, which the generic model does not combine",
+                "model the coupled joints as a loop closure, or the closure's joints as mimics",
+            ));
+        }
+        let independent = |i: &usize| coupling.as_ref().is_none_or(|c| c.independent.contains(i));
         let mut states = Vec::new();
-        for b in &tree.bodies {
+        for (_, b) in tree
+            .bodies
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| independent(i))
+        {
             let (pos, vel) = match b.joint {
                 Joint::Revolute => ("rad", "rad/s"),
                 Joint::Prismatic => ("m", "m/s"),
@@ -64,7 +90,7 @@ impl RigidModel {
             .bodies
             .iter()
             .enumerate()
-            .filter(|(_, b)| b.effort > 0.0)
+            .filter(|(i, b)| b.effort > 0.0 && independent(i))
             .map(|(i, b)| {
                 let unit = if b.joint == Joint::Revolute {
                     "N·m"
@@ -85,11 +111,19 @@ impl RigidModel {
             closures,
             gravity_m_s2,
             baumgarte_per_s: 0.0,
+            friction_velocity: DEFAULT_FRICTION_VELOCITY,
+            coupling,
             input_joint,
             layout: Layout { states, inputs },
         };
         refuse::singular_mass(desc, &model)?;
         Ok(model)
+    }
+
+    /// The same model with regularised Coulomb friction of width `v_s` (rad/s or m/s).
+    pub fn with_friction_velocity(mut self, v_s: f64) -> Self {
+        self.friction_velocity = v_s;
+        self
     }
 
     /// The same model with Baumgarte stabilisation of its closures at `rate_per_s`.
@@ -98,26 +132,62 @@ impl RigidModel {
         self
     }
 
-    /// The moving joints in state order.
+    /// The independent moving joints, in state order.
     pub fn joint_names(&self) -> Vec<String> {
-        self.tree.bodies.iter().map(|b| b.name.clone()).collect()
+        match &self.coupling {
+            None => self.tree.bodies.iter().map(|b| b.name.clone()).collect(),
+            Some(c) => c
+                .independent
+                .iter()
+                .map(|i| self.tree.bodies[*i].name.clone())
+                .collect(),
+        }
     }
 
-    /// The number of moving joints.
+    /// The number of independent moving joints (the state has two entries per joint).
     pub fn dof(&self) -> usize {
-        self.tree.bodies.len()
+        self.coupling
+            .as_ref()
+            .map_or(self.tree.bodies.len(), Coupling::dof)
+    }
+
+    /// Every tree joint's position and rate at the independent ones (`q`, `qd`).
+    pub fn expand<T: Real>(&self, q: &[T], qd: &[T]) -> (PerBody<T>, PerBody<T>) {
+        match &self.coupling {
+            None => (q.iter().copied().collect(), qd.iter().copied().collect()),
+            Some(c) => c.expand(q, qd),
+        }
     }
 
     /// q̈ for joint positions `q`, rates `qd` and generalised forces `tau` on every joint
-    /// (damping added here); `None` where the mass matrix or the closures' J H⁻¹ Jᵀ is singular.
+    /// (damping and friction added here); `None` where the mass matrix or the closures'
+    /// J H⁻¹ Jᵀ is singular.
+    ///
+    /// With mimic joints, `q`, `qd` and `tau` are the tree's (every moving joint) and q̈ is the
+    /// independent joints' ([`mimic`]).
     pub fn acceleration<T: Real>(&self, q: &[T], qd: &[T], tau: &[T]) -> Option<PerBody<T>> {
         let xs = transforms(&self.tree, q);
+        let v_s = T::from_f64(self.friction_velocity);
         let total: PerBody<T> = tau
             .iter()
             .zip(qd)
             .zip(&self.tree.bodies)
-            .map(|((t, v), b)| *t - *v * T::from_f64(b.damping))
+            .map(|((t, v), b)| {
+                let viscous = *t - *v * T::from_f64(b.damping);
+                match b.friction {
+                    0.0 => viscous,
+                    f => viscous - T::from_f64(f) * (*v / v_s).tanh(),
+                }
+            })
             .collect();
+        if let Some(c) = &self.coupling {
+            let zero: PerBody<T> = qd.iter().map(|_| T::zero()).collect();
+            let bias = inverse_dynamics(&self.tree, &xs, qd, &zero, self.gravity_m_s2);
+            let free: PerBody<T> = total.iter().zip(&bias).map(|(t, b)| *t - *b).collect();
+            let mut qdd = c.reduce_force(&free);
+            Ldl::factor(c.reduce_mass(&mass_matrix(&self.tree, &xs)))?.solve(&mut qdd);
+            return Some(qdd);
+        }
         let (mut qdd, h) = forward_dynamics(&self.tree, &xs, qd, &total, self.gravity_m_s2)?;
         if !self.closures.is_empty() {
             let rate = self.baumgarte_per_s;
@@ -129,17 +199,22 @@ impl RigidModel {
     /// ẋ at state `x` (interleaved q, q̇) with inputs `u` and external joint forces `ext`.
     fn vector_field<T: Real>(&self, x: &[T], u: &[T], ext: &[f64], dx: &mut [T]) {
         let n = self.dof();
-        let q: PerBody<T> = (0..n).map(|i| x[2 * i]).collect();
-        let qd: PerBody<T> = (0..n).map(|i| x[2 * i + 1]).collect();
-        let mut tau: PerBody<T> = ext.iter().map(|v| T::from_f64(*v)).collect();
-        tau.resize(n, T::zero());
+        let qr: PerBody<T> = (0..n).map(|i| x[2 * i]).collect();
+        let qdr: PerBody<T> = (0..n).map(|i| x[2 * i + 1]).collect();
+        let (q, qd) = self.expand(&qr, &qdr);
+        let mut tau: PerBody<T> = (0..self.tree.bodies.len()).map(|_| T::zero()).collect();
+        for (k, v) in ext.iter().enumerate().take(n) {
+            let body = self.coupling.as_ref().map_or(k, |c| c.independent[k]);
+            tau[body] = T::from_f64(*v);
+        }
         for (k, &j) in self.input_joint.iter().enumerate() {
             tau[j] += u[k];
         }
+        let qd_r = qdr;
         match self.acceleration(&q, &qd, &tau) {
             Some(qdd) => {
                 for i in 0..n {
-                    dx[2 * i] = qd[i];
+                    dx[2 * i] = qd_r[i];
                     dx[2 * i + 1] = qdd[i];
                 }
             }
@@ -150,12 +225,14 @@ impl RigidModel {
     /// Kinetic energy ½ q̇ᵀ H q̇ at state `x`, J.
     pub fn kinetic_energy<T: Real>(&self, x: &[T]) -> T {
         let (q, qd) = split(x);
+        let (q, qd) = self.expand(&q, &qd);
         dynamics::kinetic_energy(&self.tree, &transforms(&self.tree, &q), &qd)
     }
 
     /// Potential energy of gravity at state `x` (zero at the root's height), J.
     pub fn potential_energy<T: Real>(&self, x: &[T]) -> T {
-        let (q, _) = split(x);
+        let (q, qd) = split(x);
+        let (q, _) = self.expand(&q, &qd);
         dynamics::potential_energy(&self.tree, &transforms(&self.tree, &q), self.gravity_m_s2)
     }
 
@@ -269,5 +346,43 @@ impl Model for RigidModel {
         u: &DVector<f64>,
     ) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
         Some(RigidModel::jacobians(self, x, u))
+    }
+
+    /// Every moving joint's position, the mimic joints' from the joints they follow.
+    fn joint_positions(&self, x: &DVector<f64>) -> std::collections::HashMap<String, f64> {
+        let (q, qd) = split(x.as_slice());
+        let (q, _) = self.expand(&q, &qd);
+        self.tree
+            .bodies
+            .iter()
+            .zip(q)
+            .map(|(b, v)| (b.name.clone(), v))
+            .collect()
+    }
+
+    fn joint_position_states(&self) -> Option<Vec<(String, usize)>> {
+        match self.coupling {
+            Some(_) => None,
+            None => Some(
+                self.joint_names()
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, j)| (j, 2 * i))
+                    .collect(),
+            ),
+        }
+    }
+
+    /// The mimic joints' positions (rad or m), one signal each.
+    fn signals(&self, x: &DVector<f64>) -> Vec<(String, f64)> {
+        let Some(c) = &self.coupling else {
+            return Vec::new();
+        };
+        let (q, qd) = split(x.as_slice());
+        let (q, _) = c.expand(&q, &qd);
+        (0..self.tree.bodies.len())
+            .filter(|i| !c.independent.contains(i))
+            .map(|i| (self.tree.bodies[i].name.clone(), q[i]))
+            .collect()
     }
 }

@@ -7,8 +7,8 @@ use super::RigidModel;
 use crate::error::{Error, Result};
 use crate::robot::{joint_kind, JointKind, RobotDescription};
 
-/// Floating and planar joints, `<mimic>`, Coulomb friction, and moving links without an
-/// `<inertial>` or with an inertia tensor that is not positive definite.
+/// Floating and planar joints, and moving links without an `<inertial>` or with a
+/// negative mass or an inertia tensor that is not positive semidefinite.
 pub fn unsupported(desc: &RobotDescription) -> Result<()> {
     // The raw XML, for what urdf-rs fills in silently (a missing <inertial>); checked at load.
     let doc = roxmltree::Document::parse(&desc.source).ok();
@@ -26,26 +26,6 @@ pub fn unsupported(desc: &RobotDescription) -> Result<()> {
                 "fix the base to the world (a fixed root link), or build the base's motion from prismatic and revolute joints through light links (each with a small positive-definite inertia)",
             ));
         }
-        if joint.mimic.is_some() {
-            return Err(Error::input(
-                at(),
-                format!(
-                    "joint `{}` has a <mimic>, which the generic model does not represent",
-                    joint.name
-                ),
-                "remove the <mimic> element (a coupled joint is a loop closure or a second input)",
-            ));
-        }
-        if desc.dynamics_of(joint).friction != 0.0 {
-            return Err(Error::input(
-                at(),
-                format!(
-                    "joint `{}` has Coulomb friction, which the generic model does not represent",
-                    joint.name
-                ),
-                "set <dynamics friction=\"0\"> (viscous damping= is modelled on both plants alike)",
-            ));
-        }
         if kind != JointKind::Fixed {
             moving_link(desc, doc.as_ref(), &joint.child.link)?;
         }
@@ -53,37 +33,31 @@ pub fn unsupported(desc: &RobotDescription) -> Result<()> {
     Ok(())
 }
 
-/// A moving link needs an `<inertial>` with a positive-definite inertia tensor.
+/// A moving link's inertia: a non-negative mass and a positive-semidefinite tensor.
 fn moving_link(
     desc: &RobotDescription,
     doc: Option<&roxmltree::Document>,
     name: &str,
 ) -> Result<()> {
     let at = || desc.link_location(name);
-    let has_inertial = doc.is_none_or(|d| {
-        d.root_element()
-            .children()
-            .find(|n| n.has_tag_name("link") && n.attribute("name") == Some(name))
-            .is_none_or(|l| l.children().any(|c| c.has_tag_name("inertial")))
-    });
-    if !has_inertial {
-        return Err(Error::input(
-            at(),
-            format!("link `{name}` moves but has no <inertial>"),
-            "give it <inertial> with <origin>, <mass value=…> (kg) and <inertia …> (kg·m²) about its centre of mass",
-        ));
-    }
+    // No <inertial> is the URDF's zero mass (a virtual link between two joints, as Pinocchio
+    // reads it): whether the joints still move mass is [`singular_mass`]'s question.
+    let _ = doc;
     let link = desc.require_link(name)?;
     let i = &link.inertial.inertia;
     let tensor = Matrix3::new(
         i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
     );
     let eig = tensor.symmetric_eigenvalues();
-    if link.inertial.mass.value <= 0.0 || eig.min() <= 0.0 {
+    // A zero moment (a point mass, a massless link between two joints) is what Pinocchio and
+    // MuJoCo take; whether the joints still move mass is the joint-space inertia's question
+    // ([`singular_mass`]). Below zero beyond rounding, the tensor is not physical.
+    let noise = crate::urdf_check::liberties::INERTIA_NOISE * eig.amax().max(1.0);
+    if link.inertial.mass.value < 0.0 || eig.min() < -noise {
         return Err(Error::input(
             at(),
             format!(
-                "link `{name}` moves but its inertia is not positive definite (mass {} kg, principal moments {:?} kg·m²)",
+                "link `{name}` moves but its inertia is not positive semidefinite (mass {} kg, principal moments {:?} kg·m²)",
                 link.inertial.mass.value,
                 eig.as_slice()
             ),
@@ -96,8 +70,12 @@ fn moving_link(
 /// The joint-space inertia must be positive definite (every joint moves some mass in its own
 /// direction), checked at q = 0.
 pub fn singular_mass(desc: &RobotDescription, model: &RigidModel) -> Result<()> {
-    let q = vec![0.0; model.dof()];
+    let q = vec![0.0; model.tree.bodies.len()];
     let h = mass_matrix(&model.tree, &transforms(&model.tree, &q));
+    let h = match &model.coupling {
+        Some(c) => c.reduce_mass(&h),
+        None => h,
+    };
     if Ldl::factor(h).is_none() {
         return Err(Error::input(
             desc.locate("<robot"),

@@ -34,6 +34,7 @@ pub trait Real:
     fn re(self) -> f64;
     fn sin(self) -> Self;
     fn cos(self) -> Self;
+    fn tanh(self) -> Self;
 }
 
 impl Real for f64 {
@@ -52,6 +53,10 @@ impl Real for f64 {
     #[inline]
     fn cos(self) -> Self {
         f64::cos(self)
+    }
+    #[inline]
+    fn tanh(self) -> Self {
+        f64::tanh(self)
     }
 }
 
@@ -157,6 +162,11 @@ impl<T: Real> Real for Dual<T> {
     /// cos(a + b ε) = cos a − b sin a ε.
     fn cos(self) -> Self {
         Self::new(self.re.cos(), -(self.eps * self.re.sin()))
+    }
+    /// tanh(a + b ε) = tanh a + b (1 − tanh² a) ε.
+    fn tanh(self) -> Self {
+        let t = self.re.tanh();
+        Self::new(t, self.eps * (T::one() - t * t))
     }
 }
 

@@ -33,6 +33,8 @@ pub struct Body {
     pub inertia: Inertia<f64>,
     /// Viscous damping, N·s/m or N·m·s/rad (`<dynamics damping>`).
     pub damping: f64,
+    /// Coulomb friction, N or N·m (`<dynamics friction>`).
+    pub friction: f64,
     /// Actuator bound, N or N·m (`<limit effort>`; 0 for a passive joint).
     pub effort: f64,
 }
@@ -116,6 +118,7 @@ impl Tree {
                         axis: joint_axis(joint),
                         inertia: Inertia::zero(),
                         damping: d.damping,
+                        friction: d.friction,
                         effort: d.effort_limit,
                     });
                     LinkFrame {

@@ -13,6 +13,7 @@ use std::sync::Arc;
 use nalgebra::{DVector, Isometry3, Vector3};
 use rapier3d_f64::prelude::*;
 
+pub mod self_contact;
 pub mod urdf_world;
 
 use self::urdf_world::{
@@ -36,6 +37,9 @@ pub struct PhysicsSettings {
     /// colliders (rapier averages the two).
     pub floor_friction: Option<f64>,
     pub joints: JointBackend,
+    /// Whether the robot's links collide with each other (`[physics] self_collision`; off by
+    /// default, as in MuJoCo, PyBullet and Gazebo).
+    pub self_collision: bool,
 }
 
 /// How rapier simulates the URDF's joints.
@@ -100,26 +104,32 @@ pub struct PhysicsPlant {
     /// The first time each limited joint reached a limit.
     limit_hits: Vec<crate::plant::LimitEvent>,
     steps: usize,
+    /// The pairs of links kept apart when self-collisions are on (none apply when they are off:
+    /// the collision groups keep every pair apart).
+    self_contacts: self_contact::SelfContactFilter,
+    /// What the build had to say (pairs of links overlapping at the start).
+    warnings: Vec<String>,
+    /// The `<mimic>` joints, set from their sources with the state.
+    mimics: Vec<Mimic>,
 }
 
 /// How close to a position limit a joint counts as on it, m or rad (rapier holds a limit to
 /// within its solver tolerance; a free joint passing that close to one by chance is rare).
 const AT_LIMIT: f64 = 1e-6;
 
-/// The layout's position states whose joints have URDF position limits (revolute or prismatic
-/// with lower < upper; continuous joints have none).
+/// The layout's position states whose joints have URDF position limits
+/// ([`crate::robot::position_limits`]; continuous joints and `lower = upper` have none).
 fn limited_states(robot: &RobotDescription, layout: &Layout) -> Vec<(usize, f64, f64)> {
     let mut out = Vec::new();
     for (i, s) in layout.states.iter().enumerate() {
         let Some(j) = robot.joint(&s.joint) else {
             continue;
         };
-        let bounded = matches!(
-            j.joint_type,
-            urdf_rs::JointType::Revolute | urdf_rs::JointType::Prismatic
-        );
-        if s.quantity == Quantity::Position && bounded && j.limit.lower < j.limit.upper {
-            out.push((i, j.limit.lower, j.limit.upper));
+        if s.quantity != Quantity::Position {
+            continue;
+        }
+        if let Some((lower, upper)) = crate::robot::position_limits(j) {
+            out.push((i, lower, upper));
         }
     }
     out
@@ -306,6 +316,96 @@ fn apply_joint_dynamics(
     }
 }
 
+/// One multibody joint's coordinate `coord` and its rate.
+fn get_dof(world: &PhysicsWorld, (handle, coord): (MultibodyJointHandle, usize)) -> (f64, f64) {
+    let (mb, link_id) = world.multibody_joints.get(handle).expect("inserted");
+    let link = mb.link(link_id).expect("link");
+    let dof = link.assembly_id();
+    (link.joint().coords()[coord], mb.generalized_velocity()[dof])
+}
+
+/// A `<mimic>` joint held to the joint it follows: (mimic, source, multiplier, offset, the
+/// mimic's name) as multibody DoFs, q_m = k q_s + c.
+type Mimic = (
+    (MultibodyJointHandle, usize),
+    (MultibodyJointHandle, usize),
+    f64,
+    f64,
+    String,
+);
+
+/// The URDF's `<mimic>` joints as rapier DoF couplings (a velocity-level equality constraint of
+/// the multibody, q_m − k q_s − c = 0, solved with its joints). rapier keeps a coupling only
+/// between two DoFs of one multibody: a mimic whose joints are in different branches off a
+/// fixed root is refused.
+fn couple_mimics(
+    robot: &RobotDescription,
+    world: &mut PhysicsWorld,
+    joints: &HashMap<String, MbJoint>,
+    multibody: bool,
+) -> Result<Vec<Mimic>> {
+    let mut out = Vec::new();
+    for joint in &robot.urdf.joints {
+        let Some(m) = &joint.mimic else { continue };
+        let at = || robot.joint_location(&joint.name);
+        if !multibody {
+            return Err(Error::input(
+                at(),
+                format!(
+                    "joint `{}` has a <mimic>, which the impulse-joint backend does not hold",
+                    joint.name
+                ),
+                "use [physics] joints = \"multibody\"",
+            ));
+        }
+        let (Some(Some(dm)), Some(Some(ds))) = (
+            joints.get(&joint.name).map(|j| j.mb),
+            joints.get(&m.joint).map(|j| j.mb),
+        ) else {
+            return Err(Error::input(
+                at(),
+                format!(
+                    "joint `{}` mimics `{}`, which is not a moving joint",
+                    joint.name, m.joint
+                ),
+                "name a revolute, continuous or prismatic joint in <mimic joint=\"…\">",
+            ));
+        };
+        let root = |h: MultibodyJointHandle| {
+            world
+                .multibody_joints
+                .get(h)
+                .map(|(mb, _)| mb.root().rigid_body_handle())
+        };
+        if root(dm.0) != root(ds.0) {
+            return Err(Error::input(
+                at(),
+                format!(
+                    "joint `{}` mimics `{}`, but the two hang from the fixed root in separate branches, and rapier couples joints of one multibody only",
+                    joint.name, m.joint
+                ),
+                "hang both branches from one moving link (a light palm on a joint), or drive both joints as inputs",
+            ));
+        }
+        let (k, c) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+        let link_of = |h: MultibodyJointHandle| world.multibody_joints.get(h).expect("inserted").1;
+        let (link1, link2) = (link_of(ds.0), link_of(dm.0));
+        let (mb, _) = world.multibody_joints.get_mut(dm.0).expect("inserted");
+        mb.add_dof_coupling(MultibodyDofCoupling {
+            link1,
+            dof1: 0,
+            axis1: ds.1,
+            link2,
+            dof2: 0,
+            axis2: dm.1,
+            coeff: k,
+            offset: c,
+        });
+        out.push((dm, ds, k, c, joint.name.clone()));
+    }
+    Ok(out)
+}
+
 /// Sets one multibody joint's coordinate `coord` to `q` and its rate to `qd` (each if given).
 fn set_dof(
     world: &mut PhysicsWorld,
@@ -354,9 +454,14 @@ impl PhysicsPlant {
         let bodies = urdf_world::insert_robot(
             &robot.urdf,
             &mut world,
-            settings.joints,
-            settings.floor_friction,
+            &urdf_world::Insertion {
+                backend: settings.joints,
+                friction: settings.floor_friction,
+                self_collision: settings.self_collision,
+            },
         );
+        let self_contacts =
+            self_contact::SelfContactFilter::new(bodies.joints.iter().map(|j| (j.parent, j.child)));
         let multibodies = bodies.multibodies;
         let mut links: Vec<(String, RigidBodyHandle)> = robot
             .urdf
@@ -412,6 +517,7 @@ impl PhysicsPlant {
             ));
         }
         apply_joint_dynamics(robot, &mut world, &multibodies, &by_name);
+        let mimics = couple_mimics(robot, &mut world, &all_joints, multibody)?;
 
         let mut plant = Self {
             world,
@@ -430,8 +536,25 @@ impl PhysicsPlant {
             limited: limited_states(robot, layout),
             limit_hits: Vec::new(),
             steps: 0,
+            self_contacts,
+            warnings: Vec::new(),
+            mimics,
         };
         plant.set_state(x0);
+        if settings.self_collision {
+            let pairs = plant
+                .self_contacts
+                .exclude_overlapping(&plant.world, &plant.links);
+            if !pairs.is_empty() {
+                let names: Vec<String> = pairs.iter().map(|(a, b)| format!("{a}–{b}")).collect();
+                plant.warnings.push(format!(
+                    "{}: self-collisions: {} pair(s) of links overlap at the start and never touch: {}",
+                    robot.path.display(),
+                    pairs.len(),
+                    names.join(", ")
+                ));
+            }
+        }
         Ok(plant)
     }
 
@@ -543,6 +666,13 @@ impl PhysicsPlant {
                 Quantity::Velocity => set_dof(&mut self.world, dof, None, Some(*value)),
                 // Refused by `new`: the physics holds joint coordinates only.
                 Quantity::Internal => {}
+            }
+        }
+        // Each mimic from its source, as many passes as mimics (a chain is set in order).
+        for _ in 0..self.mimics.len() {
+            for &(mimic, source, k, c, _) in &self.mimics {
+                let (q, qd) = get_dof(&self.world, source);
+                set_dof(&mut self.world, mimic, Some(k * q + c), Some(k * qd));
             }
         }
         self.place_multibody_links();
@@ -710,6 +840,10 @@ impl Plant for PhysicsPlant {
         self.limit_hits.clone()
     }
 
+    fn warnings(&self) -> Vec<String> {
+        self.warnings.clone()
+    }
+
     fn step_into(&mut self, u: &DVector<f64>, forces: Option<&[f64]>, applied: &mut DVector<f64>) {
         self.advance(u, forces, applied);
     }
@@ -722,6 +856,10 @@ impl Plant for PhysicsPlant {
         let mut out = Vec::new();
         if !self.closures.is_empty() {
             out.push(("closure_drift".into(), self.closure_drift()));
+        }
+        // Each mimic joint's position, as the twin records it.
+        for (mimic, _, _, _, name) in &self.mimics {
+            out.push((name.clone(), get_dof(&self.world, *mimic).0));
         }
         let Some(floor) = self.floor else {
             return out;
@@ -802,7 +940,7 @@ impl PhysicsPlant {
                 apply_effort(&mut self.world.bodies, joint, *effort);
             }
         }
-        self.world.step();
+        self.world.step_with_events(&self.self_contacts, &());
         self.steps += 1;
         if self.multibodies.is_empty() {
             for i in 0..self.state_joints.len() {

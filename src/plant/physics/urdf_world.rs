@@ -12,10 +12,13 @@
 //!   is applied (the tensor is rotated into the link frame, I = R I' Rᵀ);
 //! - the root links (no joint's child) fixed, the others dynamic and never asleep;
 //! - colliders of zero density from the `<collision>` boxes, cylinders (z-up), capsules and
-//!   spheres; meshes are skipped, as the loader does without its mesh features;
+//!   spheres; meshes are skipped, as the loader does without its mesh features; by default the
+//!   robot's colliders touch the world (the floor) but not each other, as MuJoCo, PyBullet and
+//!   Gazebo leave self-collisions off unless asked ([`SELF_GROUP`]);
 //! - each joint with the axes its type locks, the joint frame from `<origin>` and `<axis>` on
 //!   both sides (the same orthonormal frame, so the joint holds at rest), and rapier's position
-//!   limits from `<limit lower upper>` for prismatic and revolute joints;
+//!   limits from `<limit lower upper>` for prismatic and revolute joints that have them
+//!   ([`crate::robot::position_limits`]: `lower = upper` is no limit, as ROS reads it);
 //! - every body placed at the joint coordinates 0, root outwards;
 //! - with multibody joints, each branch leaving a fixed root its own multibody, hung from a
 //!   massless fixed anchor at the root's pose. rapier assembles one dense mass matrix per
@@ -34,6 +37,30 @@ use urdf_rs::{Geometry, JointType};
 
 use super::JointBackend;
 use crate::robot::pose_of;
+
+/// The collision group of a robot's colliders when self-collisions are off: members of it,
+/// filtering it out, so that they touch every other collider (the floor) and none of their own.
+pub const SELF_GROUP: Group = Group::GROUP_1;
+
+/// How [`insert_robot`] builds the robot.
+#[derive(Clone, Copy, Debug)]
+pub struct Insertion {
+    pub backend: JointBackend,
+    /// Friction coefficient on every collider (the floor's, when there is a floor).
+    pub friction: Option<f64>,
+    /// Whether the robot's links collide with each other (adjacent links never do).
+    pub self_collision: bool,
+}
+
+impl Default for Insertion {
+    fn default() -> Self {
+        Self {
+            backend: JointBackend::Multibody,
+            friction: None,
+            self_collision: false,
+        }
+    }
+}
 
 /// The rapier side of one URDF joint.
 #[derive(Clone, Copy, Debug)]
@@ -112,8 +139,9 @@ fn link_body(link: &urdf_rs::Link, pose: &Isometry3<f64>, fixed: bool) -> RigidB
 }
 
 /// The colliders of a link's `<collision>` elements (zero density: the mass is the
-/// `<inertial>`'s), with the friction coefficient when given.
-fn link_colliders(link: &urdf_rs::Link, friction: Option<f64>) -> Vec<Collider> {
+/// `<inertial>`'s), with the friction coefficient when given, in [`SELF_GROUP`] unless
+/// self-collisions are on.
+fn link_colliders(link: &urdf_rs::Link, how: &Insertion) -> Vec<Collider> {
     link.collision
         .iter()
         .filter_map(|c| {
@@ -137,9 +165,18 @@ fn link_colliders(link: &urdf_rs::Link, friction: Option<f64>) -> Vec<Collider> 
             let mut builder = ColliderBuilder::new(shape)
                 .density(0.0)
                 .position(to_pose(&pose_of(&c.origin)) * local);
-            if let Some(mu) = friction {
+            if let Some(mu) = how.friction {
                 builder = builder.friction(mu);
             }
+            builder = if how.self_collision {
+                builder.active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS)
+            } else {
+                builder.collision_groups(InteractionGroups::new(
+                    SELF_GROUP,
+                    Group::ALL.difference(SELF_GROUP),
+                    InteractionTestMode::And,
+                ))
+            };
             Some(builder.build())
         })
         .collect()
@@ -168,11 +205,16 @@ fn generic_joint(joint: &urdf_rs::Joint) -> GenericJoint {
         let basis = Pose::from_rotation(GenericJoint::complete_ang_frame(axis));
         builder.local_frame1(to_parent * basis).local_frame2(basis)
     };
-    let limits = [joint.limit.lower, joint.limit.upper];
+    // rapier's limit rows take finite bounds (the impulse backend measures an angle from the
+    // middle of the range): an open side becomes ±LENGTH_MAX, beyond any finite URDF limit.
+    let Some((lo, hi)) = crate::robot::position_limits(joint) else {
+        return builder.build();
+    };
+    let far = crate::urdf_check::numbers::LENGTH_MAX;
+    let limits = [lo.max(-far), hi.min(far)];
     match joint.joint_type {
         JointType::Prismatic => builder.limits(JointAxis::LinX, limits),
-        JointType::Revolute => builder.limits(JointAxis::AngX, limits),
-        _ => builder,
+        _ => builder.limits(JointAxis::AngX, limits),
     }
     .build()
 }
@@ -204,14 +246,12 @@ fn zero_poses(robot: &urdf_rs::Robot) -> HashMap<&str, Isometry3<f64>> {
 }
 
 /// Inserts the robot into `world`: bodies and colliders in link order, then the joints in joint
-/// order. `friction` is set on every collider (the floor's coefficient, when there is a floor).
-/// The URDF must be a tree whose joints name existing links ([`crate::urdf_check`] and
-/// [`crate::robot::RobotDescription`] checked it).
+/// order, as `how` says. The URDF must be a tree whose joints name existing links
+/// ([`crate::urdf_check`] and [`crate::robot::RobotDescription`] checked it).
 pub fn insert_robot(
     robot: &urdf_rs::Robot,
     world: &mut PhysicsWorld,
-    backend: JointBackend,
-    friction: Option<f64>,
+    how: &Insertion,
 ) -> RobotBodies {
     let poses = zero_poses(robot);
     let children: HashSet<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
@@ -224,7 +264,7 @@ pub fn insert_robot(
             .unwrap_or_else(Isometry3::identity);
         let fixed = !children.contains(link.name.as_str());
         let body = world.bodies.insert(link_body(link, &pose, fixed));
-        for collider in link_colliders(link, friction) {
+        for collider in link_colliders(link, how) {
             world
                 .colliders
                 .insert_with_parent(collider, body, &mut world.bodies);
@@ -239,7 +279,7 @@ pub fn insert_robot(
             let parent = index[joint.parent.link.as_str()];
             let child = index[joint.child.link.as_str()];
             let data = generic_joint(joint);
-            let mb = match backend {
+            let mb = match how.backend {
                 JointBackend::Impulse => {
                     world.impulse_joints.insert(parent, child, data, false);
                     None
@@ -264,7 +304,7 @@ pub fn insert_robot(
         .filter_map(|j| j.mb)
         .filter(|h| {
             let (mb, _) = world.multibody_joints.get_mut(*h).expect("inserted joint");
-            mb.set_self_contacts_enabled(false);
+            mb.set_self_contacts_enabled(how.self_collision);
             roots.insert(mb.root().rigid_body_handle())
         })
         .collect();
@@ -299,7 +339,7 @@ mod tests {
               <axis xyz="0 0 1"/></joint></robot>"#,
         );
         let mut world = PhysicsWorld::new();
-        let bodies = insert_robot(&robot.urdf, &mut world, JointBackend::Multibody, None);
+        let bodies = insert_robot(&robot.urdf, &mut world, &Insertion::default());
         // What the pipeline does before the first step: the body's mass from its additional
         // mass properties and its (zero-density) colliders.
         let body = &mut world.bodies[bodies.links[1]];
@@ -323,7 +363,7 @@ mod tests {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/three_rrr.urdf");
         let robot = RobotDescription::load(&path).unwrap();
         let mut world = PhysicsWorld::new();
-        let bodies = insert_robot(&robot.urdf, &mut world, JointBackend::Multibody, None);
+        let bodies = insert_robot(&robot.urdf, &mut world, &Insertion::default());
         let mut dofs: Vec<usize> = bodies
             .multibodies
             .iter()
