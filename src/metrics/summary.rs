@@ -49,7 +49,8 @@ pub struct PlantSummary {
     /// Largest |applied input| per input.
     pub peak_input: Vec<f64>,
     pub divergence: Option<Divergence>,
-    /// The joints that reached a URDF position limit (physics only: the twin has none).
+    /// The joints that reached a URDF position limit (on both plants; the twin of a closed
+    /// chain has none).
     pub limit_events: Vec<crate::plant::LimitEvent>,
     /// The band of [`PlantSummary::settling_s`], in each state's unit.
     pub settling_band: f64,
@@ -220,7 +221,7 @@ impl PlantSummary {
         );
         for e in &self.limit_events {
             s += &format!(
-                "           joint `{}` reached its {} limit {} at t = {:.3} s (the analytic twin has no limits)\n",
+                "           joint `{}` reached its {} limit {} at t = {:.3} s\n",
                 e.joint,
                 if e.upper { "upper" } else { "lower" },
                 e.limit,

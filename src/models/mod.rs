@@ -192,6 +192,14 @@ pub trait Model: Send + Sync {
         )
     }
 
+    /// Holds `x` to the model's position limits after an integration step, as an inelastic
+    /// stop: a coordinate past a limit is put back on it and its rate into the limit removed
+    /// by the impulse that does so (the other joints' rates change as the impulse moves them).
+    /// Models without limits leave `x` as it is (the default).
+    fn hold_limits(&self, x: &mut DVector<f64>) {
+        let _ = x;
+    }
+
     /// Quantities of the model worth recording at state `x` (name, value), such as a T-S plant's
     /// disturbance d₁ and output y.
     fn signals(&self, x: &DVector<f64>) -> Vec<(String, f64)> {

@@ -97,6 +97,10 @@ impl Plant for ActuatedPhysics {
         self.inner.limit_events()
     }
 
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warnings()
+    }
+
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {
         self.inner.link_poses()
     }

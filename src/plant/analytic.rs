@@ -42,21 +42,34 @@ pub fn stable_substeps(
     if let Some(h) = max_step_s {
         return ((dt_s / h).ceil() as usize).max(1);
     }
+    // At x0 and at x0 with every rate zero: Coulomb friction's regularised slope F / v_s is
+    // steepest at rest, where a joint that starts moving will arrive.
+    let mut at_rest = x0.clone();
+    for (v, s) in at_rest.iter_mut().zip(&model.layout().states) {
+        if s.quantity == crate::models::Quantity::Velocity {
+            *v = 0.0;
+        }
+    }
+    let rho = spectral_radius(model, x0).max(spectral_radius(model, &at_rest));
+    let needed = (rho * dt_s * STIFFNESS_MARGIN / RK4_STABLE_RADIUS).ceil();
+    (needed as usize).clamp(1, MAX_SUBSTEPS)
+}
+
+/// ρ(∂f/∂x) at `x` with zero input (0 where it cannot be computed).
+fn spectral_radius(model: &dyn Model, x: &DVector<f64>) -> f64 {
     let u = DVector::zeros(model.input_dim());
-    let (a, _) = linearize(model, x0, &u);
+    let (a, _) = linearize(model, x, &u);
     if a.is_empty() || !a.iter().all(|v| v.is_finite()) {
-        return 1;
+        return 0.0;
     }
     let Some(schur) = Schur::try_new(a, 1e-12, 10_000) else {
-        return 1;
+        return 0.0;
     };
-    let rho = schur
+    schur
         .complex_eigenvalues()
         .iter()
         .map(|l| l.norm())
-        .fold(0.0_f64, f64::max);
-    let needed = (rho * dt_s * STIFFNESS_MARGIN / RK4_STABLE_RADIUS).ceil();
-    (needed as usize).clamp(1, MAX_SUBSTEPS)
+        .fold(0.0_f64, f64::max)
 }
 
 pub struct AnalyticPlant {
@@ -66,6 +79,10 @@ pub struct AnalyticPlant {
     dt_s: f64,
     /// RK4 substeps per step (1: the step itself).
     substeps: usize,
+    /// Position states whose joints have limits not reached yet, and the first time each
+    /// limited joint reached one (as the physics plant reports them).
+    limited: Vec<(usize, f64, f64)>,
+    limit_hits: Vec<super::LimitEvent>,
     /// Steps taken (the time of a perturbation ΔA(t)).
     steps: u64,
     perturbation: Option<Perturbation>,
@@ -95,6 +112,7 @@ impl AnalyticPlant {
                 vec![0.0; js.len()],
             )
         });
+        let limited = super::limited_states(&robot, model.layout());
         Self {
             drawing,
             work: Rk4Work::new(x0.len()),
@@ -104,10 +122,24 @@ impl AnalyticPlant {
             x: x0,
             dt_s,
             substeps: 1,
+            limited,
+            limit_hits: Vec::new(),
             steps: 0,
             perturbation: None,
             history: VecDeque::new(),
         }
+    }
+
+    /// Records each limited joint the first time it is on one of its limits.
+    fn note_limits(&mut self) {
+        let t = self.steps as f64 * self.dt_s;
+        super::note_limits(
+            &mut self.limited,
+            &mut self.limit_hits,
+            self.model.layout(),
+            |i| self.x[i],
+            t,
+        );
     }
 
     /// Splits each step into `n` RK4 substeps of dt_s / n (the input and forces held over all).
@@ -173,8 +205,12 @@ impl Plant for AnalyticPlant {
                 h,
                 &mut self.work,
             );
+            self.model.hold_limits(&mut self.x);
         }
         self.steps += 1;
+        if !self.limited.is_empty() {
+            self.note_limits();
+        }
     }
 
     fn step_forced(&mut self, u: &DVector<f64>, q: &[f64]) -> DVector<f64> {
@@ -198,6 +234,7 @@ impl Plant for AnalyticPlant {
                     &self.x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
                 }
             };
+            self.model.hold_limits(&mut self.x);
         }
         if let Some(p) = &self.perturbation {
             if p.delay_steps > 0 {
@@ -206,6 +243,9 @@ impl Plant for AnalyticPlant {
             }
         }
         self.steps += 1;
+        if !self.limited.is_empty() {
+            self.note_limits();
+        }
         applied
     }
 
@@ -216,6 +256,10 @@ impl Plant for AnalyticPlant {
 
     fn signals(&self) -> Vec<(String, f64)> {
         self.model.signals(&self.x)
+    }
+
+    fn limit_events(&self) -> Vec<super::LimitEvent> {
+        self.limit_hits.clone()
     }
 
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {

@@ -142,6 +142,10 @@ impl Plant for ThreeRrrPhysics {
         self.inner.limit_events()
     }
 
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warnings()
+    }
+
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {
         self.inner.link_poses()
     }

@@ -41,6 +41,61 @@ pub struct LimitEvent {
     pub upper: bool,
 }
 
+/// How close to a position limit a joint counts as on it, m or rad (rapier holds a limit to
+/// within its solver tolerance; a free joint passing that close to one by chance is rare).
+pub const AT_LIMIT: f64 = 1e-6;
+
+/// The layout's position states whose joints have URDF position limits
+/// ([`crate::robot::position_limits`]; continuous joints and `lower = upper` have none).
+pub fn limited_states(
+    robot: &crate::robot::RobotDescription,
+    layout: &Layout,
+) -> Vec<(usize, f64, f64)> {
+    let mut out = Vec::new();
+    for (i, s) in layout.states.iter().enumerate() {
+        let Some(j) = robot.joint(&s.joint) else {
+            continue;
+        };
+        if s.quantity != crate::models::Quantity::Position {
+            continue;
+        }
+        if let Some((lower, upper)) = crate::robot::position_limits(j) {
+            out.push((i, lower, upper));
+        }
+    }
+    out
+}
+
+/// Moves each joint of `limited` (state index, lower, upper) found on a limit by `position`
+/// into `hits`, at time `time_s`.
+pub fn note_limits(
+    limited: &mut Vec<(usize, f64, f64)>,
+    hits: &mut Vec<LimitEvent>,
+    layout: &Layout,
+    position: impl Fn(usize) -> f64,
+    time_s: f64,
+) {
+    limited.retain(|&(i, lower, upper)| {
+        let q = position(i);
+        let hit = if q >= upper - AT_LIMIT {
+            Some((upper, true))
+        } else if q <= lower + AT_LIMIT {
+            Some((lower, false))
+        } else {
+            None
+        };
+        if let Some((limit, upper)) = hit {
+            hits.push(LimitEvent {
+                time_s,
+                joint: layout.states[i].joint.clone(),
+                limit,
+                upper,
+            });
+        }
+        hit.is_none()
+    });
+}
+
 /// A simulated system with a fixed step.
 pub trait Plant: Send {
     fn kind(&self) -> PlantKind;

@@ -48,10 +48,11 @@ pub(super) fn normalize(desc: &mut RobotDescription) {
         if !bounded {
             continue;
         }
-        if lo <= -UNLIMITED {
+        // |v| ≥ UNLIMITED on either side is no limit there (a lower of +1e16 too).
+        if lo.abs() >= UNLIMITED {
             j.limit.lower = f64::NEG_INFINITY;
         }
-        if hi >= UNLIMITED {
+        if hi.abs() >= UNLIMITED {
             j.limit.upper = f64::INFINITY;
         }
         if lo == hi {

@@ -48,6 +48,8 @@ pub fn run_kept_setup(
     if let Some(p) = recording {
         check_output_path(scenario, p)?;
     }
+    // What the plants say when built (a build costs little beside a run's steps).
+    let plant_warnings = super::check_plants(scenario, setup)?;
     let traces = run_plant_tasks(scenario, setup, recording.is_some(), order)?;
     let band = super::settling_band(scenario);
     let summaries: Vec<PlantSummary> = traces
@@ -56,6 +58,7 @@ pub fn run_kept_setup(
         .collect();
     let diffs = physics_and_analytic(&traces).map(|(p, a)| max_state_differences(p, a));
     let mut warnings = setup.robot.warnings.clone();
+    warnings.extend(plant_warnings);
     if let Some(path) = recording {
         warnings.extend(record(scenario, setup, &traces, &summaries, path)?);
     }

@@ -513,11 +513,11 @@ fn the_three_rrr_runs_alike_on_the_generic_and_the_hand_derived_model() {
     assert!((hand - generic).abs() < 1e-9, "{hand} vs {generic}");
 }
 
-/// The twin has no position limits; when the physics reaches one, the run says which joint and
-/// when. The cart is pushed at 5 N against a rail shortened to ±0.2 m: the physics stops at the
-/// limit at the time the analytic cart (which runs on) crosses it.
+/// Both plants hold a position limit and say which joint reached it and when. The cart is
+/// pushed at 5 N against a rail shortened to ±0.2 m: both stop at the limit at the same step,
+/// and the twin's cart never passes it (an inelastic stop).
 #[test]
-fn a_position_limit_reached_by_the_physics_is_reported_with_its_time() {
+fn a_position_limit_is_held_and_reported_with_its_time_on_both_plants() {
     let dir = common::repo_copy();
     let urdf = dir.path().join("urdf/cart_pendulum.urdf");
     let text = std::fs::read_to_string(&urdf).unwrap();
@@ -543,23 +543,37 @@ fn a_position_limit_reached_by_the_physics_is_reported_with_its_time() {
         .iter()
         .find(|p| p.plant.name() == "analytic")
         .unwrap();
-    assert!(analytic.limit_events.is_empty());
     let [event] = &physics.limit_events[..] else {
         panic!("events: {:?}", physics.limit_events);
     };
-    assert_eq!(
-        (event.joint.as_str(), event.upper, event.limit),
-        ("cart_slider", true, 0.2)
-    );
+    let [twin_event] = &analytic.limit_events[..] else {
+        panic!("events: {:?}", analytic.limit_events);
+    };
+    for e in [event, twin_event] {
+        assert_eq!(
+            (e.joint.as_str(), e.upper, e.limit),
+            ("cart_slider", true, 0.2)
+        );
+    }
     let trace = report
         .traces
         .iter()
         .find(|t| t.plant.name() == "analytic")
         .unwrap();
     let x = &trace.states[0];
-    let crossing = trace.t_s[x.iter().position(|v| *v >= 0.2 - 1e-6).unwrap()];
+    // The stop puts the cart back on the limit after every step that would pass it.
+    assert!(
+        x.iter().all(|v| *v <= 0.2),
+        "max x = {}",
+        x.iter().cloned().fold(f64::MIN, f64::max)
+    );
+    assert!(
+        (x.last().unwrap() - 0.2).abs() < 1e-12,
+        "the pushed cart rests on the stop"
+    );
+    let crossing = twin_event.time_s;
     eprintln!(
-        "physics at the limit at {} s, the analytic cart crosses it at {crossing} s",
+        "physics at the limit at {} s, the twin at {crossing} s",
         event.time_s
     );
     // Before the limit the plants agree to about 1e-5 m; at 0.39 m/s that is well inside a step.
@@ -568,9 +582,11 @@ fn a_position_limit_reached_by_the_physics_is_reported_with_its_time() {
         "{} vs {crossing}",
         event.time_s
     );
-    assert!(physics
-        .text()
-        .contains("joint `cart_slider` reached its upper limit 0.2 at t ="));
+    for p in [physics, analytic] {
+        assert!(p
+            .text()
+            .contains("joint `cart_slider` reached its upper limit 0.2 at t ="));
+    }
 }
 
 /// A `<mimic>` joint in the twin against the equation written by hand: two pendulums on the

@@ -46,6 +46,9 @@ pub struct RigidModel {
     pub friction_velocity: f64,
     /// The `<mimic>` joints' coupling (None: every joint independent).
     pub coupling: Option<Coupling>,
+    /// Per independent coordinate, its URDF position limits ([`crate::robot::position_limits`];
+    /// either side possibly infinite), held by [`Model::hold_limits`] as rapier holds them.
+    pub limits: Vec<Option<(f64, f64)>>,
     /// For each input, the body (joint) it drives.
     input_joint: Vec<usize>,
     layout: Layout,
@@ -106,7 +109,21 @@ impl RigidModel {
                 (i, input)
             })
             .unzip();
+        // Closed chains keep their constraint; a stop on one of their joints would need the
+        // closure's impulse too, so their limits are left to the physics.
+        let limits = tree
+            .bodies
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| independent(i))
+            .map(|(_, b)| {
+                desc.joint(&b.name)
+                    .and_then(crate::robot::position_limits)
+                    .filter(|_| closures.is_empty())
+            })
+            .collect();
         let model = Self {
+            limits,
             tree,
             closures,
             gravity_m_s2,
@@ -219,6 +236,68 @@ impl RigidModel {
                 }
             }
             None => dx.iter_mut().for_each(|v| *v = T::from_f64(f64::NAN)),
+        }
+    }
+
+    /// The inelastic stop of [`Model::hold_limits`]: each coordinate past a limit is put on
+    /// it, and a rate into the limit is cancelled by the joint-space impulse that does it,
+    /// Δq̇ = −H⁻¹ eᵢ q̇ᵢ / (H⁻¹)ᵢᵢ (Featherstone, *Rigid Body Dynamics Algorithms*, §11.4, an
+    /// impulse on one coordinate), applied joint after joint in a few sweeps when several are
+    /// at a stop. A joint pulled away from its limit leaves it on the next step.
+    fn stop_at_limits(&self, x: &mut DVector<f64>) {
+        let mut active = Vec::new();
+        for (i, lim) in self.limits.iter().enumerate() {
+            let Some((lo, hi)) = *lim else { continue };
+            let (q, v) = (x[2 * i], x[2 * i + 1]);
+            // On or past a stop: put on it. Every joint on a stop takes part in the sweeps (an
+            // impulse at another joint may push it in), once one of them moves into its stop.
+            if q >= hi {
+                x[2 * i] = hi;
+                active.push((i, v > 0.0));
+            } else if q <= lo {
+                x[2 * i] = lo;
+                active.push((i, v < 0.0));
+            }
+        }
+        if !active.iter().any(|(_, into)| *into) {
+            return;
+        }
+        let active: Vec<usize> = active.into_iter().map(|(i, _)| i).collect();
+        let n = self.dof();
+        let qr: Vec<f64> = (0..n).map(|i| x[2 * i]).collect();
+        let qdr: Vec<f64> = (0..n).map(|i| x[2 * i + 1]).collect();
+        let (q, _) = self.expand(&qr, &qdr);
+        let h = mass_matrix(&self.tree, &transforms(&self.tree, &q));
+        let h = match &self.coupling {
+            Some(c) => c.reduce_mass(&h),
+            None => h,
+        };
+        let Some(ldl) = Ldl::factor(h) else { return };
+        // Columns of H⁻¹ for the active joints.
+        let columns: Vec<Vec<f64>> = active
+            .iter()
+            .map(|&i| {
+                let mut e = vec![0.0; n];
+                e[i] = 1.0;
+                ldl.solve(&mut e);
+                e
+            })
+            .collect();
+        for _ in 0..4 {
+            for (k, &i) in active.iter().enumerate() {
+                let v = x[2 * i + 1];
+                let (lo, hi) = self.limits[i].expect("limited");
+                let into = (x[2 * i] >= hi && v > 0.0) || (x[2 * i] <= lo && v < 0.0);
+                if !into {
+                    continue;
+                }
+                let w = &columns[k];
+                let lambda = v / w[i];
+                for j in 0..n {
+                    x[2 * j + 1] -= w[j] * lambda;
+                }
+                x[2 * i + 1] = 0.0;
+            }
         }
     }
 
@@ -346,6 +425,12 @@ impl Model for RigidModel {
         u: &DVector<f64>,
     ) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
         Some(RigidModel::jacobians(self, x, u))
+    }
+
+    fn hold_limits(&self, x: &mut DVector<f64>) {
+        if self.limits.iter().any(Option::is_some) {
+            self.stop_at_limits(x);
+        }
     }
 
     /// Every moving joint's position, the mimic joints' from the joints they follow.

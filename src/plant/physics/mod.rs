@@ -113,27 +113,7 @@ pub struct PhysicsPlant {
     mimics: Vec<Mimic>,
 }
 
-/// How close to a position limit a joint counts as on it, m or rad (rapier holds a limit to
-/// within its solver tolerance; a free joint passing that close to one by chance is rare).
-const AT_LIMIT: f64 = 1e-6;
-
-/// The layout's position states whose joints have URDF position limits
-/// ([`crate::robot::position_limits`]; continuous joints and `lower = upper` have none).
-fn limited_states(robot: &RobotDescription, layout: &Layout) -> Vec<(usize, f64, f64)> {
-    let mut out = Vec::new();
-    for (i, s) in layout.states.iter().enumerate() {
-        let Some(j) = robot.joint(&s.joint) else {
-            continue;
-        };
-        if s.quantity != Quantity::Position {
-            continue;
-        }
-        if let Some((lower, upper)) = crate::robot::position_limits(j) {
-            out.push((i, lower, upper));
-        }
-    }
-    out
-}
+use super::{limited_states, AT_LIMIT};
 
 /// A joint effort as equal and opposite forces (prismatic) or torques (revolute) on the joint's
 /// child and (if dynamic) parent, along the joint axis.
@@ -509,6 +489,10 @@ impl PhysicsPlant {
             .map(|j| Ok((j.name.clone(), lookup(&j.name)?)))
             .collect::<Result<HashMap<_, _>>>()?;
         let closures = insert_closures(robot, &links, &mut world)?;
+        let mut self_contacts = self_contacts;
+        for &(a, _, b, _) in &closures {
+            self_contacts.exclude(a, b);
+        }
         if multibody && multibodies.is_empty() {
             return Err(Error::input(
                 robot.locate("<robot"),

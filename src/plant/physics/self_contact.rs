@@ -34,6 +34,11 @@ impl SelfContactFilter {
         }
     }
 
+    /// Keeps apart, too, the two bodies of a loop closure.
+    pub fn exclude(&mut self, a: RigidBodyHandle, b: RigidBodyHandle) {
+        self.excluded.insert(ordered(a, b));
+    }
+
     /// Keeps apart, too, every pair of `links` (name, body) whose colliders overlap now; returns
     /// those pairs' names.
     pub fn exclude_overlapping(
