@@ -38,6 +38,7 @@ mod reproduce_dob;
 mod riccati;
 mod rigid;
 mod sdp_link;
+mod self_collision;
 mod sweep;
 mod sweep_table;
 mod synth;

@@ -113,7 +113,7 @@ pub struct PhysicsPlant {
     mimics: Vec<Mimic>,
 }
 
-use super::{limited_states, AT_LIMIT};
+use super::limited_states;
 
 /// A joint effort as equal and opposite forces (prismatic) or torques (revolute) on the joint's
 /// child and (if dynamic) parent, along the joint axis.
@@ -526,20 +526,27 @@ impl PhysicsPlant {
         };
         plant.set_state(x0);
         if settings.self_collision {
-            let pairs = plant
-                .self_contacts
-                .exclude_overlapping(&plant.world, &plant.links);
-            if !pairs.is_empty() {
-                let names: Vec<String> = pairs.iter().map(|(a, b)| format!("{a}–{b}")).collect();
-                plant.warnings.push(format!(
-                    "{}: self-collisions: {} pair(s) of links overlap at the start and never touch: {}",
-                    robot.path.display(),
-                    pairs.len(),
-                    names.join(", ")
-                ));
-            }
+            plant.exclude_overlapping_links();
         }
         Ok(plant)
+    }
+
+    /// Self-collisions on: keeps apart the pairs of links that overlap at the start, and says
+    /// which.
+    fn exclude_overlapping_links(&mut self) {
+        let pairs = self
+            .self_contacts
+            .exclude_overlapping(&self.world, &self.links);
+        if pairs.is_empty() {
+            return;
+        }
+        let names: Vec<String> = pairs.iter().map(|(a, b)| format!("{a}–{b}")).collect();
+        self.warnings.push(format!(
+            "{}: self-collisions: {} pair(s) of links overlap at the start and never touch: {}",
+            self.robot.path.display(),
+            pairs.len(),
+            names.join(", ")
+        ));
     }
 
     /// Adds a reflected rotor inertia (kg·m²) to the degree of freedom of the layout joint with
@@ -945,32 +952,20 @@ impl PhysicsPlant {
     /// Records each limited joint the first time it is at (or past) one of its limits, and
     /// stops watching it.
     fn note_limits(&mut self) {
-        let before = self.limit_hits.len();
-        for k in 0..self.limited.len() {
-            let (i, lower, upper) = self.limited[k];
-            let joint = &self.layout.states[i].joint;
-            let q = self.position(i);
-            let hit = if q >= upper - AT_LIMIT {
-                Some((upper, true))
-            } else if q <= lower + AT_LIMIT {
-                Some((lower, false))
-            } else {
-                None
-            };
-            if let Some((limit, upper)) = hit {
-                self.limit_hits.push(crate::plant::LimitEvent {
-                    time_s: self.steps as f64 * self.dt_s,
-                    joint: joint.clone(),
-                    limit,
-                    upper,
-                });
-            }
-        }
-        if self.limit_hits.len() > before {
-            let (states, hits) = (&self.layout.states, &self.limit_hits[before..]);
-            self.limited
-                .retain(|(i, ..)| !hits.iter().any(|e| e.joint == states[*i].joint));
-        }
+        // Taken out for the call (no allocation), so that `position` may borrow the plant.
+        let (mut limited, mut hits) = (
+            std::mem::take(&mut self.limited),
+            std::mem::take(&mut self.limit_hits),
+        );
+        let t = self.steps as f64 * self.dt_s;
+        super::note_limits(
+            &mut limited,
+            &mut hits,
+            &self.layout,
+            |i| self.position(i),
+            t,
+        );
+        (self.limited, self.limit_hits) = (limited, hits);
     }
 
     /// The coordinate of position state `i` (m or rad).
