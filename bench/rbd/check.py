@@ -63,6 +63,11 @@ def eligibility(urdf_path):
         if child in children:
             return f"link `{child}` is the child of two joints (not a tree)", notes
         children[child] = joint.get("name")
+        if kind != "fixed" and joint.find("mimic") is not None:
+            # loopsim's q̈ is of the independent joints (reduced coordinates); Pinocchio's ABA
+            # has every joint free. tests/suite/rigid.rs checks mimics against the hand-written
+            # equation instead.
+            return f"joint `{joint.get('name')}` has a <mimic> (Pinocchio's ABA has none)", notes
     loops = root.findall("loop_closure")
     if loops:
         notes.append(f"has {len(loops)} `<loop_closure>` element(s): check its tree part "
@@ -105,6 +110,9 @@ def load_model(urdf_path, gravity_m_s2):
     model.gravity.linear = np.array([0.0, 0.0, -gravity_m_s2])
     damping = {model.names[j]: float(model.damping[model.joints[j].idx_v])
                for j in range(1, model.njoints)}
+    # Coulomb friction as Pinocchio read it, applied below as loopsim's twin states it.
+    load_model.friction = {model.names[j]: float(model.friction[model.joints[j].idx_v])
+                           for j in range(1, model.njoints)}
     if np.any(np.asarray(model.armature) != 0.0):
         raise SystemExit(f"{urdf_path}: Pinocchio read a non-zero armature; URDF has none")
     model.damping = np.zeros(model.nv)
@@ -184,7 +192,10 @@ def compare_one(doc):
     max_abs = max_rel = floor_rel = 0.0
     for i, s in enumerate(doc["samples"]):
         qd = np.array(s["qd"])
-        q_pin, v_pin, tau_pin = to_pinocchio(model, ids, s["q"], qd, np.array(s["tau"]) - damping * qd)
+        # The twin's friction law −F tanh(q̇ / v_s), v_s = 1e-3 (its default), with Pinocchio's F.
+        friction = np.array([load_model.friction[j["name"]] for j in joints])
+        tau = np.array(s["tau"]) - damping * qd - friction * np.tanh(qd / 1e-3)
+        q_pin, v_pin, tau_pin = to_pinocchio(model, ids, s["q"], qd, tau)
         a_aba, a_crba = forward(model, data, q_pin, v_pin, tau_pin)
         ref = from_pinocchio(model, ids, a_aba)
         err = np.abs(np.array(s["qdd"]) - ref)

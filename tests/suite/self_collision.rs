@@ -5,6 +5,7 @@
 //! collider that overlaps the second link at the start is kept apart, with a warning naming the
 //! pair.
 
+use crate::common::max_diff;
 use loopsim::scenario::Scenario;
 
 /// Base with a post (a box at x −0.5 … −0.1 m, z −0.75 … −0.35 m); link 1 about +y, 0.3 m long
@@ -49,16 +50,6 @@ fn run(dir: &std::path::Path, overlap: bool, self_collision: bool) -> loopsim::r
     )
     .unwrap();
     loopsim::runner::run_recording_to(&Scenario::load(&path).unwrap(), None).unwrap()
-}
-
-fn max_diff(r: &loopsim::runner::RunReport, state: &str) -> f64 {
-    r.diffs
-        .as_ref()
-        .unwrap()
-        .iter()
-        .find(|d| d.name == state)
-        .unwrap()
-        .max_abs
 }
 
 #[test]
