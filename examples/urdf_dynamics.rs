@@ -29,12 +29,17 @@ struct Args {
     gravity_m_s2: f64,
 }
 
+/// The width of the regularised friction law in the printed q̈, rad/s or m/s.
+const FRICTION_VELOCITY: f64 = 1e-3;
+
 fn main() -> ExitCode {
     let args = Args::parse();
     let model = match RobotDescription::load(&args.urdf)
         .and_then(|d| RigidModel::from_urdf(&d, args.gravity_m_s2))
     {
-        Ok(m) => m,
+        // The Coulomb friction as the regularised law in q̈, so that Pinocchio's F can be
+        // compared (the twin's default applies it as an impulse after each step instead).
+        Ok(m) => m.with_friction_velocity(Some(FRICTION_VELOCITY)),
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(2);
@@ -72,6 +77,7 @@ fn main() -> ExitCode {
     let out = json!({
         "urdf": args.urdf.display().to_string(),
         "gravity_m_s2": args.gravity_m_s2,
+        "friction_velocity": FRICTION_VELOCITY,
         "joints": joints,
         "samples": samples,
     });

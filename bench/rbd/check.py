@@ -192,9 +192,11 @@ def compare_one(doc):
     max_abs = max_rel = floor_rel = 0.0
     for i, s in enumerate(doc["samples"]):
         qd = np.array(s["qd"])
-        # The twin's friction law −F tanh(q̇ / v_s), v_s = 1e-3 (its default), with Pinocchio's F.
+        # The regularised friction law −F tanh(q̇ / v_s) that urdf_dynamics prints q̈ with, with
+        # Pinocchio's F (the twin's default applies F as a stick–slip impulse after each step).
         friction = np.array([load_model.friction[j["name"]] for j in joints])
-        tau = np.array(s["tau"]) - damping * qd - friction * np.tanh(qd / 1e-3)
+        v_s = doc.get("friction_velocity", 1e-3)
+        tau = np.array(s["tau"]) - damping * qd - friction * np.tanh(qd / v_s)
         q_pin, v_pin, tau_pin = to_pinocchio(model, ids, s["q"], qd, tau)
         a_aba, a_crba = forward(model, data, q_pin, v_pin, tau_pin)
         ref = from_pinocchio(model, ids, a_aba)

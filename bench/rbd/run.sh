@@ -46,8 +46,19 @@ if [ "$selftest" = 0 ]; then
     cargo build --release --quiet --example urdf_dynamics
 fi
 
-for urdf in urdf/*.urdf; do
+# The published robots that scripts/setup.sh installs (example-robot-data 6.0.0), when present:
+# PUBLISHED=0 leaves them out.
+published_dir="target/published-robots/example-robot-data-6.0.0/cmeel.prefix/share/example-robot-data/robots"
+published=()
+if [ "${PUBLISHED:-1}" = 1 ] && [ -d "$published_dir" ]; then
+    mapfile -t published < <(find "$published_dir" -name "*.urdf" | sort)
+fi
+
+for urdf in urdf/*.urdf "${published[@]}"; do
     name="$(basename "$urdf" .urdf)"
+    case "$urdf" in
+        "$published_dir"/*) rel="${urdf#"$published_dir"/}"; name="published_${rel//\//_}"; name="${name%.urdf}" ;;
+    esac
     if ! why="$("$py" "$here/check.py" eligible "$urdf")"; then
         echo "rbd: skipping $urdf: $why" >&2
         continue
@@ -62,8 +73,12 @@ for urdf in urdf/*.urdf; do
     if [ "$selftest" = 1 ]; then
         "$py" "$here/check.py" selftest "$urdf" --samples "$samples" --seed "$seed" > "$out/$name.json"
     else
-        cargo run --release --quiet --example urdf_dynamics -- "$urdf" \
-            --samples "$samples" --seed "$seed" > "$out/$name.json"
+        if ! cargo run --release --quiet --example urdf_dynamics -- "$urdf" \
+            --samples "$samples" --seed "$seed" > "$out/$name.json" 2> "$out/$name.err"; then
+            # A published file that loopsim refuses as a defect (tests/suite/published_robots.rs).
+            echo "rbd: skipping $urdf: loopsim refuses it: $(grep -m1 '^error' "$out/$name.err")" >&2
+            rm -f "$out/$name.json"
+        fi
     fi
 done
 

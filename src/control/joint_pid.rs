@@ -3,6 +3,9 @@
 //! a function of time given at design time (for the 3-RRR, the ellipse through the model's inverse
 //! kinematics).
 //!
+//! With a model feed-forward (`src/control/feedforward.rs`) the output is uᵢ + u_ff(x): PD +
+//! gravity compensation, or the PID on top of the model's whole bias forces.
+//!
 //! With a fuzzy schedule it is the paper's FPD: Kpᵢ and Kdᵢ from the rules S(|eᵢ|) → B,
 //! M(|eᵢ|) → M, B(|eᵢ|) → S with singleton outputs (its Table 5), k = Σ μ k_out / Σ μ.
 //!
@@ -15,6 +18,7 @@ use std::sync::Arc;
 
 use nalgebra::DVector;
 
+use super::feedforward::{FeedforwardTerms, ModelFeedforward};
 use super::Controller;
 
 /// What the trajectory asks at a time: q_d and q̇_d (one entry per controlled joint) and, when the
@@ -61,6 +65,8 @@ pub struct JointPid {
     pub trajectory: JointTrajectory,
     /// The FPD schedule (replaces kp, kd), if any.
     pub fuzzy: Option<FuzzyGains>,
+    /// The model's feed-forward added to the PID's output, if any.
+    pub feedforward: Option<ModelFeedforward>,
     integral: Vec<f64>,
     last: Vec<(f64, f64, f64, f64)>,
     point: Option<[f64; 2]>,
@@ -105,6 +111,7 @@ impl JointPid {
             kd: gains.kd,
             trajectory,
             fuzzy: None,
+            feedforward: None,
             integral: vec![0.0; n],
             last: vec![(0.0, 0.0, 0.0, 0.0); n],
             point: None,
@@ -116,6 +123,12 @@ impl JointPid {
         self.fuzzy = fuzzy;
         self
     }
+
+    /// The model's feed-forward (gravity, or all bias forces) added to the PID's output.
+    pub fn with_feedforward(mut self, feedforward: Option<ModelFeedforward>) -> Self {
+        self.feedforward = feedforward;
+        self
+    }
 }
 
 impl Controller for JointPid {
@@ -124,7 +137,7 @@ impl Controller for JointPid {
     }
 
     fn describe(&self) -> String {
-        match &self.fuzzy {
+        let law = match &self.fuzzy {
             None => format!(
                 "joint PID, Kp = {:?}, Ki = {:?}, Kd = {:?}",
                 self.kp, self.ki, self.kd
@@ -133,6 +146,11 @@ impl Controller for JointPid {
                 "fuzzy-tuned PD (FPD), Kp singletons {:?}, Kd singletons {:?}, Ki = {:?}",
                 f.kp, f.kd, self.ki
             ),
+        };
+        match self.feedforward.as_ref().map(ModelFeedforward::terms) {
+            None => law,
+            Some(FeedforwardTerms::Gravity) => format!("{law}, + the model's gravity g(q)"),
+            Some(FeedforwardTerms::Bias) => format!("{law}, + the model's bias forces h(q, q̇)"),
         }
     }
 
@@ -140,7 +158,10 @@ impl Controller for JointPid {
         let target = (self.trajectory)(t_s);
         let (qd, qd_dot) = (&target.q, &target.qd);
         self.point = target.point;
-        let mut u = DVector::zeros(self.n_inputs);
+        let mut u = match &self.feedforward {
+            Some(ff) => ff.input(x),
+            None => DVector::zeros(self.n_inputs),
+        };
         for j in 0..self.positions.len() {
             let e = qd[j] - x[self.positions[j]];
             let de = qd_dot[j] - x[self.rates[j]];
@@ -148,7 +169,7 @@ impl Controller for JointPid {
                 Some(f) => f.gains(j, e),
                 None => (self.kp[j], self.kd[j]),
             };
-            u[self.inputs[j]] = kp * e + self.ki[j] * self.integral[j] + kd * de;
+            u[self.inputs[j]] += kp * e + self.ki[j] * self.integral[j] + kd * de;
             self.integral[j] += e * self.period_s;
             self.last[j] = (qd[j], e, kp, kd);
         }

@@ -1,7 +1,9 @@
 //! Controllers: sampled laws u = κ(t, x) that know nothing of the plant they drive.
 
+pub mod computed_torque;
 pub mod dob;
 pub mod drive;
+pub mod feedforward;
 pub mod fuzzy_pd;
 pub mod joint_pid;
 pub mod lqr;

@@ -10,7 +10,7 @@ use crate::models::three_rrr::{Ellipse, ThreeRrr};
 
 /// The tracked joints' position and rate state indices and their trajectory along `ellipse`
 /// (checked reachable and regular along a whole period).
-pub struct EllipseTracking {
+pub struct JointTracking {
     pub positions: Vec<usize>,
     pub rates: Vec<usize>,
     pub trajectory: JointTrajectory,
@@ -21,7 +21,7 @@ pub fn ellipse_tracking(
     cx: &ControllerContext,
     states: &[String],
     ellipse: &Ellipse,
-) -> Result<EllipseTracking> {
+) -> Result<JointTracking> {
     let Some(robot3) = cx.parts.get::<ThreeRrr>() else {
         return Err(cx.error(
             "kind",
@@ -75,7 +75,7 @@ pub fn ellipse_tracking(
             point: Some([pose[0], pose[1]]),
         }
     });
-    Ok(EllipseTracking {
+    Ok(JointTracking {
         positions,
         rates,
         trajectory,

@@ -72,6 +72,8 @@ controllers! {
     "drive_pdc" => DrivePdc(drive_pdc::DrivePdcSection),
     /// Independent-joint PID tracking of the 3-RRR's platform ellipse.
     "joint_pid" => JointPid(joint_pid::JointPidSection),
+    /// Inverse-dynamics control of every joint about a pose, the analytic model inside.
+    "computed_torque" => ComputedTorque(computed_torque::ComputedTorqueSection),
     /// P–PI tracking of the 3-RRR's platform ellipse with self-organizing fuzzy gains.
     "sof_p_pi" => SofPPi(sof_p_pi::SofPPiSection),
     /// Feedback linearisation of an IPMSM-driven joint (needs `[actuator]`).

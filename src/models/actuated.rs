@@ -174,6 +174,19 @@ impl Model for ActuatedModel {
         out
     }
 
+    /// The inner model's limits (its states come first).
+    fn position_limits(&self) -> Vec<(usize, f64, f64)> {
+        self.inner.position_limits()
+    }
+
+    /// The inner model's friction and limits on its part of the state (the currents untouched).
+    fn end_substep(&self, z: &mut DVector<f64>, h_s: f64) {
+        let n = self.inner.state_dim();
+        let mut x = z.rows(0, n).into_owned();
+        self.inner.end_substep(&mut x, h_s);
+        z.rows_mut(0, n).copy_from(&x);
+    }
+
     fn default_state(&self) -> DVector<f64> {
         let inner = self.inner.default_state();
         let mut z = DVector::zeros(inner.len() + 2);

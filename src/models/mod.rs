@@ -192,12 +192,19 @@ pub trait Model: Send + Sync {
         )
     }
 
-    /// Holds `x` to the model's position limits after an integration step, as an inelastic
-    /// stop: a coordinate past a limit is put back on it and its rate into the limit removed
-    /// by the impulse that does so (the other joints' rates change as the impulse moves them).
-    /// Models without limits leave `x` as it is (the default).
-    fn hold_limits(&self, x: &mut DVector<f64>) {
-        let _ = x;
+    /// The position limits the model holds: (state index, lower, upper), rad or m (either side
+    /// possibly infinite); none by default.
+    fn position_limits(&self) -> Vec<(usize, f64, f64)> {
+        Vec::new()
+    }
+
+    /// The model's non-smooth parts after an integration substep of `h_s` from the smooth
+    /// vector field: Coulomb friction as a bounded impulse (stick or slide), then the position
+    /// limits as an inelastic stop (a coordinate past a limit is put back on it and its rate
+    /// into the limit removed by the impulse that does so; the other joints' rates change as the
+    /// impulse moves them). Models without such parts leave `x` as it is (the default).
+    fn end_substep(&self, x: &mut DVector<f64>, h_s: f64) {
+        let _ = (x, h_s);
     }
 
     /// Quantities of the model worth recording at state `x` (name, value), such as a T-S plant's

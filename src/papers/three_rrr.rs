@@ -281,9 +281,12 @@ impl ConditionMinimum {
 /// period) and when it occurs; None for a scenario without an ellipse or a 3-RRR model.
 pub fn condition_minimum(s: &Scenario) -> Result<Option<ConditionMinimum>> {
     let ellipse = match &s.file.controller {
-        ControllerSection::JointPid(c) => &c.ellipse,
-        ControllerSection::SofPPi(c) => &c.ellipse,
-        _ => return Ok(None),
+        ControllerSection::JointPid(c) => c.ellipse.as_ref(),
+        ControllerSection::SofPPi(c) => Some(&c.ellipse),
+        _ => None,
+    };
+    let Some(ellipse) = ellipse else {
+        return Ok(None);
     };
     let setup = s.build()?;
     let Some(m) = setup.parts.get::<ThreeRrr>() else {

@@ -205,7 +205,7 @@ impl Plant for AnalyticPlant {
                 h,
                 &mut self.work,
             );
-            self.model.hold_limits(&mut self.x);
+            self.model.end_substep(&mut self.x, h);
         }
         self.steps += 1;
         if !self.limited.is_empty() {
@@ -234,7 +234,7 @@ impl Plant for AnalyticPlant {
                     &self.x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
                 }
             };
-            self.model.hold_limits(&mut self.x);
+            self.model.end_substep(&mut self.x, h);
         }
         if let Some(p) = &self.perturbation {
             if p.delay_steps > 0 {

@@ -11,6 +11,7 @@ use super::{load_urdf, BuiltRobot, RobotSpec};
 use crate::context::RobotContext;
 use crate::error::Result;
 use crate::models::rigid::RigidModel;
+use crate::models::Model;
 use crate::robot::RobotDescription;
 
 #[derive(Clone, Debug, Deserialize)]
@@ -28,24 +29,44 @@ pub struct UrdfSection {
     /// What to do with the URDF's Coulomb friction (`<dynamics friction>`).
     #[serde(default)]
     pub friction: FrictionChoice,
-    /// The width of the twin's regularised friction τ = −F tanh(q̇ / v_s), rad/s or m/s.
-    #[serde(default = "default_friction_velocity")]
-    pub friction_velocity: f64,
+    /// The width of the twin's regularised friction τ = −F tanh(q̇ / v_s), rad/s or m/s;
+    /// absent: stick–slip friction by impulses, as rapier's.
+    pub friction_velocity: Option<f64>,
 }
 
 /// `[model] friction`: the URDF's Coulomb friction on both plants, or on neither.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FrictionChoice {
-    /// Applied: rapier's friction constraint in the physics, the regularised law in the twin.
+    /// Applied: rapier's friction constraint in the physics, the same stick–slip impulse in the
+    /// twin (or the regularised law with `friction_velocity`).
     #[default]
     Apply,
     /// Dropped on both plants, with a warning naming the joints that had it.
     Ignore,
 }
 
-fn default_friction_velocity() -> f64 {
-    crate::models::rigid::DEFAULT_FRICTION_VELOCITY
+/// The robot with a warning per joint whose limits exclude 0, where the model's default state
+/// starts it (at the nearest limit).
+fn with_start_warnings(robot: Arc<RobotDescription>, model: &RigidModel) -> Arc<RobotDescription> {
+    let names = model.layout().state_names();
+    let outside: Vec<String> = model
+        .position_limits()
+        .into_iter()
+        .filter(|&(_, lo, hi)| !(lo..=hi).contains(&0.0))
+        .map(|(i, lo, hi)| format!("{} [{lo}, {hi}]", names[i]))
+        .collect();
+    if outside.is_empty() {
+        return robot;
+    }
+    let mut r = (*robot).clone();
+    r.warnings.push(format!(
+        "{}: the position limits of {} joint(s) exclude 0, so they start at the limit nearest 0 unless [initial] sets them: {}",
+        robot.path.display(),
+        outside.len(),
+        outside.join(", ")
+    ));
+    Arc::new(r)
 }
 
 /// The robot with every joint's Coulomb friction set to zero, and a warning naming them.
@@ -94,13 +115,14 @@ impl RobotSpec for UrdfSection {
                 ));
             }
         }
-        let v = self.friction_velocity;
-        if !(v.is_finite() && v > 0.0) {
-            return Err(cx.file.error(
-                &["model", "friction_velocity"],
-                format!("friction_velocity = {v} must be a positive rate (rad/s or m/s)"),
-                "the default is 1e-3; larger is smoother and creeps more while the physics sticks",
-            ));
+        if let Some(v) = self.friction_velocity {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(cx.file.error(
+                    &["model", "friction_velocity"],
+                    format!("friction_velocity = {v} must be a positive rate (rad/s or m/s)"),
+                    "remove it for stick–slip friction as the physics has it, or give e.g. 1e-3 (larger is smoother and creeps more while the physics sticks)",
+                ));
+            }
         }
         let mut robot = load_urdf(cx, self.urdf.as_deref())?;
         if self.friction == FrictionChoice::Ignore {
@@ -109,8 +131,9 @@ impl RobotSpec for UrdfSection {
         let model = Arc::new(
             RigidModel::from_urdf(&robot, cx.gravity_m_s2)?
                 .with_baumgarte(b)
-                .with_friction_velocity(v),
+                .with_friction_velocity(self.friction_velocity),
         );
+        let robot = with_start_warnings(robot, &model);
         let mut built = BuiltRobot::plain(robot, model.clone());
         built.parts.insert(model);
         built.max_step_s = self.max_step_s;

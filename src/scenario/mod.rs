@@ -526,10 +526,24 @@ impl Scenario {
         let bound = self.file.run.state_bound;
         let mut x0 = state_from_names(&f, model, &self.file.initial, &["initial"], bound)?;
         let defaults = model.default_state();
-        for (i, name) in model.layout().state_names().iter().enumerate() {
+        let names = model.layout().state_names();
+        for (i, name) in names.iter().enumerate() {
             if !self.file.initial.contains_key(name) {
                 x0[i] = defaults[i];
                 self.default_within_bound(name, defaults[i])?;
+            }
+        }
+        for (i, lo, hi) in model.position_limits() {
+            let v = x0[i];
+            if self.file.initial.contains_key(&names[i]) && !(lo..=hi).contains(&v) {
+                return Err(self.file_context().error(
+                    &["initial", &names[i]],
+                    format!(
+                        "{} = {v} is outside the joint's position limits [{lo}, {hi}] (the URDF's <limit>): the physics would push it back at once and the plants would start apart",
+                        names[i]
+                    ),
+                    "start the joint inside its limits (leave it out to start at the limit nearest 0)",
+                ));
             }
         }
         Ok(x0)

@@ -783,3 +783,54 @@ fn a_realtime_factor_must_be_a_positive_number() {
         );
     }
 }
+
+/// A start outside a joint's URDF position limits is refused at its `[initial]` key (the
+/// physics would push the joint back at once and the plants would start apart); a joint left
+/// out starts at the limit nearest 0 on both plants, with a warning naming it.
+#[test]
+fn a_start_outside_the_position_limits_is_refused_and_a_default_outside_them_is_moved() {
+    let (dir, s) = workspace(
+        "limited_arm_release.toml",
+        &[("shoulder = 1.0", "shoulder = 1.5")],
+    );
+    let at = format!("scenarios/s.toml:{}", position(&s, "shoulder = 1.5", "1.5"));
+    both_commands(
+        dir.path(),
+        &at,
+        "shoulder = 1.5 is outside the joint's position limits [-0.4, 1.2]",
+        "start the joint inside its limits",
+    );
+    // The elbow's limits moved off 0: left out of [initial], it starts at 0.3 on both plants.
+    let urdf = std::fs::read_to_string(dir.path().join("urdf/limited_arm.urdf")).unwrap();
+    let elbow = urdf.find("name=\"elbow\"").unwrap();
+    let limit = elbow + urdf[elbow..].find("<limit").unwrap();
+    let end = limit + urdf[limit..].find("/>").unwrap() + 2;
+    let edited = format!(
+        "{}<limit lower=\"0.3\" upper=\"1.0\" effort=\"0\" velocity=\"10\"/>{}",
+        &urdf[..limit],
+        &urdf[end..]
+    );
+    std::fs::write(dir.path().join("urdf/limited_arm.urdf"), edited).unwrap();
+    let (_, text) = workspace("limited_arm_release.toml", &[("elbow = 0.5\n", "")]);
+    std::fs::write(
+        dir.path().join("scenarios/s.toml"),
+        text.replace("duration_s = 2.0", "duration_s = 0.01"),
+    )
+    .unwrap();
+    let o = loopsim(&["run", "scenarios/s.toml", "--format", "json"], dir.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert!(
+        o.stderr
+            .contains("exclude 0, so they start at the limit nearest 0")
+            && o.stderr.contains("elbow [0.3, 1]"),
+        "{}",
+        o.stderr
+    );
+    let doc: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    for p in doc["plants"].as_array().unwrap() {
+        let states = p["states"].as_array().unwrap();
+        let elbow = states.iter().find(|s| s["name"] == "elbow").unwrap();
+        let q = elbow["final"].as_f64().unwrap();
+        assert!((0.3..0.35).contains(&q), "{}: elbow at {q}", p["plant"]);
+    }
+}

@@ -5,23 +5,9 @@ use crate::common;
 
 use std::process::Command;
 
-use loopsim::expect::{collect, evaluate, report_text, run_tests, test_scenario, Check};
+use loopsim::expect::{collect, evaluate, test_scenario, Check};
 use loopsim::runner::{run_recording_to, RunReport};
 use loopsim::scenario::{ControllerSection, Scenario};
-
-#[test]
-fn every_bundled_scenario_meets_its_expectations() {
-    let files = collect(&[common::repo().join("scenarios")]).unwrap();
-    let results = run_tests(&files);
-    // Every bundled scenario carries expectations.
-    assert_eq!(
-        results.len(),
-        files.len(),
-        "a bundled scenario lacks an [expect] section"
-    );
-    let text = report_text(&results);
-    assert!(results.iter().all(|r| r.passed()), "{text}");
-}
 
 #[test]
 fn a_violated_expectation_fails_with_the_measured_value() {
@@ -329,36 +315,65 @@ fn wrong_run_checks(path: &std::path::Path, real: &RunReport, how: Wrong) -> Opt
     Some(evaluate(&wrong, &expect, &report).unwrap())
 }
 
-/// Every bundled scenario's [expect] fails for obviously wrong runs of it: the controller's
-/// output zero, the inputs saturated, the plant at rest. (A bound that passes these does not
-/// say the run did its job.)
-#[test]
-fn every_bundled_scenarios_expectations_fail_for_wrong_runs() {
-    let files = collect(&[common::repo().join("scenarios")]).unwrap();
+/// The real run's failed checks and the wrong runs that passed, for one bundled scenario.
+fn real_and_wrong_runs(f: &std::path::Path) -> (Vec<String>, Vec<String>) {
+    let name = f.file_name().unwrap().to_string_lossy().into_owned();
+    let scenario = Scenario::load(f).unwrap();
+    let expect = scenario
+        .file
+        .expect
+        .clone()
+        .unwrap_or_else(|| panic!("{name}: a bundled scenario lacks an [expect] section"));
+    let real = run_recording_to(&scenario, None).unwrap();
+    // A golden comparison needs the recording: the path `loopsim test` takes.
+    let real_checks = if expect.golden.is_some() {
+        test_scenario(f).unwrap()
+    } else {
+        evaluate(&scenario, &expect, &real).unwrap()
+    };
+    let failed_real = real_checks
+        .iter()
+        .filter(|c| !c.passed)
+        .map(|c| format!("{name}: {} = {:.3e} {}", c.name, c.measured, c.bound))
+        .collect();
     let mut passed_wrongly = Vec::new();
-    for f in &files {
-        let scenario = Scenario::load(f).unwrap();
-        let real = run_recording_to(&scenario, None).unwrap();
-        for how in [Wrong::AtRest, Wrong::ZeroOutput, Wrong::Saturated] {
-            let Some(checks) = wrong_run_checks(f, &real, how) else {
-                continue;
-            };
-            let failed: Vec<String> = checks
-                .iter()
-                .filter(|c| !c.passed)
-                .map(|c| format!("{} = {:.3e} {}", c.name, c.measured, c.bound))
-                .collect();
-            let name = f.file_name().unwrap().to_string_lossy().into_owned();
-            println!(
-                "{name} {how:?}: {} of {} checks fail: {failed:?}",
-                failed.len(),
-                checks.len()
-            );
-            if failed.is_empty() {
-                passed_wrongly.push(format!("{name} {how:?}"));
-            }
+    for how in [Wrong::AtRest, Wrong::ZeroOutput, Wrong::Saturated] {
+        let Some(checks) = wrong_run_checks(f, &real, how) else {
+            continue;
+        };
+        let failed: Vec<String> = checks
+            .iter()
+            .filter(|c| !c.passed)
+            .map(|c| format!("{} = {:.3e} {}", c.name, c.measured, c.bound))
+            .collect();
+        println!(
+            "{name} {how:?}: {} of {} checks fail: {failed:?}",
+            failed.len(),
+            checks.len()
+        );
+        if failed.is_empty() {
+            passed_wrongly.push(format!("{name} {how:?}"));
         }
     }
+    (failed_real, passed_wrongly)
+}
+
+/// Every bundled scenario has an `[expect]` that its run meets (as `loopsim test` checks it) and
+/// that fails for obviously wrong runs of it: the controller's output zero, the inputs
+/// saturated, the plant at rest. (A bound that passes these does not say the run did its job.)
+/// One real run per scenario serves both, the scenarios side by side.
+#[test]
+fn every_bundled_scenario_meets_its_expectations_and_they_fail_for_wrong_runs() {
+    use rayon::prelude::*;
+    let files = collect(&[common::repo().join("scenarios")]).unwrap();
+    let outcomes: Vec<(Vec<String>, Vec<String>)> =
+        files.par_iter().map(|f| real_and_wrong_runs(f)).collect();
+    let failed_real: Vec<&String> = outcomes.iter().flat_map(|o| &o.0).collect();
+    let passed_wrongly: Vec<&String> = outcomes.iter().flat_map(|o| &o.1).collect();
+    assert!(
+        failed_real.is_empty(),
+        "bundled scenarios miss their [expect]: {failed_real:#?}"
+    );
     assert!(
         passed_wrongly.is_empty(),
         "[expect] passes wrong runs: {passed_wrongly:#?}"

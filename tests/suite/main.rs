@@ -12,6 +12,7 @@
 mod common;
 
 mod airplane;
+mod arm_control;
 mod bad_scenario;
 mod bad_urdf;
 mod cli;

@@ -2,7 +2,8 @@
 //! `target/published-robots/`), each loaded as shipped into a scenario of the generic model: a
 //! passive release (zero input) of 0.2 s at 1 ms on both plants. Every file must validate and
 //! run, except those whose refusal is a genuine defect of the file, named below with the reason
-//! and the words the refusal must say. Nothing is edited: the reading is what ROS's is, with a
+//! and the words the refusal must say; and the two plants must agree to 5e-3 rad over the first
+//! 0.1 s, except on the robots with light distal links named below. Nothing is edited: the reading is what ROS's is, with a
 //! warning for every liberty (docs/robots.md, "Published URDFs").
 
 use std::path::{Path, PathBuf};
@@ -10,7 +11,7 @@ use std::path::{Path, PathBuf};
 use loopsim::scenario::Scenario;
 
 /// Where `scripts/setup.sh` installs the package (`pip install --no-deps --target`).
-fn robots_dir() -> PathBuf {
+pub fn robots_dir() -> PathBuf {
     let dir = crate::common::repo().join(
         "target/published-robots/example-robot-data-6.0.0/cmeel.prefix/share/example-robot-data/robots",
     );
@@ -102,6 +103,58 @@ const DIVERGES: &[(&str, &str, &str, &str)] = &[
     ),
 ];
 
+/// The bound on |physics − twin| over the joint positions in the first 0.1 s (the issue's).
+const AGREEMENT_RAD: f64 = 5e-3;
+const AGREEMENT_OVER_S: f64 = 0.1;
+
+/// Files on which the plants part by more than [`AGREEMENT_RAD`] within 0.1 s, asserted to part
+/// (so that a fix is noticed): (path, the joint, measured). Light distal links all: the twin
+/// agrees with Pinocchio's ABA (bench/rbd), the physics error does not fall with the step
+/// (SO-100: 2.76e-2 at 1 ms, 2.28e-2 at 0.1 ms), and its cause is not found (docs/robots.md).
+const LIGHT_LINKS: &[(&str, &str, f64)] = &[
+    ("so_arm_description/urdf/so100.urdf", "gripper", 2.76e-2),
+    (
+        "g1_description/urdf/g1_29dof_with_hand_rev_1_0.urdf",
+        "right_hand_thumb_0_joint",
+        1.74e-2,
+    ),
+    ("b1_description/urdf/b1-z1.urdf", "joint4", 7.70e-3),
+];
+
+/// The largest |physics − twin| over the position states up to `until_s`, and its state.
+fn early_disagreement(r: &loopsim::runner::RunReport, until_s: f64) -> (f64, String) {
+    let [a, b] = &r.traces[..] else {
+        return (0.0, String::new());
+    };
+    let mut worst = (0.0, String::new());
+    for (i, name) in a.state_names.iter().enumerate() {
+        if name.ends_with("_dot") {
+            continue;
+        }
+        for k in 0..a.t_s.len().min(b.t_s.len()) {
+            let d = (a.states[i][k] - b.states[i][k]).abs();
+            if a.t_s[k] <= until_s + 1e-12 && d > worst.0 {
+                worst = (d, name.clone());
+            }
+        }
+    }
+    worst
+}
+
+/// Whether the plants agree to [`AGREEMENT_RAD`] over the first [`AGREEMENT_OVER_S`], or part
+/// as [`LIGHT_LINKS`] names: the problem, if not.
+fn agreement_problem(rel: &str, r: &loopsim::runner::RunReport) -> Option<String> {
+    let (d, state) = early_disagreement(r, AGREEMENT_OVER_S);
+    match LIGHT_LINKS.iter().find(|(p, ..)| *p == rel) {
+        None => (d > AGREEMENT_RAD).then(|| {
+            format!("{rel}: physics − twin {d:.3e} rad at {state} within {AGREEMENT_OVER_S} s (bound {AGREEMENT_RAD:e})")
+        }),
+        Some((_, joint, measured)) => (d <= AGREEMENT_RAD).then(|| {
+            format!("{rel}: named a light-link disagreement ({joint}, {measured:e}) but agrees to {d:.3e} ({state}): take it off the list")
+        }),
+    }
+}
+
 fn scenario_text(urdf: &Path) -> String {
     format!(
         "name = \"published\"\n[model]\nkind = \"urdf\"\nurdf = \"{}\"\n[run]\nduration_s = 0.2\n\
@@ -132,7 +185,10 @@ fn check(dir: &Path, rel: &str, tmp: &Path) -> Option<String> {
     let known = DIVERGES.iter().find(|(p, ..)| *p == rel);
     match (loopsim::runner::run_recording_to(&s, None), known) {
         (Err(e), _) => Some(format!("{rel}: run refused: {e}")),
-        (Ok(r), None) => r.divergence().map(|d| format!("{rel}: diverged: {d:?}")),
+        (Ok(r), None) => r
+            .divergence()
+            .map(|d| format!("{rel}: diverged: {d:?}"))
+            .or_else(|| agreement_problem(rel, &r)),
         (Ok(r), Some((_, plant, state, _))) => {
             let text: Vec<String> = r.divergences().iter().map(|d| d.to_string()).collect();
             let as_known = text.len() == 1 && text[0].contains(plant) && text[0].contains(state);
@@ -145,25 +201,70 @@ fn check(dir: &Path, rel: &str, tmp: &Path) -> Option<String> {
     }
 }
 
-#[test]
-fn every_published_urdf_loads_as_shipped_and_runs_on_both_plants() {
+/// The files are checked in this many tests (file i in shard i mod SHARDS), so that the test
+/// harness spreads them over its threads: the heaviest (Centauro, TALOS, TIAGo Pro: 35–40 s of
+/// one core each, the twin taking up to 1000 RK4 substeps per step) are neighbours in sorted
+/// order and land in different shards.
+const SHARDS: usize = 8;
+
+/// Checks shard `k` of the package's URDFs; panics listing every file that went wrong.
+fn check_shard(k: usize) {
     let dir = robots_dir();
     let files = urdfs(&dir);
+    let tmp = tempfile::tempdir().unwrap();
+    let problems: Vec<String> = files
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| i % SHARDS == k)
+        .filter_map(|(_, rel)| check(&dir, rel, tmp.path()))
+        .collect();
+    assert!(
+        problems.is_empty(),
+        "{} published URDFs of shard {k}:\n{}",
+        problems.len(),
+        problems.join("\n")
+    );
+}
+
+#[test]
+fn the_package_ships_69_urdfs_and_every_named_file_is_one_of_them() {
+    let files = urdfs(&robots_dir());
     assert_eq!(
         files.len(),
         69,
         "example-robot-data 6.0.0 ships 69 URDFs: {files:?}"
     );
-    let tmp = tempfile::tempdir().unwrap();
-    let problems: Vec<String> = files
+    let named = DEFECTS
         .iter()
-        .filter_map(|rel| check(&dir, rel, tmp.path()))
-        .collect();
-    assert!(
-        problems.is_empty(),
-        "{} of {} published URDFs:\n{}",
-        problems.len(),
-        files.len(),
-        problems.join("\n")
-    );
+        .map(|d| d.0)
+        .chain(DIVERGES.iter().map(|d| d.0))
+        .chain(LIGHT_LINKS.iter().map(|d| d.0));
+    for rel in named {
+        assert!(
+            files.iter().any(|f| f == rel),
+            "{rel} is not in the package"
+        );
+    }
 }
+
+macro_rules! shards {
+    ($($name:ident = $k:literal),*) => {$(
+        /// Every published URDF of this shard validates and runs 0.2 s on both plants (or is
+        /// refused or diverges as named above).
+        #[test]
+        fn $name() {
+            check_shard($k);
+        }
+    )*};
+}
+
+shards!(
+    urdfs_of_shard_0_load_as_shipped_and_run_on_both_plants = 0,
+    urdfs_of_shard_1_load_as_shipped_and_run_on_both_plants = 1,
+    urdfs_of_shard_2_load_as_shipped_and_run_on_both_plants = 2,
+    urdfs_of_shard_3_load_as_shipped_and_run_on_both_plants = 3,
+    urdfs_of_shard_4_load_as_shipped_and_run_on_both_plants = 4,
+    urdfs_of_shard_5_load_as_shipped_and_run_on_both_plants = 5,
+    urdfs_of_shard_6_load_as_shipped_and_run_on_both_plants = 6,
+    urdfs_of_shard_7_load_as_shipped_and_run_on_both_plants = 7
+);

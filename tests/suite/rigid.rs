@@ -231,14 +231,19 @@ fn the_energy_rate_is_input_power_minus_dissipation() {
             let rate = model.energy(&xe).eps;
             let qd = |j: usize| x[2 * j + 1];
             // Every tree joint's rate (mimic joints' from the joints they follow) loses power to
-            // its damping and its Coulomb friction, the twin's −F tanh(q̇ / v_s).
+            // its damping (and its Coulomb friction when it is the regularised −F tanh(q̇ / v_s)).
             let q_r: Vec<f64> = (0..model.dof()).map(|j| x[2 * j]).collect();
             let qd_r: Vec<f64> = (0..model.dof()).map(qd).collect();
             let (_, qd_tree) = model.expand(&q_r, &qd_r);
             let mut power: f64 = bodies
                 .iter()
                 .zip(&qd_tree)
-                .map(|(b, v)| -(b.damping * v + b.friction * (v / v_s).tanh()) * v)
+                .map(|(b, v)| {
+                    // The regularised law is in the vector field; stick–slip friction is an
+                    // impulse after each substep, not in it.
+                    let friction = v_s.map_or(0.0, |v_s| b.friction * (v / v_s).tanh());
+                    -(b.damping * v + friction) * v
+                })
                 .sum();
             power += (0..model.dof()).map(|j| ext[j] * qd(j)).sum::<f64>();
             for (k, input) in model.layout().inputs.iter().enumerate() {

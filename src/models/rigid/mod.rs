@@ -5,10 +5,14 @@
 //! State: for each moving joint in depth-first order from the root (children in the URDF's
 //! order), its coordinate `<joint>` (rad or m) then its rate `<joint>_dot`. Inputs: the joints
 //! with `<limit effort>` > 0, each bounded by its effort. Joint `<dynamics damping>` acts as
-//! viscous damping τ = −b q̇; Coulomb friction `<dynamics friction>` F as the regularised law
-//! τ = −F tanh(q̇ / v_s) with v_s the model's [`RigidModel::friction_velocity`]: where rapier
-//! holds a joint exactly still while |τ| < F (a velocity constraint with a force bound), the
-//! twin creeps at q̇ ≈ v_s atanh(τ / F), and it slides alike.
+//! viscous damping τ = −b q̇; Coulomb friction `<dynamics friction>` F as rapier applies it, a
+//! velocity constraint with a force bound (stick while the load is below F, slide against F
+//! otherwise): after each integration substep of h the joint-space impulse p with |pᵢ| ≤ Fᵢ h
+//! that brings the rates nearest to rest is applied ([`RigidModel::apply_friction`]), so that
+//! the smooth vector field stays free of the friction's discontinuity (and of its stiffness). With
+//! [`RigidModel::friction_velocity`] set it is instead the regularised law τ = −F tanh(q̇ / v_s) in
+//! the vector field (smooth, but the twin creeps at q̇ ≈ v_s atanh(τ / F) where rapier sticks,
+//! and the slope F / v_s makes the model stiff).
 
 pub mod closure;
 pub mod dynamics;
@@ -29,9 +33,13 @@ use super::{InputVar, Layout, Model, Quantity, StateVar};
 use crate::error::{Error, Result};
 use crate::robot::RobotDescription;
 
-/// The default width of the twin's regularised Coulomb friction, rad/s or m/s: the twin's
-/// joints creep at about this rate where rapier's stick (measured in docs/robots.md).
-pub const DEFAULT_FRICTION_VELOCITY: f64 = 1e-3;
+/// Projected Gauss–Seidel sweeps of the friction impulse (one joint needs one; coupled joints
+/// converge geometrically).
+const FRICTION_SWEEPS: usize = 8;
+
+/// The regularised friction's width on closed chains, rad/s or m/s (whose twin cannot take the
+/// impulse: it would not respect the closures).
+pub const CLOSED_CHAIN_FRICTION_VELOCITY: f64 = 1e-3;
 
 /// The generic rigid-body model of a URDF.
 #[derive(Clone, Debug)]
@@ -42,12 +50,13 @@ pub struct RigidModel {
     pub gravity_m_s2: f64,
     /// Baumgarte rate α of the closure stabilisation, 1/s (0: none).
     pub baumgarte_per_s: f64,
-    /// The width v_s of the regularised Coulomb friction, rad/s or m/s.
-    pub friction_velocity: f64,
+    /// The width v_s of the regularised Coulomb friction, rad/s or m/s; `None`: stick–slip
+    /// friction as an impulse after each substep (the default, as rapier's).
+    pub friction_velocity: Option<f64>,
     /// The `<mimic>` joints' coupling (None: every joint independent).
     pub coupling: Option<Coupling>,
     /// Per independent coordinate, its URDF position limits ([`crate::robot::position_limits`];
-    /// either side possibly infinite), held by [`Model::hold_limits`] as rapier holds them.
+    /// either side possibly infinite), held by [`Model::end_substep`] as rapier holds them.
     pub limits: Vec<Option<(f64, f64)>>,
     /// For each input, the body (joint) it drives.
     input_joint: Vec<usize>,
@@ -128,7 +137,7 @@ impl RigidModel {
             closures,
             gravity_m_s2,
             baumgarte_per_s: 0.0,
-            friction_velocity: DEFAULT_FRICTION_VELOCITY,
+            friction_velocity: None,
             coupling,
             input_joint,
             layout: Layout { states, inputs },
@@ -137,10 +146,21 @@ impl RigidModel {
         Ok(model)
     }
 
-    /// The same model with regularised Coulomb friction of width `v_s` (rad/s or m/s).
-    pub fn with_friction_velocity(mut self, v_s: f64) -> Self {
+    /// The same model with regularised Coulomb friction of width `v_s` (rad/s or m/s), or
+    /// stick–slip friction by impulses for `None`.
+    pub fn with_friction_velocity(mut self, v_s: Option<f64>) -> Self {
         self.friction_velocity = v_s;
         self
+    }
+
+    /// The friction law in the vector field: the regularised one's width, when it is there.
+    /// Closed chains always take it (the impulse would ignore the closures).
+    fn regularised_width(&self) -> Option<f64> {
+        match self.friction_velocity {
+            Some(v) => Some(v),
+            None if !self.closures.is_empty() => Some(CLOSED_CHAIN_FRICTION_VELOCITY),
+            None => None,
+        }
     }
 
     /// The same model with Baumgarte stabilisation of its closures at `rate_per_s`.
@@ -184,16 +204,16 @@ impl RigidModel {
     /// independent joints' ([`mimic`]).
     pub fn acceleration<T: Real>(&self, q: &[T], qd: &[T], tau: &[T]) -> Option<PerBody<T>> {
         let xs = transforms(&self.tree, q);
-        let v_s = T::from_f64(self.friction_velocity);
+        let v_s = self.regularised_width().map(T::from_f64);
         let total: PerBody<T> = tau
             .iter()
             .zip(qd)
             .zip(&self.tree.bodies)
             .map(|((t, v), b)| {
                 let viscous = *t - *v * T::from_f64(b.damping);
-                match b.friction {
-                    0.0 => viscous,
-                    f => viscous - T::from_f64(f) * (*v / v_s).tanh(),
+                match (b.friction, v_s) {
+                    (0.0, _) | (_, None) => viscous,
+                    (f, Some(v_s)) => viscous - T::from_f64(f) * (*v / v_s).tanh(),
                 }
             })
             .collect();
@@ -239,7 +259,7 @@ impl RigidModel {
         }
     }
 
-    /// The inelastic stop of [`Model::hold_limits`]: each coordinate past a limit is put on
+    /// The inelastic stop of [`Model::end_substep`]: each coordinate past a limit is put on
     /// it, and a rate into the limit is cancelled by the joint-space impulse that does it,
     /// Δq̇ = −H⁻¹ eᵢ q̇ᵢ / (H⁻¹)ᵢᵢ (Featherstone, *Rigid Body Dynamics Algorithms*, §11.4, an
     /// impulse on one coordinate), applied joint after joint in a few sweeps when several are
@@ -298,6 +318,80 @@ impl RigidModel {
                 }
                 x[2 * i + 1] = 0.0;
             }
+        }
+    }
+
+    /// Per independent coordinate, its Coulomb friction bound (N or N·m): its own joint's F plus
+    /// |k| F of each mimic joint following it (q_m = k q + c: the mimic's friction −F sign(k q̇)
+    /// acts on the coordinate as −|k| F sign(q̇)).
+    pub fn friction_bounds(&self) -> Vec<f64> {
+        let mut bound = vec![0.0; self.dof()];
+        for (i, b) in self.tree.bodies.iter().enumerate() {
+            if b.friction == 0.0 {
+                continue;
+            }
+            match &self.coupling {
+                None => bound[i] += b.friction,
+                Some(c) => {
+                    let (r, k, _) = c.of_body[i];
+                    bound[r] += k.abs() * b.friction;
+                }
+            }
+        }
+        bound
+    }
+
+    /// Coulomb friction over a substep of `h_s` as rapier applies it: the joint-space impulse p,
+    /// |pᵢ| ≤ Fᵢ h, that brings each rubbing joint's rate to rest if it can (stick) and
+    /// otherwise opposes it with the whole bound (slide), the rates changed by Δq̇ = H⁻¹ p and the
+    /// positions by ½ h Δq̇ (a force held over the substep). Projected Gauss–Seidel on the
+    /// coupled joints: pᵢ ← clamp(pᵢ − q̇ᵢ / (H⁻¹)ᵢᵢ, −Fᵢ h, Fᵢ h) (Moreau, "Unilateral contact
+    /// and dry friction in finite freedom dynamics", 1988; Stewart and Trinkle, IJNME 39, 1996).
+    pub fn apply_friction(&self, x: &mut DVector<f64>, h_s: f64) {
+        let bounds = self.friction_bounds();
+        let rubbing: Vec<usize> = (0..bounds.len()).filter(|&i| bounds[i] > 0.0).collect();
+        if rubbing.is_empty() || self.regularised_width().is_some() {
+            return;
+        }
+        let n = self.dof();
+        let qr: Vec<f64> = (0..n).map(|i| x[2 * i]).collect();
+        let qdr: Vec<f64> = (0..n).map(|i| x[2 * i + 1]).collect();
+        let (q, _) = self.expand(&qr, &qdr);
+        let h = mass_matrix(&self.tree, &transforms(&self.tree, &q));
+        let h = match &self.coupling {
+            Some(c) => c.reduce_mass(&h),
+            None => h,
+        };
+        let Some(ldl) = Ldl::factor(h) else { return };
+        let columns: Vec<Vec<f64>> = rubbing
+            .iter()
+            .map(|&i| {
+                let mut e = vec![0.0; n];
+                e[i] = 1.0;
+                ldl.solve(&mut e);
+                e
+            })
+            .collect();
+        let mut v = qdr.clone();
+        let mut p = vec![0.0; rubbing.len()];
+        for _ in 0..FRICTION_SWEEPS {
+            for (k, &i) in rubbing.iter().enumerate() {
+                let w = &columns[k];
+                let limit = bounds[i] * h_s;
+                let next = (p[k] - v[i] / w[i]).clamp(-limit, limit);
+                let dp = next - p[k];
+                if dp != 0.0 {
+                    for j in 0..n {
+                        v[j] += w[j] * dp;
+                    }
+                    p[k] = next;
+                }
+            }
+        }
+        for j in 0..n {
+            let dv = v[j] - qdr[j];
+            x[2 * j] += 0.5 * h_s * dv;
+            x[2 * j + 1] = v[j];
         }
     }
 
@@ -427,7 +521,28 @@ impl Model for RigidModel {
         Some(RigidModel::jacobians(self, x, u))
     }
 
-    fn hold_limits(&self, x: &mut DVector<f64>) {
+    /// Every joint at 0, or at the nearest limit where its limits exclude 0 (a quadruped's
+    /// knees, published so): both plants start inside the limits.
+    fn default_state(&self) -> DVector<f64> {
+        let mut x = DVector::zeros(self.layout.states.len());
+        for (i, lim) in self.limits.iter().enumerate() {
+            if let Some((lo, hi)) = *lim {
+                x[2 * i] = 0.0_f64.clamp(lo, hi);
+            }
+        }
+        x
+    }
+
+    fn position_limits(&self) -> Vec<(usize, f64, f64)> {
+        self.limits
+            .iter()
+            .enumerate()
+            .filter_map(|(i, lim)| lim.map(|(lo, hi)| (2 * i, lo, hi)))
+            .collect()
+    }
+
+    fn end_substep(&self, x: &mut DVector<f64>, h_s: f64) {
+        self.apply_friction(x, h_s);
         if self.limits.iter().any(Option::is_some) {
             self.stop_at_limits(x);
         }
