@@ -6,6 +6,7 @@
 //! [`JointDynamics`] to the plants that apply them.
 
 pub mod edit;
+pub mod mesh;
 mod reading;
 
 pub use reading::position_limits;
@@ -26,6 +27,9 @@ pub struct RobotDescription {
     /// The liberties taken in reading the file as ROS reads it (`file:line:col: message`), each
     /// said once as a warning by `validate` and `run`.
     pub warnings: Vec<String>,
+    /// The meshes its `<visual>` and `<collision>` elements name, by `filename` as written
+    /// (filled by [`RobotDescription::load_meshes`]).
+    pub meshes: HashMap<String, std::sync::Arc<mesh::TriangleMesh>>,
 }
 
 /// What a rapier joint does not hold: viscous damping, Coulomb friction, effort limit.
@@ -86,10 +90,61 @@ impl RobotDescription {
             source,
             urdf,
             warnings: checked.warnings,
+            meshes: HashMap::new(),
         };
         reading::normalize(&mut desc);
         desc.validate()?;
         Ok(desc)
+    }
+
+    /// Finds and reads every mesh the file's links name ([`mesh`]): a located error for one that
+    /// is not found (naming every place searched), unreadable, empty or not finite; a warning
+    /// for a liberty taken (`package:///NAME`, read as `package://NAME`).
+    pub fn load_meshes(&mut self, paths: &mesh::PackagePaths) -> Result<()> {
+        let names: Vec<String> = self
+            .urdf
+            .links
+            .iter()
+            .flat_map(|l| {
+                let v = l.visual.iter().map(|v| &v.geometry);
+                v.chain(l.collision.iter().map(|c| &c.geometry))
+            })
+            .filter_map(|g| match g {
+                urdf_rs::Geometry::Mesh { filename, .. } => Some(filename.clone()),
+                _ => None,
+            })
+            .collect();
+        for uri in names {
+            if self.meshes.contains_key(&uri) {
+                continue;
+            }
+            let at = self.locate(&format!("\"{uri}\""));
+            if let Some(rest) = uri.strip_prefix("package:///") {
+                self.warnings.push(format!(
+                    "{at}: mesh `{uri}` has an empty package name (`package:///`): read as `package://{rest}`, as Pinocchio reads it"
+                ));
+            }
+            let file = mesh::resolve(&uri, &self.path, paths).map_err(|nf| {
+                let mut searched: Vec<String> = nf.searched.iter().map(|p| p.display().to_string()).collect();
+                if !nf.sources.is_empty() {
+                    searched.push(format!("package folders from {}", nf.sources.join(", ")));
+                }
+                Error::input(
+                    at.clone(),
+                    format!("mesh `{uri}` is not found; searched: {}", searched.join("; ")),
+                    "give the package's folder in [model] package_paths = [\"…\"] (or ROS_PACKAGE_PATH / AMENT_PREFIX_PATH), or point the URDF at the file",
+                )
+            })?;
+            let m = mesh::load(&file).map_err(|e| {
+                Error::input(
+                    at.clone(),
+                    format!("mesh `{uri}` ({}) {e}", file.display()),
+                    "re-export it (binary STL, COLLADA or OBJ with triangles and finite vertices), or point the URDF at another file",
+                )
+            })?;
+            self.meshes.insert(uri, m);
+        }
+        Ok(())
     }
 
     /// Where the `<robot>` element starts (line 1 if it cannot be found).

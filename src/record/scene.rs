@@ -11,12 +11,18 @@ use rerun::{RecordingStream, TimeColumn};
 use super::colors;
 use super::{LogResult, TIMELINE};
 use crate::plant::PlantKind;
+use crate::robot::mesh::TriangleMesh;
 use crate::robot::{pose_of, RobotDescription};
 use crate::sim::Trace;
 
 /// How much larger the analytic ghost is drawn than the physics body (relative): its wireframe
 /// then lies just outside the solid shape instead of in its faces (no z-fighting).
 const GHOST_SCALE: f64 = 1.03;
+
+/// At most this many triangles of a mesh visual are drawn (simplified beyond it), within this
+/// fraction of the mesh's extent: what keeps a robot's recording to a few MB.
+const MAX_DRAWN_TRIANGLES: usize = 2000;
+const MAX_DRAWN_ERROR: f32 = 0.01;
 
 /// Line width of wireframes, markers and polygons, ui points.
 const LINE_UI: f32 = 1.5;
@@ -110,7 +116,7 @@ pub fn log_shapes(rec: &RecordingStream, robot: &RobotDescription, plant: PlantK
             Drawing::Visuals => {
                 for (i, visual) in link.visual.iter().enumerate() {
                     let path = format!("world/{name}/{}/visual_{i}", link.name);
-                    log_visual(rec, &path, visual, plant)?;
+                    log_visual(rec, &path, visual, plant, robot)?;
                 }
             }
         }
@@ -124,6 +130,7 @@ fn log_visual(
     path: &str,
     visual: &urdf_rs::Visual,
     plant: PlantKind,
+    robot: &RobotDescription,
 ) -> LogResult {
     let o = pose_of(&visual.origin);
     let t = o.translation.vector;
@@ -183,13 +190,78 @@ fn log_visual(
                     .with_fill_mode(fill),
             )?;
         }
-        urdf_rs::Geometry::Mesh { filename, .. } => {
-            rec.log_static(
-                path,
-                &rerun::TextDocument::new(format!("mesh {filename} (meshes are not drawn yet)")),
-            )?;
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let Some(mesh) = robot.meshes.get(filename) else {
+                return Ok(());
+            };
+            let k3 = scale.map_or([1.0; 3], |s| s.0);
+            log_mesh(rec, path, mesh, k3, visual, plant)?;
         }
     }
+    Ok(())
+}
+
+/// A mesh visual scaled by `scale`: on the physics plant the mesh itself, solid, in the URDF
+/// material's colour (else the file's own, else the plant's); on the analytic plant the
+/// wireframe box around it (a ghost that shows the pose and costs eight corners).
+fn log_mesh(
+    rec: &RecordingStream,
+    path: &str,
+    mesh: &TriangleMesh,
+    scale: [f64; 3],
+    visual: &urdf_rs::Visual,
+    plant: PlantKind,
+) -> LogResult {
+    let k = scale.map(|v| v as f32);
+    let drawn = mesh.for_drawing(MAX_DRAWN_TRIANGLES, MAX_DRAWN_ERROR);
+    let mesh = &drawn;
+    let points: Vec<[f32; 3]> = mesh
+        .vertices
+        .iter()
+        .map(|v| [v[0] * k[0], v[1] * k[1], v[2] * k[2]])
+        .collect();
+    if plant == PlantKind::Analytic {
+        let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+        for p in &points {
+            for a in 0..3 {
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
+            }
+        }
+        let g = GHOST_SCALE as f32;
+        let center: [f32; 3] = std::array::from_fn(|a| 0.5 * (lo[a] + hi[a]));
+        let half: [f32; 3] = std::array::from_fn(|a| 0.5 * g * (hi[a] - lo[a]));
+        rec.log_static(
+            path,
+            &rerun::Boxes3D::from_centers_and_half_sizes([center], [half])
+                .with_colors([colors::plant(plant)])
+                .with_radii([rerun::Radius::new_ui_points(LINE_UI)])
+                .with_fill_mode(rerun::FillMode::MajorWireframe),
+        )?;
+        return Ok(());
+    }
+    let color = visual
+        .material
+        .as_ref()
+        .and_then(|m| m.color.as_ref())
+        .map(|c| c.rgba.0.map(|v| v as f32))
+        .or(mesh.color)
+        .map_or(colors::plant(plant), |c| {
+            let b = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+            rerun::Color::from_unmultiplied_rgba(b(c[0]), b(c[1]), b(c[2]), 255)
+        });
+    let mut m = rerun::Mesh3D::new(points)
+        .with_triangle_indices(
+            mesh.triangles
+                .iter()
+                .map(|t| rerun::TriangleIndices::from(*t)),
+        )
+        .with_albedo_factor(color.0);
+    // Normals only where the scale keeps them (a mirroring or uneven scale would bend them).
+    if !mesh.normals.is_empty() && k[0] == k[1] && k[1] == k[2] && k[0] > 0.0 {
+        m = m.with_vertex_normals(mesh.normals.iter().copied());
+    }
+    rec.log_static(path, &m)?;
     Ok(())
 }
 

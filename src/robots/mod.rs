@@ -6,7 +6,7 @@
 //! and add one line to the registry below. Nothing else changes: the scenario, the runner and
 //! the recording reach robots only through [`ModelSection`] and [`BuiltRobot`].
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use nalgebra::DVector;
@@ -101,6 +101,16 @@ impl BuiltRobot {
 
 /// Loads the robot's URDF named at `[model] urdf` (a read error says where the scenario names it).
 pub fn load_urdf(cx: &RobotContext, urdf: Option<&Path>) -> Result<Arc<RobotDescription>> {
+    load_urdf_with_packages(cx, urdf, &[])
+}
+
+/// [`load_urdf`] with the meshes' `package://` folders `package_paths` (relative to the
+/// scenario) searched first.
+pub fn load_urdf_with_packages(
+    cx: &RobotContext,
+    urdf: Option<&Path>,
+    package_paths: &[PathBuf],
+) -> Result<Arc<RobotDescription>> {
     let Some(urdf) = urdf else {
         return Err(cx.file.error(
             &["model"],
@@ -109,9 +119,13 @@ pub fn load_urdf(cx: &RobotContext, urdf: Option<&Path>) -> Result<Arc<RobotDesc
         ));
     };
     let path = cx.file.resolve(urdf);
-    RobotDescription::load_edited(&path, cx.urdf_edits)
-        .map(Arc::new)
-        .map_err(|e| named_at(e, cx.file.locate(&["model", "urdf"])))
+    let mut robot = RobotDescription::load_edited(&path, cx.urdf_edits)
+        .map_err(|e| named_at(e, cx.file.locate(&["model", "urdf"])))?;
+    let paths = crate::robot::mesh::PackagePaths {
+        scenario: package_paths.iter().map(|p| cx.file.resolve(p)).collect(),
+    };
+    robot.load_meshes(&paths)?;
+    Ok(Arc::new(robot))
 }
 
 /// The registry: one line per robot kind, `"kind" => Variant(module::Section)`. It declares the

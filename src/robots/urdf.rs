@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use serde::Deserialize;
 
-use super::{load_urdf, BuiltRobot, RobotSpec};
+use super::{load_urdf_with_packages, BuiltRobot, RobotSpec};
 use crate::context::RobotContext;
 use crate::error::Result;
 use crate::models::rigid::RigidModel;
@@ -19,6 +19,10 @@ use crate::robot::RobotDescription;
 pub struct UrdfSection {
     /// The URDF, relative to the scenario file.
     pub urdf: Option<PathBuf>,
+    /// Folders searched first for the meshes' `package://NAME/…` (each a package folder or a
+    /// folder of packages), relative to the scenario file.
+    #[serde(default)]
+    pub package_paths: Vec<PathBuf>,
     /// The Baumgarte rate of the loop closures' stabilisation (1/s; 0 for none).
     #[serde(default)]
     pub baumgarte_per_s: f64,
@@ -124,7 +128,7 @@ impl RobotSpec for UrdfSection {
                 ));
             }
         }
-        let mut robot = load_urdf(cx, self.urdf.as_deref())?;
+        let mut robot = load_urdf_with_packages(cx, self.urdf.as_deref(), &self.package_paths)?;
         if self.friction == FrictionChoice::Ignore {
             robot = Arc::new(without_friction(&robot));
         }

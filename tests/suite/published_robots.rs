@@ -268,3 +268,47 @@ shards!(
     urdfs_of_shard_6_load_as_shipped_and_run_on_both_plants = 6,
     urdfs_of_shard_7_load_as_shipped_and_run_on_both_plants = 7
 );
+
+/// Every mesh a running robot's `<visual>` or `<collision>` names is found (`package://` through
+/// the URDF's ancestors: the package's `package.xml`) and read: all of them, none skipped.
+#[test]
+fn every_mesh_of_the_running_robots_is_found_and_read() {
+    let dir = robots_dir();
+    let (mut visuals, mut collisions, mut robots) = (0, 0, 0);
+    for rel in urdfs(&dir) {
+        if DEFECTS.iter().any(|(p, ..)| *p == rel) {
+            continue;
+        }
+        let mut robot = loopsim::robot::RobotDescription::load(&dir.join(&rel)).unwrap();
+        robot
+            .load_meshes(&loopsim::robot::mesh::PackagePaths::default())
+            .unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let is_mesh = |g: &urdf_rs::Geometry| matches!(g, urdf_rs::Geometry::Mesh { .. });
+        for link in &robot.urdf.links {
+            for g in link
+                .visual
+                .iter()
+                .map(|v| &v.geometry)
+                .filter(|g| is_mesh(g))
+            {
+                let urdf_rs::Geometry::Mesh { filename, .. } = g else {
+                    unreachable!()
+                };
+                assert!(robot.meshes.contains_key(filename), "{rel}: {filename}");
+                visuals += 1;
+            }
+            collisions += link
+                .collision
+                .iter()
+                .filter(|c| is_mesh(&c.geometry))
+                .count();
+        }
+        robots += 1;
+    }
+    eprintln!(
+        "{robots} robots: {visuals} mesh visuals and {collisions} mesh collisions, every one read"
+    );
+    // The pinned package (6.0.0) holds exactly these: 61 robots that load, 1,150 mesh visuals and
+    // 758 mesh collisions among them.
+    assert_eq!((robots, visuals, collisions), (61, 1150, 758));
+}

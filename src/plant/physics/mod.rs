@@ -436,6 +436,7 @@ impl PhysicsPlant {
             &mut world,
             &urdf_world::Insertion {
                 backend: settings.joints,
+                meshes: Some(&robot.meshes),
                 friction: settings.floor_friction,
                 self_collision: settings.self_collision,
             },

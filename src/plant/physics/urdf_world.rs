@@ -30,12 +30,14 @@
 //! applies after this ([`super`]).
 
 use std::collections::{HashMap, HashSet};
+use std::sync::Arc;
 
 use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::*;
 use urdf_rs::{Geometry, JointType};
 
 use super::JointBackend;
+use crate::robot::mesh::TriangleMesh;
 use crate::robot::pose_of;
 
 /// The collision group of a robot's colliders when self-collisions are off: members of it,
@@ -44,18 +46,23 @@ pub const SELF_GROUP: Group = Group::GROUP_1;
 
 /// How [`insert_robot`] builds the robot.
 #[derive(Clone, Copy, Debug)]
-pub struct Insertion {
+pub struct Insertion<'a> {
     pub backend: JointBackend,
+    /// The meshes `<collision>` elements name, by filename as written
+    /// ([`crate::robot::RobotDescription::meshes`]): each becomes its convex hull. `None`: mesh
+    /// collisions get no collider.
+    pub meshes: Option<&'a HashMap<String, Arc<TriangleMesh>>>,
     /// Friction coefficient on every collider (the floor's, when there is a floor).
     pub friction: Option<f64>,
     /// Whether the robot's links collide with each other (adjacent links never do).
     pub self_collision: bool,
 }
 
-impl Default for Insertion {
+impl Default for Insertion<'_> {
     fn default() -> Self {
         Self {
             backend: JointBackend::Multibody,
+            meshes: None,
             friction: None,
             self_collision: false,
         }
@@ -160,7 +167,11 @@ fn link_colliders(link: &urdf_rs::Link, how: &Insertion) -> Vec<Collider> {
                     Pose::IDENTITY,
                 ),
                 Geometry::Sphere { radius } => (SharedShape::ball(*radius), Pose::IDENTITY),
-                Geometry::Box { .. } | Geometry::Mesh { .. } => return None,
+                Geometry::Mesh { filename, scale } => {
+                    let mesh = how.meshes?.get(filename)?;
+                    (mesh_hull(mesh, scale.map(|s| s.0))?, Pose::IDENTITY)
+                }
+                Geometry::Box { .. } => return None,
             };
             let mut builder = ColliderBuilder::new(shape)
                 .density(0.0)
@@ -180,6 +191,24 @@ fn link_colliders(link: &urdf_rs::Link, how: &Insertion) -> Vec<Collider> {
             Some(builder.build())
         })
         .collect()
+}
+
+/// The convex hull of a mesh scaled by the URDF's `scale` (parry's quickhull; `None` for a
+/// mesh whose points span no volume, such as a flat plate).
+pub fn mesh_hull(mesh: &TriangleMesh, scale: Option<[f64; 3]>) -> Option<SharedShape> {
+    let k = scale.unwrap_or([1.0; 3]);
+    let points: Vec<Vector> = mesh
+        .vertices
+        .iter()
+        .map(|v| {
+            Vector::new(
+                f64::from(v[0]) * k[0],
+                f64::from(v[1]) * k[1],
+                f64::from(v[2]) * k[2],
+            )
+        })
+        .collect();
+    SharedShape::convex_hull(&points)
 }
 
 /// The rapier joint of a URDF joint: the axes its type locks, its frame on both sides and its
