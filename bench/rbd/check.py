@@ -276,6 +276,10 @@ def cmd_compare(args):
         reason, n = eligibility(doc["urdf"])
         if reason:
             raise SystemExit(f"{path}: {doc['urdf']} cannot be checked: {reason}")
+        if not doc["joints"]:
+            # A published file with no moving joint (a quadrotor's body alone): no q̈ to compare.
+            print(f"rbd: skipping {doc['urdf']}: no moving joint", file=sys.stderr)
+            continue
         notes[doc["urdf"]] = n
         results.append(compare_one(doc))
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")

@@ -16,6 +16,24 @@ pub struct JointTracking {
     pub trajectory: JointTrajectory,
 }
 
+/// The state indices of the joint positions `names` and of their rates `<name>_dot`, or an error
+/// at `[controller] states` naming the model's states.
+pub fn position_and_rate_states(
+    cx: &ControllerContext,
+    names: &[String],
+) -> Result<(Vec<usize>, Vec<usize>)> {
+    let at = ["controller", "states"];
+    let positions = names
+        .iter()
+        .map(|n| cx.state_index(n, &at))
+        .collect::<Result<Vec<_>>>()?;
+    let rates = names
+        .iter()
+        .map(|n| cx.state_index(&format!("{n}_dot"), &at))
+        .collect::<Result<Vec<_>>>()?;
+    Ok((positions, rates))
+}
+
 /// The ellipse tracking of the joints `states` (one per input; rates are `<name>_dot`).
 pub fn ellipse_tracking(
     cx: &ControllerContext,
@@ -37,15 +55,7 @@ pub fn ellipse_tracking(
             "name one joint position state per input, in input order",
         ));
     }
-    let at = ["controller", "states"];
-    let positions = states
-        .iter()
-        .map(|n| cx.state_index(n, &at))
-        .collect::<Result<Vec<_>>>()?;
-    let rates = states
-        .iter()
-        .map(|n| cx.state_index(&format!("{n}_dot"), &at))
-        .collect::<Result<Vec<_>>>()?;
+    let (positions, rates) = position_and_rate_states(cx, states)?;
     if !(ellipse.period_s > 0.0 && ellipse.period_s.is_finite()) {
         return Err(cx.error(
             "ellipse",

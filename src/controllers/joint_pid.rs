@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use serde::Deserialize;
 
-use super::ellipse::{ellipse_tracking, JointTracking};
+use super::ellipse::{ellipse_tracking, position_and_rate_states, JointTracking};
 use super::ControllerSpec;
 use crate::context::ControllerContext;
 use crate::control::feedforward::{FeedforwardTerms, ModelFeedforward};
@@ -161,7 +161,6 @@ impl JointPidSection {
         hold: &BTreeMap<String, f64>,
     ) -> Result<JointTracking> {
         let layout = cx.model.layout();
-        let at = ["controller", "states"];
         let names: Vec<String> = match &self.states {
             Some(s) => s.clone(),
             None => layout
@@ -177,14 +176,7 @@ impl JointPidSection {
                 "name one joint position state per input, in input order",
             ));
         }
-        let positions = names
-            .iter()
-            .map(|n| cx.state_index(n, &at))
-            .collect::<Result<Vec<_>>>()?;
-        let rates = names
-            .iter()
-            .map(|n| cx.state_index(&format!("{n}_dot"), &at))
-            .collect::<Result<Vec<_>>>()?;
+        let (positions, rates) = position_and_rate_states(cx, &names)?;
         let x = cx.state_from_names(hold, &["controller", "hold"])?;
         if let Some(name) = hold.keys().find(|k| !names.contains(k)) {
             return Err(cx.error(

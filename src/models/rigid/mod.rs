@@ -284,25 +284,9 @@ impl RigidModel {
         }
         let active: Vec<usize> = active.into_iter().map(|(i, _)| i).collect();
         let n = self.dof();
-        let qr: Vec<f64> = (0..n).map(|i| x[2 * i]).collect();
-        let qdr: Vec<f64> = (0..n).map(|i| x[2 * i + 1]).collect();
-        let (q, _) = self.expand(&qr, &qdr);
-        let h = mass_matrix(&self.tree, &transforms(&self.tree, &q));
-        let h = match &self.coupling {
-            Some(c) => c.reduce_mass(&h),
-            None => h,
+        let Some(columns) = self.inverse_inertia_columns(x, &active) else {
+            return;
         };
-        let Some(ldl) = Ldl::factor(h) else { return };
-        // Columns of H⁻¹ for the active joints.
-        let columns: Vec<Vec<f64>> = active
-            .iter()
-            .map(|&i| {
-                let mut e = vec![0.0; n];
-                e[i] = 1.0;
-                ldl.solve(&mut e);
-                e
-            })
-            .collect();
         for _ in 0..4 {
             for (k, &i) in active.iter().enumerate() {
                 let v = x[2 * i + 1];
@@ -319,6 +303,32 @@ impl RigidModel {
                 x[2 * i + 1] = 0.0;
             }
         }
+    }
+
+    /// The columns of H(q)⁻¹ (of the independent coordinates: Gᵀ H G with mimics) for the
+    /// coordinates `joints` at state `x`; `None` where H is singular.
+    fn inverse_inertia_columns(&self, x: &DVector<f64>, joints: &[usize]) -> Option<Vec<Vec<f64>>> {
+        let n = self.dof();
+        let qr: Vec<f64> = (0..n).map(|i| x[2 * i]).collect();
+        let qdr: Vec<f64> = (0..n).map(|i| x[2 * i + 1]).collect();
+        let (q, _) = self.expand(&qr, &qdr);
+        let h = mass_matrix(&self.tree, &transforms(&self.tree, &q));
+        let h = match &self.coupling {
+            Some(c) => c.reduce_mass(&h),
+            None => h,
+        };
+        let ldl = Ldl::factor(h)?;
+        Some(
+            joints
+                .iter()
+                .map(|&i| {
+                    let mut e = vec![0.0; n];
+                    e[i] = 1.0;
+                    ldl.solve(&mut e);
+                    e
+                })
+                .collect(),
+        )
     }
 
     /// Per independent coordinate, its Coulomb friction bound (N or N·m): its own joint's F plus
@@ -354,24 +364,10 @@ impl RigidModel {
             return;
         }
         let n = self.dof();
-        let qr: Vec<f64> = (0..n).map(|i| x[2 * i]).collect();
-        let qdr: Vec<f64> = (0..n).map(|i| x[2 * i + 1]).collect();
-        let (q, _) = self.expand(&qr, &qdr);
-        let h = mass_matrix(&self.tree, &transforms(&self.tree, &q));
-        let h = match &self.coupling {
-            Some(c) => c.reduce_mass(&h),
-            None => h,
+        let Some(columns) = self.inverse_inertia_columns(x, &rubbing) else {
+            return;
         };
-        let Some(ldl) = Ldl::factor(h) else { return };
-        let columns: Vec<Vec<f64>> = rubbing
-            .iter()
-            .map(|&i| {
-                let mut e = vec![0.0; n];
-                e[i] = 1.0;
-                ldl.solve(&mut e);
-                e
-            })
-            .collect();
+        let qdr: Vec<f64> = (0..n).map(|i| x[2 * i + 1]).collect();
         let mut v = qdr.clone();
         let mut p = vec![0.0; rubbing.len()];
         for _ in 0..FRICTION_SWEEPS {
