@@ -6,8 +6,20 @@
 # - Chromium, which tests/suite/report.rs and scripts/report_shots.sh run headless to render the pages
 #   of `loopsim report`;
 # - Python's venv module, with which scripts/python_tests.sh installs the Python package
-#   (python/) into a fresh virtual environment.
+#   (python/) into a fresh virtual environment;
+# - a C++ compiler, which the meshopt crate (mesh simplification for recordings) builds
+#   meshoptimizer with.
 set -euo pipefail
+
+if ! command -v c++ >/dev/null 2>&1; then
+    sudo=""
+    if [ "$(id -u)" -ne 0 ]; then
+        sudo="sudo"
+    fi
+    echo "setup: installing g++ (the meshopt crate compiles meshoptimizer)" >&2
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq g++ >/dev/null
+fi
 
 if ! dpkg -s libopenblas-dev >/dev/null 2>&1; then
     sudo=""
