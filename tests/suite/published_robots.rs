@@ -91,7 +91,7 @@ const DIVERGES: &[(&str, &str, &str, &str)] = &[
     (
         "finger_edu_description/robots/finger_edu.urdf",
         "physics",
-        "finger_upper_to_middle_joint_dot",
+        "finger_middle_to_lower_joint_dot",
         "rapier's plant on light links (issue 29's light-link error, not found yet); the twin runs",
     ),
     (

@@ -114,6 +114,34 @@ pub fn from_vector(v: Vector) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
 }
 
+/// Mass properties from a link-frame inertia tensor, decomposed here (nalgebra's symmetric
+/// eigen-solver, the eigenbasis made a proper rotation) and handed to rapier as principal moments
+/// and their frame. parry 0.31's `with_inertia_matrix` sorts the moments without their axes on
+/// some diagonal tensors: for SO-100's jaw, diag(1.11e-5, 9.0e-6, 3.0e-6) came back as
+/// diag(3.0e-6, 9.0e-6, 1.11e-5), the x and z moments exchanged (the light-link error of issue
+/// 29: the jaw swung 0.27 rad apart from the twin in 0.1 s at any step).
+pub fn inertia_properties(com: Vector, mass: f64, tensor: &Matrix3<f64>) -> MassProperties {
+    let eigen = tensor.symmetric_eigen();
+    let mut axes = eigen.eigenvectors;
+    let mut moments = eigen.eigenvalues;
+    if axes.determinant() < 0.0 {
+        axes.swap_columns(1, 2);
+        moments.swap_rows(1, 2);
+    }
+    let q = UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(axes));
+    let frame = Rotation::from_xyzw(q.i, q.j, q.k, q.w).normalize();
+    MassProperties::with_principal_inertia_frame(
+        com,
+        mass,
+        Vector::new(
+            moments[0].max(0.0),
+            moments[1].max(0.0),
+            moments[2].max(0.0),
+        ),
+        frame,
+    )
+}
+
 /// The rigid body of a link: its `<inertial>` (rotated into the link frame) at `pose`, fixed or
 /// dynamic.
 fn link_body(link: &urdf_rs::Link, pose: &Isometry3<f64>, fixed: bool) -> RigidBody {
@@ -125,13 +153,10 @@ fn link_body(link: &urdf_rs::Link, pose: &Isometry3<f64>, fixed: bool) -> RigidB
     );
     let rot = frame.rotation.to_rotation_matrix();
     let in_link = rot.matrix() * tensor * rot.matrix().transpose();
-    // Column-major, as glam stores it (the matrix is symmetric either way).
-    let mut cols = [0.0; 9];
-    cols.copy_from_slice(in_link.as_slice());
-    let props = MassProperties::with_inertia_matrix(
+    let props = inertia_properties(
         to_vector(&frame.translation.vector),
         inertial.mass.value,
-        Matrix::from_cols_array(&cols),
+        &in_link,
     );
     let builder = if fixed {
         RigidBodyBuilder::fixed()
