@@ -63,11 +63,17 @@ impl ControllerSpec for ComputedTorqueSection {
         let mut positions = Vec::new();
         for &r in model.rates() {
             let joint = &layout.states[r].joint;
-            let p = layout
+            let Some(p) = layout
                 .states
                 .iter()
                 .position(|s| s.quantity == Quantity::Position && &s.joint == joint)
-                .expect("every joint rate state has the joint's position state");
+            else {
+                return Err(cx.error(
+                    "kind",
+                    format!("joint `{joint}` has a rate state but no position state: computed torque needs both"),
+                    "use it on a model whose joints have position and rate states (a URDF arm)",
+                ));
+            };
             positions.push(p);
         }
         if let Some(name) = self
