@@ -27,6 +27,7 @@ mod gains_files;
 mod ilmi;
 mod json_output;
 mod layering;
+mod link_inertia;
 mod lmi;
 mod lqr;
 mod meshes;

@@ -3,7 +3,8 @@
 //! passive release (zero input) of 0.2 s at 1 ms on both plants. Every file must validate and
 //! run, except those whose refusal is a genuine defect of the file, named below with the reason
 //! and the words the refusal must say; and the two plants must agree to 5e-3 rad over the first
-//! 0.1 s, except on the robots with light distal links named below. Nothing is edited: the reading is what ROS's is, with a
+//! 0.1 s, except where a light link whips round fast and the physics' first-order step error is
+//! shown to be the reason (named below). Nothing is edited: the reading is what ROS's is, with a
 //! warning for every liberty (docs/robots.md, "Published URDFs").
 
 use std::path::{Path, PathBuf};
@@ -87,39 +88,36 @@ const DEFECTS: &[(&str, &str, &str)] = &[
 
 /// Files that load but on which one plant diverges within the 0.2 s, asserted to diverge
 /// there (and only there) so that a fix is noticed: (path, plant, the state named, why).
-const DIVERGES: &[(&str, &str, &str, &str)] = &[
-    (
-        "finger_edu_description/robots/finger_edu.urdf",
-        "physics",
-        "finger_middle_to_lower_joint_dot",
-        "rapier's plant on light links (issue 29's light-link error, not found yet); the twin runs",
-    ),
-    (
-        "icub_description/robots/icub.urdf",
-        "analytic",
-        "became NaN",
-        "links with mass and a zero inertia tensor (`head`: 1.34 kg, moments ±2.4e-35) leave the \
+const DIVERGES: &[(&str, &str, &str, &str)] = &[(
+    "icub_description/robots/icub.urdf",
+    "analytic",
+    "became NaN",
+    "links with mass and a zero inertia tensor (`head`: 1.34 kg, moments ±2.4e-35) leave the \
          twin's joint-space inertia singular away from q = 0; rapier's plant runs",
-    ),
-];
+)];
 
 /// The bound on |physics − twin| over the joint positions in the first 0.1 s (the issue's).
 const AGREEMENT_RAD: f64 = 5e-3;
 const AGREEMENT_OVER_S: f64 = 0.1;
 
-/// Files on which the plants part by more than [`AGREEMENT_RAD`] within 0.1 s, asserted to part
-/// (so that a fix is noticed): (path, the joint, measured). Light distal links all: the twin
-/// agrees with Pinocchio's ABA (bench/rbd), the physics error does not fall with the step
-/// (SO-100: 2.76e-2 at 1 ms, 2.28e-2 at 0.1 ms), and its cause is not found (docs/robots.md).
-const LIGHT_LINKS: &[(&str, &str, f64)] = &[
-    ("so_arm_description/urdf/so100.urdf", "gripper", 2.76e-2),
+/// Files on which the plants part by more than [`AGREEMENT_RAD`] within 0.1 s at 1 ms because a
+/// light link whips round fast (SO-100's wrist at 10 rad/s after 0.1 s, B1-Z1's arm): rapier's
+/// first-order step error, asserted to be that: above the bound at 1 ms, and at a quarter of the
+/// step at most [`QUARTER_STEP_RATIO`] of it. (path, the joint, measured at 1 ms, at 0.25 ms.)
+/// The twin agrees with Pinocchio's ABA on both (bench/rbd).
+const STEP_LIMITED: &[(&str, &str, f64, f64)] = &[
     (
-        "g1_description/urdf/g1_29dof_with_hand_rev_1_0.urdf",
-        "right_hand_thumb_0_joint",
-        1.74e-2,
+        "so_arm_description/urdf/so100.urdf",
+        "wrist_flex",
+        7.54e-3,
+        1.89e-3,
     ),
-    ("b1_description/urdf/b1-z1.urdf", "joint4", 7.70e-3),
+    ("b1_description/urdf/b1-z1.urdf", "joint4", 7.70e-3, 1.69e-3),
 ];
+
+/// A first-order error falls 4× with a 4× shorter step: measured 3.99 (SO-100) and 4.56
+/// (B1-Z1); 0.35 leaves room for the twin's and the limit stops' own share.
+const QUARTER_STEP_RATIO: f64 = 0.35;
 
 /// The largest |physics − twin| over the position states up to `until_s`, and its state.
 fn early_disagreement(r: &loopsim::runner::RunReport, until_s: f64) -> (f64, String) {
@@ -142,17 +140,28 @@ fn early_disagreement(r: &loopsim::runner::RunReport, until_s: f64) -> (f64, Str
 }
 
 /// Whether the plants agree to [`AGREEMENT_RAD`] over the first [`AGREEMENT_OVER_S`], or part
-/// as [`LIGHT_LINKS`] names: the problem, if not.
-fn agreement_problem(rel: &str, r: &loopsim::runner::RunReport) -> Option<String> {
+/// as [`STEP_LIMITED`] names (the run of `path` again at a quarter of the step): the problem, if
+/// not.
+fn agreement_problem(rel: &str, path: &Path, r: &loopsim::runner::RunReport) -> Option<String> {
     let (d, state) = early_disagreement(r, AGREEMENT_OVER_S);
-    match LIGHT_LINKS.iter().find(|(p, ..)| *p == rel) {
-        None => (d > AGREEMENT_RAD).then(|| {
+    let Some((_, joint, measured, _)) = STEP_LIMITED.iter().find(|(p, ..)| *p == rel) else {
+        return (d > AGREEMENT_RAD).then(|| {
             format!("{rel}: physics − twin {d:.3e} rad at {state} within {AGREEMENT_OVER_S} s (bound {AGREEMENT_RAD:e})")
-        }),
-        Some((_, joint, measured)) => (d <= AGREEMENT_RAD).then(|| {
-            format!("{rel}: named a light-link disagreement ({joint}, {measured:e}) but agrees to {d:.3e} ({state}): take it off the list")
-        }),
+        });
+    };
+    if d <= AGREEMENT_RAD {
+        return Some(format!(
+            "{rel}: named step-limited ({joint}, {measured:e}) but agrees to {d:.3e} ({state}): take it off the list"
+        ));
     }
+    let text = std::fs::read_to_string(path).unwrap() + "[physics]\ndt_s = 0.00025\n";
+    std::fs::write(path, text).unwrap();
+    let quarter = loopsim::runner::run_recording_to(&Scenario::load(path).unwrap(), None).unwrap();
+    let (d4, state4) = early_disagreement(&quarter, AGREEMENT_OVER_S);
+    eprintln!("{rel}: physics − twin {d:.3e} ({state}) at 1 ms, {d4:.3e} ({state4}) at 0.25 ms");
+    (d4 > QUARTER_STEP_RATIO * d).then(|| {
+        format!("{rel}: physics − twin {d:.3e} at 1 ms and {d4:.3e} at 0.25 ms: not the step's first-order error")
+    })
 }
 
 fn scenario_text(urdf: &Path) -> String {
@@ -188,7 +197,7 @@ fn check(dir: &Path, rel: &str, tmp: &Path) -> Option<String> {
         (Ok(r), None) => r
             .divergence()
             .map(|d| format!("{rel}: diverged: {d:?}"))
-            .or_else(|| agreement_problem(rel, &r)),
+            .or_else(|| agreement_problem(rel, &path, &r)),
         (Ok(r), Some((_, plant, state, _))) => {
             let text: Vec<String> = r.divergences().iter().map(|d| d.to_string()).collect();
             let as_known = text.len() == 1 && text[0].contains(plant) && text[0].contains(state);
@@ -238,7 +247,7 @@ fn the_package_ships_69_urdfs_and_every_named_file_is_one_of_them() {
         .iter()
         .map(|d| d.0)
         .chain(DIVERGES.iter().map(|d| d.0))
-        .chain(LIGHT_LINKS.iter().map(|d| d.0));
+        .chain(STEP_LIMITED.iter().map(|d| d.0));
     for rel in named {
         assert!(
             files.iter().any(|f| f == rel),

@@ -79,39 +79,3 @@ fn links_overlapping_at_the_start_are_kept_apart_with_a_warning() {
     };
     assert!(w.contains("arm.urdf") && w.contains("base–lower"), "{w}");
 }
-
-/// A light link whose inertia tensor is diagonal but not in ascending order (SO-100's jaw:
-/// diag(1.11e-5, 9.0e-6, 3.0e-6) kg·m², 20 g, centre of mass 3 cm from a horizontal hinge about
-/// x) swings alike on both plants. parry 0.31's `with_inertia_matrix` gave rapier this tensor with
-/// its x and z moments exchanged; loopsim now decomposes the tensor itself
-/// (`urdf_world::inertia_properties`). Before: 0.27 rad apart in 0.1 s on SO-100's jaw.
-#[test]
-fn a_light_link_with_an_unsorted_diagonal_inertia_swings_alike_on_both_plants() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(
-        dir.path().join("jaw.urdf"),
-        r#"<?xml version="1.0"?>
-<robot name="jaw">
-  <link name="base"/>
-  <link name="jaw"><inertial><origin xyz="0 0 -0.03"/><mass value="0.0202444"/>
-    <inertia ixx="1.11265e-05" ixy="0" ixz="0" iyy="8.99651e-06" iyz="0" izz="2.99548e-06"/></inertial></link>
-  <joint name="hinge" type="continuous"><parent link="base"/><child link="jaw"/><axis xyz="1 0 0"/></joint>
-</robot>
-"#,
-    )
-    .unwrap();
-    let path = dir.path().join("jaw.toml");
-    std::fs::write(
-        &path,
-        "[model]\nurdf = \"jaw.urdf\"\n[run]\nduration_s = 0.1\n[initial]\nhinge = 0.5\n\
-         [controller]\nkind = \"constant\"\nperiod_s = 0.001\n",
-    )
-    .unwrap();
-    let r = loopsim::runner::run_recording_to(&Scenario::load(&path).unwrap(), None).unwrap();
-    let d = max_diff(&r, "hinge");
-    eprintln!("jaw: max |Δ hinge| physics − twin {d:e} rad");
-    // With the moments exchanged the physics' inertia about the hinge is 2.1e-5 against the
-    // twin's 2.9e-5 kg·m² (with the parallel axis): tenths of a radian apart within 0.1 s.
-    // Measured now: 8.7e-4 rad (rapier's first-order step on this 14 rad/s pendulum). About 6×.
-    assert!(d < 5e-3, "{d:e}");
-}

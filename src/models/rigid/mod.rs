@@ -37,6 +37,10 @@ use crate::robot::RobotDescription;
 /// converge geometrically).
 const FRICTION_SWEEPS: usize = 8;
 
+/// Projected Gauss–Seidel sweeps of the joint-limit impulses (one stop needs one; several
+/// coupled stops converge geometrically, as the friction's).
+const LIMIT_SWEEPS: usize = 16;
+
 /// The regularised friction's width on closed chains, rad/s or m/s (whose twin cannot take the
 /// impulse: it would not respect the closures).
 pub const CLOSED_CHAIN_FRICTION_VELOCITY: f64 = 1e-3;
@@ -260,48 +264,62 @@ impl RigidModel {
     }
 
     /// The inelastic stop of [`Model::end_substep`]: each coordinate past a limit is put on
-    /// it, and a rate into the limit is cancelled by the joint-space impulse that does it,
-    /// Δq̇ = −H⁻¹ eᵢ q̇ᵢ / (H⁻¹)ᵢᵢ (Featherstone, *Rigid Body Dynamics Algorithms*, §11.4, an
-    /// impulse on one coordinate), applied joint after joint in a few sweeps when several are
-    /// at a stop. A joint pulled away from its limit leaves it on the next step.
+    /// it, and the joint-space impulses pᵢ of the coordinates on a stop are those of the
+    /// linear complementarity problem of inelastic impact: after Δq̇ = H⁻¹ p, each stopped rate
+    /// points out of its stop or is zero, each pᵢ pushes out of its stop, and a pᵢ is zero where
+    /// its rate leaves (Moreau 1988; Featherstone, *Rigid Body Dynamics Algorithms*, §11.4). It is
+    /// solved as rapier solves its joint limits, by projected Gauss–Seidel on the accumulated
+    /// impulses, pᵢ ← max(0, pᵢ − sᵢ q̇ᵢ / (H⁻¹)ᵢᵢ) with sᵢ = +1 on a lower and −1 on an upper
+    /// stop, so that an impulse at one stop that carries another joint out of its own is taken
+    /// back rather than kept. A joint pulled away from its limit leaves it on the next step.
     fn stop_at_limits(&self, x: &mut DVector<f64>) {
-        let mut active = Vec::new();
+        // (coordinate, direction out of its stop: +1 at the lower, −1 at the upper)
+        let mut active: Vec<(usize, f64)> = Vec::new();
         for (i, lim) in self.limits.iter().enumerate() {
             let Some((lo, hi)) = *lim else { continue };
-            let (q, v) = (x[2 * i], x[2 * i + 1]);
-            // On or past a stop: put on it. Every joint on a stop takes part in the sweeps (an
-            // impulse at another joint may push it in), once one of them moves into its stop.
+            let q = x[2 * i];
+            // On or past a stop: put on it. Every joint on a stop takes part (an impulse at
+            // another joint may push it in), once one of them moves into its stop.
             if q >= hi {
                 x[2 * i] = hi;
-                active.push((i, v > 0.0));
+                active.push((i, -1.0));
             } else if q <= lo {
                 x[2 * i] = lo;
-                active.push((i, v < 0.0));
+                active.push((i, 1.0));
             }
         }
-        if !active.iter().any(|(_, into)| *into) {
+        if !active.iter().any(|&(i, s)| s * x[2 * i + 1] < 0.0) {
             return;
         }
-        let active: Vec<usize> = active.into_iter().map(|(i, _)| i).collect();
         let n = self.dof();
-        let Some(columns) = self.inverse_inertia_columns(x, &active) else {
+        let joints: Vec<usize> = active.iter().map(|&(i, _)| i).collect();
+        let Some(columns) = self.inverse_inertia_columns(x, &joints) else {
             return;
         };
-        for _ in 0..4 {
-            for (k, &i) in active.iter().enumerate() {
-                let v = x[2 * i + 1];
-                let (lo, hi) = self.limits[i].expect("limited");
-                let into = (x[2 * i] >= hi && v > 0.0) || (x[2 * i] <= lo && v < 0.0);
-                if !into {
-                    continue;
-                }
+        let mut v: Vec<f64> = (0..n).map(|j| x[2 * j + 1]).collect();
+        // Accumulated impulses, in the direction out of each stop (≥ 0).
+        let mut p = vec![0.0; active.len()];
+        for _ in 0..LIMIT_SWEEPS {
+            for (k, &(i, s)) in active.iter().enumerate() {
                 let w = &columns[k];
-                let lambda = v / w[i];
-                for j in 0..n {
-                    x[2 * j + 1] -= w[j] * lambda;
+                let next = (p[k] - s * v[i] / w[i]).max(0.0);
+                let dp = s * (next - p[k]);
+                if dp != 0.0 {
+                    for j in 0..n {
+                        v[j] += w[j] * dp;
+                    }
+                    p[k] = next;
                 }
-                x[2 * i + 1] = 0.0;
             }
+        }
+        // A stopped rate left a rounding error into its stop: zero it.
+        for &(i, s) in &active {
+            if s * v[i] < 0.0 {
+                v[i] = 0.0;
+            }
+        }
+        for j in 0..n {
+            x[2 * j + 1] = v[j];
         }
     }
 

@@ -866,11 +866,14 @@ impl Plant for PhysicsPlant {
                     if point.dist > 1e-4 {
                         continue;
                     }
-                    let (robot, local) = if pair.collider1 == floor {
-                        (pair.collider2, point.local_p2)
+                    // (A point is in its shape's frame, a compound's part's where the shape is
+                    // one: the primitives placed by a `<collision> <origin>`.)
+                    let (robot, local, part) = if pair.collider1 == floor {
+                        (pair.collider2, point.local_p2, manifold.subshape_pos2())
                     } else {
-                        (pair.collider1, point.local_p1)
+                        (pair.collider1, point.local_p1, manifold.subshape_pos1())
                     };
+                    let local = part.map_or(local, |p| p.transform_point(local));
                     let collider = &self.world.colliders[robot];
                     let Some(body) = collider.parent() else {
                         continue;

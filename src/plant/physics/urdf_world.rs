@@ -114,6 +114,12 @@ pub fn from_vector(v: Vector) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
 }
 
+/// The smallest principal moment the physics is given, relative to the body's largest: enough
+/// for rapier's inverse of the inverse inertia to round at ~1e-10 of the tensor, and a change of
+/// the dynamics below what any agreement test resolves (a moment of 1e-6 of the largest about a
+/// thin rod's axis).
+const MOMENT_FLOOR: f64 = 1e-6;
+
 /// Mass properties from a link-frame inertia tensor, decomposed here (nalgebra's symmetric
 /// eigen-solver, the eigenbasis made a proper rotation) and handed to rapier as principal moments
 /// and their frame. parry 0.31's `with_inertia_matrix` sorts the moments without their axes on
@@ -130,13 +136,18 @@ pub fn inertia_properties(com: Vector, mass: f64, tensor: &Matrix3<f64>) -> Mass
     }
     let q = UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(axes));
     let frame = Rotation::from_xyzw(q.i, q.j, q.k, q.w).normalize();
+    // rapier stores inverse moments (1/0 read as 0) and builds a multibody's mass matrix from the
+    // inverse of the world inverse inertia, so a zero moment beside non-zero ones (a thin rod:
+    // finger_edu's lower link, izz = 0) comes back as a huge one, and the physics diverged within
+    // 20 ms at any step. Each moment is floored at MOMENT_FLOOR of the largest.
+    let floor = MOMENT_FLOOR * moments.max().max(0.0);
     MassProperties::with_principal_inertia_frame(
         com,
         mass,
         Vector::new(
-            moments[0].max(0.0),
-            moments[1].max(0.0),
-            moments[2].max(0.0),
+            moments[0].max(floor),
+            moments[1].max(floor),
+            moments[2].max(floor),
         ),
         frame,
     )
@@ -170,13 +181,24 @@ fn link_body(link: &urdf_rs::Link, pose: &Isometry3<f64>, fixed: bool) -> RigidB
         .build()
 }
 
-/// The colliders of a link's `<collision>` elements (zero density: the mass is the
-/// `<inertial>`'s), with the friction coefficient when given, in [`SELF_GROUP`] unless
-/// self-collisions are on.
+/// The colliders of a link's `<collision>` elements, with the friction coefficient when given,
+/// in [`SELF_GROUP`] unless self-collisions are on.
+///
+/// They add no mass: the body's mass is the `<inertial>`'s alone, and it must reach rapier
+/// untouched. rapier sums a body's mass properties from its colliders and then adds the
+/// additional ones; a zero-density collider whose centre is off the body's origin (an offset box,
+/// a mesh hull) is not parry's `MassProperties::zero()`, so the sum takes parry's general path
+/// through `with_inertia_matrix`, whose eigen-solver exchanges the moments of some tensors (the
+/// fault [`inertia_properties`] avoids; measured on the G1 hand: thumb 1.2e-2 rad apart from the
+/// twin over 0.1 s at any step with its mesh colliders, 2e-4 without). So each collider is built
+/// at the body's own frame (its `<origin>` baked into the shape: the hull's points moved, a
+/// primitive wrapped in a one-part compound) with exactly zero mass properties, which the sum
+/// skips.
 fn link_colliders(link: &urdf_rs::Link, how: &Insertion) -> Vec<Collider> {
     link.collision
         .iter()
         .filter_map(|c| {
+            let origin = to_pose(&pose_of(&c.origin));
             let (shape, local) = match &c.geometry {
                 Geometry::Box { size } if size.0.iter().any(|s| *s != 0.0) => (
                     SharedShape::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
@@ -194,13 +216,24 @@ fn link_colliders(link: &urdf_rs::Link, how: &Insertion) -> Vec<Collider> {
                 Geometry::Sphere { radius } => (SharedShape::ball(*radius), Pose::IDENTITY),
                 Geometry::Mesh { filename, scale } => {
                     let mesh = how.meshes?.get(filename)?;
-                    (mesh_hull(mesh, scale.map(|s| s.0))?, Pose::IDENTITY)
+                    let hull = mesh_hull(mesh, scale.map(|s| s.0), &origin)?;
+                    (hull, Pose::IDENTITY)
                 }
                 Geometry::Box { .. } => return None,
             };
+            let at = if matches!(c.geometry, Geometry::Mesh { .. }) {
+                Pose::IDENTITY
+            } else {
+                origin * local
+            };
+            let shape = if at == Pose::IDENTITY {
+                shape
+            } else {
+                SharedShape::compound(vec![(at, shape)])
+            };
             let mut builder = ColliderBuilder::new(shape)
-                .density(0.0)
-                .position(to_pose(&pose_of(&c.origin)) * local);
+                // (parry's derived default is its `zero()`: no mass, no inertia, centre at the origin.)
+                .mass_properties(MassProperties::default());
             if let Some(mu) = how.friction {
                 builder = builder.friction(mu);
             }
@@ -218,19 +251,25 @@ fn link_colliders(link: &urdf_rs::Link, how: &Insertion) -> Vec<Collider> {
         .collect()
 }
 
-/// The convex hull of a mesh scaled by the URDF's `scale` (parry's quickhull; `None` for a
-/// mesh whose points span no volume, such as a flat plate).
-pub fn mesh_hull(mesh: &TriangleMesh, scale: Option<[f64; 3]>) -> Option<SharedShape> {
+/// The convex hull of a mesh scaled by the URDF's `scale` and placed by the `<collision>`'s
+/// `origin` in its link's frame (parry's quickhull; `None` for a mesh whose points span no
+/// volume, such as a flat plate).
+pub fn mesh_hull(
+    mesh: &TriangleMesh,
+    scale: Option<[f64; 3]>,
+    origin: &Pose,
+) -> Option<SharedShape> {
     let k = scale.unwrap_or([1.0; 3]);
     let points: Vec<Vector> = mesh
         .vertices
         .iter()
         .map(|v| {
-            Vector::new(
-                f64::from(v[0]) * k[0],
-                f64::from(v[1]) * k[1],
-                f64::from(v[2]) * k[2],
-            )
+            origin
+                * Vector::new(
+                    f64::from(v[0]) * k[0],
+                    f64::from(v[1]) * k[1],
+                    f64::from(v[2]) * k[2],
+                )
         })
         .collect();
     SharedShape::convex_hull(&points)
