@@ -69,7 +69,14 @@ pub fn parse<T: DeserializeOwned>(path: &Path, source: &str) -> Result<T> {
                 offset = Some(start + found);
             }
         } else if let (Some(start), true) = (offset, message.starts_with("unknown variant")) {
-            if let Some(found) = find_key(&source[start..], "kind") {
+            // An enum key's own value (`mesh_collision = "vhacd"`) is where the span already
+            // points; a tagged table's span is the table, whose `kind` holds the variant.
+            let variant = message.split('`').nth(1).unwrap_or_default();
+            let at_value = source[start..]
+                .trim_start_matches(['"', '\''])
+                .starts_with(variant);
+            let kind = find_key(&source[start..], "kind").filter(|_| !at_value);
+            if let Some(found) = kind {
                 let line = &source[start + found..];
                 let value = line.find('=').map_or(0, |eq| {
                     eq + 1 + (line[eq + 1..].len() - line[eq + 1..].trim_start().len())

@@ -89,6 +89,8 @@ pub struct Recorder {
     swept: Option<scene::SweptBox>,
     /// Whether the robot has shapes to draw.
     scene: bool,
+    /// The world's fixed boxes, drawn with the shapes ([`Self::set_world_boxes`]).
+    boxes: Vec<crate::plant::physics::WorldBox>,
 }
 
 /// Whether any URDF link has a visual (a model without a URDF has an empty robot).
@@ -180,6 +182,11 @@ impl Recorder {
         }
     }
 
+    /// The world's fixed boxes (`[[world.boxes]]`), drawn by [`Self::begin`].
+    pub fn set_world_boxes(&mut self, boxes: &[crate::plant::physics::WorldBox]) {
+        self.boxes = boxes.to_vec();
+    }
+
     /// Logs what precedes the samples: the scenario text, the version, the layout, the legend, a
     /// first blueprint (states, inputs and differences), the view coordinates and each plant's
     /// shapes.
@@ -210,10 +217,13 @@ impl Recorder {
             scene: has_shapes(robot),
             camera: None,
         });
+        let boxes = std::mem::take(&mut self.boxes);
         self.each(|rec| {
             log_header(rec, scenario_text, layout, robot, plants)?;
+            scene::log_world_boxes(rec, &boxes)?;
             blueprint::send(rec, &first)
         });
+        self.boxes = boxes;
         let fixed: Vec<&str> = robot
             .urdf
             .links

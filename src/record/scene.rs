@@ -124,6 +124,35 @@ pub fn log_shapes(rec: &RecordingStream, robot: &RobotDescription, plant: PlantK
     Ok(())
 }
 
+/// The fixed boxes of the world (`[[world.boxes]]`) at `world/boxes/NAME`, solid grey: they
+/// stand in the physics plant's world (the twin has no contacts).
+pub fn log_world_boxes(
+    rec: &RecordingStream,
+    boxes: &[crate::plant::physics::WorldBox],
+) -> LogResult {
+    for (i, b) in boxes.iter().enumerate() {
+        let path = format!("world/boxes/{}", b.label(i));
+        let o = b.pose();
+        let t = o.translation.vector;
+        let q = o.rotation.into_inner();
+        rec.log_static(
+            path.as_str(),
+            &rerun::Transform3D::from_translation_rotation(
+                [t.x as f32, t.y as f32, t.z as f32],
+                rerun::Quaternion::from_xyzw([q.i as f32, q.j as f32, q.k as f32, q.w as f32]),
+            ),
+        )?;
+        let half = b.size_m.map(|v| 0.5 * v as f32);
+        rec.log_static(
+            path.as_str(),
+            &rerun::Boxes3D::from_half_sizes([half])
+                .with_colors([rerun::Color::from_rgb(150, 140, 125)])
+                .with_fill_mode(rerun::FillMode::Solid),
+        )?;
+    }
+    Ok(())
+}
+
 /// One URDF visual at `path`: its offset in the link, its shape, and a disc's markers.
 fn log_visual(
     rec: &RecordingStream,

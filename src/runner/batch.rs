@@ -125,6 +125,7 @@ fn record(
     let mut recorder = Recorder::default();
     recorder.add_file(path, &scenario.name())?;
     let layout = setup.model.layout();
+    recorder.set_world_boxes(&scenario.file.world.boxes);
     recorder.begin(
         &scenario.source,
         &setup.robot,

@@ -58,6 +58,7 @@ pub fn run_streaming(run: &StreamRun, recorder: &mut Recorder) -> Result<Streame
     let poses = recorder.is_active();
     let capacity = chunk_samples(run.opts, run.settings.dt_s);
     let layout = setup.model.layout();
+    recorder.set_world_boxes(&run.settings.boxes);
     recorder.begin(
         &run.scenario.source,
         &setup.robot,

@@ -30,6 +30,7 @@ impl Scenario {
                 ));
             }
         }
+        self.check_boxes()?;
         positive(
             f.run.state_bound,
             &["run", "state_bound"],
@@ -205,4 +206,45 @@ pub fn whole_steps(period_s: f64, dt_s: f64) -> Option<usize> {
     let ratio = period_s / dt_s;
     let whole = ratio.is_finite() && (ratio - ratio.round()).abs() <= 1e-9 * ratio.max(1.0);
     (whole && ratio.round() >= 1.0).then(|| ratio.round() as usize)
+}
+
+impl Scenario {
+    /// `[[world.boxes]]`: positive sizes, finite centres and angles, a friction coefficient that
+    /// is finite and non-negative.
+    fn check_boxes(&self) -> Result<()> {
+        for (i, b) in self.file.world.boxes.iter().enumerate() {
+            let index = i.to_string();
+            let at = |key: &str| self.locate(&["world", "boxes", &index, key]);
+            let label = b.label(i);
+            if !b.size_m.iter().all(|v| v.is_finite() && *v > 0.0) {
+                return Err(Error::input(
+                    at("size_m"),
+                    format!(
+                        "box `{label}`: size_m = {:?} must be three positive lengths (m)",
+                        b.size_m
+                    ),
+                    "give the edge lengths along the box's x, y and z, e.g. [0.8, 0.6, 0.05]",
+                ));
+            }
+            for (key, v) in [("center_m", b.center_m), ("rpy_rad", b.rpy_rad)] {
+                if !v.iter().all(|x| x.is_finite()) {
+                    return Err(Error::input(
+                        at(key),
+                        format!("box `{label}`: {key} = {v:?} is not finite"),
+                        "give three finite numbers",
+                    ));
+                }
+            }
+            if let Some(mu) = b.friction {
+                if !(mu.is_finite() && mu >= 0.0) {
+                    return Err(Error::input(
+                        at("friction"),
+                        format!("box `{label}`: friction = {mu}: a friction coefficient must be finite and non-negative"),
+                        "wood on rubber is about 0.8; leave it out to take the floor's",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
 }

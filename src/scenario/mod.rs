@@ -133,6 +133,8 @@ impl ScenarioFile {
             floor_friction: self.world.floor_friction,
             joints: self.physics.joints,
             self_collision: self.physics.self_collision,
+            mesh_collision: self.physics.mesh_collision,
+            boxes: self.world.boxes.clone(),
         }
     }
 }
@@ -195,6 +197,9 @@ pub struct WorldSection {
     /// A floor at z = 0 (physics plant) with this Coulomb friction coefficient, also given to
     /// the robot's colliders; none without it.
     pub floor_friction: Option<f64>,
+    /// Fixed boxes (tables, steps, walls) in the physics plant's world, `[[world.boxes]]`.
+    #[serde(default)]
+    pub boxes: Vec<crate::plant::physics::WorldBox>,
 }
 
 fn default_gravity() -> f64 {
@@ -206,6 +211,7 @@ impl Default for WorldSection {
         Self {
             gravity_m_s2: default_gravity(),
             floor_friction: None,
+            boxes: Vec::new(),
         }
     }
 }
@@ -264,6 +270,9 @@ pub struct PhysicsSection {
     /// Gazebo; then the links of a joint and links overlapping at the start never touch).
     #[serde(default)]
     pub self_collision: bool,
+    /// What a `<collision>` mesh becomes: `hull` (default), `decomposition` or `trimesh`.
+    #[serde(default)]
+    pub mesh_collision: crate::plant::physics::MeshCollision,
 }
 
 fn default_dt() -> f64 {
@@ -281,6 +290,7 @@ impl Default for PhysicsSection {
             solver_iterations: default_iterations(),
             joints: Default::default(),
             self_collision: false,
+            mesh_collision: Default::default(),
         }
     }
 }

@@ -834,3 +834,48 @@ fn a_start_outside_the_position_limits_is_refused_and_a_default_outside_them_is_
         assert!((0.3..0.35).contains(&q), "{}: elbow at {q}", p["plant"]);
     }
 }
+
+/// A world box with a negative edge is refused at its `size_m`, by `validate` and `run` alike.
+#[test]
+fn a_world_box_with_a_negative_size_is_rejected_at_its_key() {
+    let (dir, s) = workspace(
+        "two_wheel_lqr.toml",
+        &[(
+            "floor_friction = 1.0",
+            "floor_friction = 1.0\n[[world.boxes]]\nname = \"step\"\nsize_m = [0.5, -0.2, 0.05]\ncenter_m = [1.0, 0.0, 0.025]",
+        )],
+    );
+    let at = format!(
+        "scenarios/s.toml:{}",
+        position(&s, "[[world.boxes]]", "[0.5, -0.2")
+    );
+    both_commands(
+        dir.path(),
+        &at,
+        "box `step`: size_m = [0.5, -0.2, 0.05] must be three positive lengths (m)",
+        "edge lengths",
+    );
+}
+
+/// An unknown `mesh_collision` is refused at the key, naming the choices.
+#[test]
+fn an_unknown_mesh_collision_is_rejected_naming_the_choices() {
+    let (dir, s) = workspace(
+        "two_wheel_lqr.toml",
+        &[("[physics]", "[physics]\nmesh_collision = \"vhacd\"")],
+    );
+    let at = format!(
+        "scenarios/s.toml:{}",
+        position(&s, "mesh_collision", "\"vhacd\"")
+    );
+    let o = loopsim(&["validate", "scenarios/s.toml"], dir.path());
+    assert_eq!(o.code, Some(2), "{}", o.stderr);
+    assert!(
+        o.stderr.starts_with(&format!("error: {at}")),
+        "{}",
+        o.stderr
+    );
+    for word in ["vhacd", "hull", "decomposition", "trimesh"] {
+        assert!(o.stderr.contains(word), "`{word}`: {}", o.stderr);
+    }
+}

@@ -312,3 +312,164 @@ fn a_mesh_file_is_parsed_once_per_process() {
     assert!(std::sync::Arc::ptr_eq(&a, &b));
     assert_eq!(a.triangles.len(), 12);
 }
+
+/// The published UR5 again, with only its mesh hulls, released above a table (a fixed box of
+/// `[[world.boxes]]`: a block from z = 0 to a top 0.25 m above the base, beside it) and no floor:
+/// the arm falls onto the table and lies on it, every link origin over the table above its top
+/// within 1 cm over 2 s.
+/// (Physics only, as on the floor: the twin has no contacts.)
+#[test]
+fn the_published_ur5_falls_onto_a_table_box_and_lies_on_it() {
+    let robots = crate::published_robots::robots_dir();
+    let urdf = robots.join("ur_description/urdf/ur5_robot.urdf");
+    let d = tempfile::tempdir().unwrap();
+    let s = d.path().join("table.toml");
+    std::fs::write(
+        &s,
+        format!(
+            "name = \"ur5_table\"\n[model]\nurdf = \"{}\"\n[[world.boxes]]\nname = \"table\"\n\
+             size_m = [{TABLE_X}, 1.2, {TABLE_TOP}]\ncenter_m = [{}, 0.0, {}]\nfriction = 0.8\n\
+             [run]\nduration_s = 2.0\nplants = [\"physics\"]\n[initial]\nshoulder_lift_joint = -1.0\n\
+             [controller]\nkind = \"constant\"\nperiod_s = 0.001\n",
+            urdf.display(),
+            TABLE_SIDE * (TABLE_NEAR + TABLE_X / 2.0),
+            TABLE_TOP / 2.0,
+        ),
+    )
+    .unwrap();
+    let scenario = Scenario::load(&s).unwrap();
+    let r = loopsim::runner::run_recording_to(&scenario, Some(&d.path().join("r.rrd"))).unwrap();
+    assert!(r.divergence().is_none(), "{:?}", r.divergences());
+    let t = &r.traces[0];
+    let ee = t.link_names.iter().position(|l| l == "ee_link").unwrap();
+    let last = t.poses.last().unwrap()[ee].translation.vector;
+    let mut lowest = (f64::INFINITY, String::new());
+    for poses in &t.poses {
+        for (pose, link) in poses.iter().zip(&t.link_names) {
+            let p = pose.translation.vector;
+            // Link origins over the table (the base and shoulder stand beside it, below its top).
+            if TABLE_SIDE * p.x > TABLE_NEAR && p.z < lowest.0 {
+                lowest = (p.z, link.clone());
+            }
+        }
+    }
+    eprintln!("UR5 on the table: ee_link at ({:.3}, {:.3}, {:.4}) m; lowest link origin over the table {:.4} m ({})", last.x, last.y, last.z, lowest.0, lowest.1);
+    // Measured: lowest 0.287 m (ee_link during the fall), ee_link at 0.385 m at 2 s (the flange
+    // held up by the wrist links lying on the top). The issue's bound: 1 cm below the top; and
+    // the flange ends over the table, above its top. Not asserted: rest. The passive wrist keeps
+    // rocking on its round hulls (the UR5's joints have no damping): ee_link moved 2.0e-2 m over
+    // the last 0.5 s of 2 s, 2.4e-2 m over the last 0.5 s of 4 s.
+    assert!(
+        lowest.0 > TABLE_TOP - 0.01,
+        "{} at {:.4} m",
+        lowest.1,
+        lowest.0
+    );
+    assert!(
+        last.z > TABLE_TOP && last.z < TABLE_TOP + 0.2 && TABLE_SIDE * last.x > TABLE_NEAR,
+        "ee_link at {last}"
+    );
+}
+
+/// The table of the test above: its top (m), its length along x (m), the distance of its near
+/// edge from the base (m), and the side of the base it stands on (the UR5 reaches along this sign
+/// of x; released at shoulder_lift −1.0 rad, 57° up, clear of it).
+const TABLE_TOP: f64 = 0.25;
+const TABLE_NEAR: f64 = 0.3;
+const TABLE_X: f64 = 1.0;
+const TABLE_SIDE: f64 = 1.0;
+
+/// A square cup (0.2 m wide, 0.1 m deep, walls and bottom 1 cm: five closed boxes) as an OBJ.
+fn cup_obj() -> String {
+    // (x0, x1, y0, y1, z0, z1) of each box.
+    let boxes = [
+        (-0.1, 0.1, -0.1, 0.1, 0.0, 0.01),
+        (-0.1, -0.09, -0.1, 0.1, 0.0, 0.1),
+        (0.09, 0.1, -0.1, 0.1, 0.0, 0.1),
+        (-0.09, 0.09, -0.1, -0.09, 0.0, 0.1),
+        (-0.09, 0.09, 0.09, 0.1, 0.0, 0.1),
+    ];
+    let mut obj = String::new();
+    for (k, (x0, x1, y0, y1, z0, z1)) in boxes.iter().enumerate() {
+        for i in 0..8 {
+            let x = if i & 1 == 0 { x0 } else { x1 };
+            let y = if i & 2 == 0 { y0 } else { y1 };
+            let z = if i & 4 == 0 { z0 } else { z1 };
+            obj += &format!("v {x} {y} {z}\n");
+        }
+        let o = 8 * k + 1;
+        // Outward-wound quads of a box whose corner i has bits (x, y, z).
+        for q in [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ] {
+            obj += &format!(
+                "f {} {} {}\nf {} {} {}\n",
+                o + q[0],
+                o + q[1],
+                o + q[2],
+                o + q[0],
+                o + q[2],
+                o + q[3]
+            );
+        }
+    }
+    obj
+}
+
+/// A ball dropped into a cup fixed to the world: with the cup's convex hull (the default) it
+/// stops on the hull's top, level with the rim; with `mesh_collision = "decomposition"` (V-HACD)
+/// or `"trimesh"` (the root is a static body) it falls inside to the bottom.
+#[test]
+fn a_ball_falls_into_a_cup_only_where_the_cup_keeps_its_concavity() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(d.path().join("cup.obj"), cup_obj()).unwrap();
+    // The ball hangs from a massless carriage on a vertical slider, so that it is not adjacent
+    // to the cup (self-collisions on: adjacent links never touch).
+    std::fs::write(
+        d.path().join("cup.urdf"),
+        r#"<robot name="cup">
+  <link name="cup"><collision><geometry><mesh filename="cup.obj"/></geometry></collision></link>
+  <link name="carriage"><inertial><mass value="0.01"/><inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/></inertial></link>
+  <link name="ball"><inertial><mass value="0.1"/><inertia ixx="4e-5" ixy="0" ixz="0" iyy="4e-5" iyz="0" izz="4e-5"/></inertial>
+    <collision><geometry><sphere radius="0.03"/></geometry></collision></link>
+  <joint name="drop" type="prismatic"><parent link="cup"/><child link="carriage"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="0" velocity="10"/></joint>
+  <joint name="hold" type="fixed"><parent link="carriage"/><child link="ball"/></joint>
+</robot>
+"#,
+    )
+    .unwrap();
+    let rest = |how: &str| -> f64 {
+        let s = d.path().join(format!("{how}.toml"));
+        std::fs::write(
+            &s,
+            format!(
+                "[model]\nurdf = \"cup.urdf\"\n[physics]\nself_collision = true\nmesh_collision = \"{how}\"\n\
+                 [run]\nduration_s = 1.0\nplants = [\"physics\"]\n[initial]\ndrop = 0.3\n\
+                 [controller]\nkind = \"constant\"\nperiod_s = 0.001\n"
+            ),
+        )
+        .unwrap();
+        let r = loopsim::runner::run_recording_to(&Scenario::load(&s).unwrap(), None).unwrap();
+        assert!(r.divergence().is_none(), "{how}: {:?}", r.divergences());
+        let t = &r.traces[0];
+        let i = t.state_names.iter().position(|n| n == "drop").unwrap();
+        *t.states[i].last().unwrap()
+    };
+    let (hull, parts, tris) = (rest("hull"), rest("decomposition"), rest("trimesh"));
+    eprintln!("ball at rest: hull {hull:.4} m, decomposition {parts:.4} m, trimesh {tris:.4} m");
+    // The ball's centre rests a radius (0.03 m) above what stops it: the rim (0.1 m) on the
+    // hull, the bottom's top face (0.01 m) inside. Measured: hull 0.1299, trimesh 0.0399 (1 mm:
+    // contact margins). V-HACD's parts are hulls of voxel clusters (a 64³ grid: 3 mm voxels on
+    // this cup) and its bottom part comes out thicker: measured 0.0569, 1.7 cm above the true
+    // bottom, 7 cm below the rim. Bounds: 1 mm for the exact shapes, inside the cup's lower third
+    // for the decomposition.
+    assert!((hull - 0.13).abs() < 1e-3, "hull: {hull}");
+    assert!((tris - 0.04).abs() < 1e-3, "trimesh: {tris}");
+    assert!(parts > 0.035 && parts < 0.07, "decomposition: {parts}");
+}

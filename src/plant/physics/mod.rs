@@ -15,6 +15,9 @@ use rapier3d_f64::prelude::*;
 
 pub mod self_contact;
 pub mod urdf_world;
+pub mod world_box;
+
+pub use world_box::WorldBox;
 
 use self::urdf_world::{
     from_vector as from_vec, to_iso, to_pose as from_iso, to_vector as to_vec, JointBodies,
@@ -40,6 +43,27 @@ pub struct PhysicsSettings {
     /// Whether the robot's links collide with each other (`[physics] self_collision`; off by
     /// default, as in MuJoCo, PyBullet and Gazebo).
     pub self_collision: bool,
+    /// The collider a `<collision>` mesh becomes (`[physics] mesh_collision`).
+    pub mesh_collision: MeshCollision,
+    /// Fixed boxes in the world (`[[world.boxes]]`).
+    pub boxes: Vec<WorldBox>,
+}
+
+/// The collider of a `<collision>` mesh.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MeshCollision {
+    /// Its convex hull (parry's quickhull), as MuJoCo does: fast and robust, but it fills
+    /// concavities (a gripper's jaws, a table's legs).
+    #[default]
+    Hull,
+    /// A union of convex parts (parry's V-HACD with its default parameters), as PyBullet's and
+    /// Drake's convex decompositions: concavities kept, at a cost when loading (measured per
+    /// robot in docs/robots.md) and per contact.
+    Decomposition,
+    /// The triangles themselves on links fixed to the world (static bodies: rapier does not
+    /// collide a triangle mesh with a moving body robustly); the moving links keep their hulls.
+    Trimesh,
 }
 
 /// How rapier simulates the URDF's joints.
@@ -154,6 +178,9 @@ fn new_world(settings: &PhysicsSettings) -> (PhysicsWorld, Option<ColliderHandle
                 .build(),
         )
     });
+    for b in &settings.boxes {
+        world.colliders.insert(b.collider(settings.floor_friction));
+    }
     (world, floor)
 }
 
@@ -439,6 +466,7 @@ impl PhysicsPlant {
                 meshes: Some(&robot.meshes),
                 friction: settings.floor_friction,
                 self_collision: settings.self_collision,
+                mesh_collision: settings.mesh_collision,
             },
         );
         let self_contacts =

@@ -30,13 +30,13 @@
 //! applies after this ([`super`]).
 
 use std::collections::{HashMap, HashSet};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, OnceLock};
 
 use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::*;
 use urdf_rs::{Geometry, JointType};
 
-use super::JointBackend;
+use super::{JointBackend, MeshCollision};
 use crate::robot::mesh::TriangleMesh;
 use crate::robot::pose_of;
 
@@ -56,6 +56,8 @@ pub struct Insertion<'a> {
     pub friction: Option<f64>,
     /// Whether the robot's links collide with each other (adjacent links never do).
     pub self_collision: bool,
+    /// What a `<collision>` mesh becomes.
+    pub mesh_collision: MeshCollision,
 }
 
 impl Default for Insertion<'_> {
@@ -65,6 +67,7 @@ impl Default for Insertion<'_> {
             meshes: None,
             friction: None,
             self_collision: false,
+            mesh_collision: MeshCollision::Hull,
         }
     }
 }
@@ -194,7 +197,7 @@ fn link_body(link: &urdf_rs::Link, pose: &Isometry3<f64>, fixed: bool) -> RigidB
 /// at the body's own frame (its `<origin>` baked into the shape: the hull's points moved, a
 /// primitive wrapped in a one-part compound) with exactly zero mass properties, which the sum
 /// skips.
-fn link_colliders(link: &urdf_rs::Link, how: &Insertion) -> Vec<Collider> {
+fn link_colliders(link: &urdf_rs::Link, fixed: bool, how: &Insertion) -> Vec<Collider> {
     link.collision
         .iter()
         .filter_map(|c| {
@@ -216,8 +219,9 @@ fn link_colliders(link: &urdf_rs::Link, how: &Insertion) -> Vec<Collider> {
                 Geometry::Sphere { radius } => (SharedShape::ball(*radius), Pose::IDENTITY),
                 Geometry::Mesh { filename, scale } => {
                     let mesh = how.meshes?.get(filename)?;
-                    let hull = mesh_hull(mesh, scale.map(|s| s.0), &origin)?;
-                    (hull, Pose::IDENTITY)
+                    let shape =
+                        mesh_shape(mesh, scale.map(|s| s.0), &origin, how.mesh_collision, fixed)?;
+                    (shape, Pose::IDENTITY)
                 }
                 Geometry::Box { .. } => return None,
             };
@@ -251,17 +255,76 @@ fn link_colliders(link: &urdf_rs::Link, how: &Insertion) -> Vec<Collider> {
         .collect()
 }
 
-/// The convex hull of a mesh scaled by the URDF's `scale` and placed by the `<collision>`'s
-/// `origin` in its link's frame (parry's quickhull; `None` for a mesh whose points span no
-/// volume, such as a flat plate).
-pub fn mesh_hull(
+/// Triangles a mesh is simplified to before its convex decomposition (V-HACD voxelises the
+/// surface; detail below its 64³ grid is lost anyway, and the raw exports of published robots run
+/// to 10⁵ triangles).
+const DECOMPOSITION_TRIANGLES: usize = 2000;
+
+/// The collider shape of a mesh scaled by the URDF's `scale` and placed by the `<collision>`'s
+/// `origin` in its link's frame: its convex hull (parry's quickhull), its convex decomposition
+/// (V-HACD) or, on a body fixed to the world, its triangles ([`MeshCollision`]). `None` for a
+/// mesh whose points span no volume, such as a flat plate.
+pub fn mesh_shape(
     mesh: &TriangleMesh,
     scale: Option<[f64; 3]>,
     origin: &Pose,
+    how: MeshCollision,
+    fixed: bool,
 ) -> Option<SharedShape> {
+    // Built once per process for each mesh, placement and choice: a sweep's runs share them (a
+    // decomposition takes seconds: docs/robots.md). The parsed meshes live as long as the
+    // process (robot::mesh's cache), so their addresses name them.
+    type Key = (usize, [u64; 3], [u64; 7], MeshCollision, bool);
+    static SHAPES: OnceLock<Mutex<HashMap<Key, Option<SharedShape>>>> = OnceLock::new();
+    let k = scale.unwrap_or([1.0; 3]).map(f64::to_bits);
+    let (t, r) = (origin.translation, origin.rotation);
+    let at = [t.x, t.y, t.z, r.x, r.y, r.z, r.w].map(f64::to_bits);
+    let key = (std::ptr::from_ref(mesh) as usize, k, at, how, fixed);
+    let shapes = SHAPES.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Some(shape) = shapes.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+        return shape.clone();
+    }
+    let shape = build_mesh_shape(mesh, scale, origin, how, fixed);
+    shapes
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .insert(key, shape.clone());
+    shape
+}
+
+/// [`mesh_shape`] without its cache.
+fn build_mesh_shape(
+    mesh: &TriangleMesh,
+    scale: Option<[f64; 3]>,
+    origin: &Pose,
+    how: MeshCollision,
+    fixed: bool,
+) -> Option<SharedShape> {
+    let hull = SharedShape::convex_hull(&mesh_points(mesh, scale, origin))?;
+    match how {
+        MeshCollision::Hull => Some(hull),
+        MeshCollision::Trimesh if !fixed => Some(hull),
+        MeshCollision::Trimesh => {
+            SharedShape::trimesh(mesh_points(mesh, scale, origin), mesh.triangles.clone())
+                .ok()
+                .or(Some(hull))
+        }
+        MeshCollision::Decomposition => {
+            let coarse = mesh.for_drawing(DECOMPOSITION_TRIANGLES, 0.005);
+            let parts = SharedShape::convex_decomposition(
+                &mesh_points(&coarse, scale, origin),
+                &coarse.triangles,
+            );
+            let nonempty = parts.as_compound().is_some_and(|c| !c.shapes().is_empty());
+            Some(if nonempty { parts } else { hull })
+        }
+    }
+}
+
+/// A mesh's vertices scaled by `scale` and moved by `origin`, m.
+fn mesh_points(mesh: &TriangleMesh, scale: Option<[f64; 3]>, origin: &Pose) -> Vec<Vector> {
     let k = scale.unwrap_or([1.0; 3]);
-    let points: Vec<Vector> = mesh
-        .vertices
+    mesh.vertices
         .iter()
         .map(|v| {
             origin
@@ -271,8 +334,7 @@ pub fn mesh_hull(
                     f64::from(v[2]) * k[2],
                 )
         })
-        .collect();
-    SharedShape::convex_hull(&points)
+        .collect()
 }
 
 /// The rapier joint of a URDF joint: the axes its type locks, its frame on both sides and its
@@ -357,7 +419,7 @@ pub fn insert_robot(
             .unwrap_or_else(Isometry3::identity);
         let fixed = !children.contains(link.name.as_str());
         let body = world.bodies.insert(link_body(link, &pose, fixed));
-        for collider in link_colliders(link, how) {
+        for collider in link_colliders(link, fixed, how) {
             world
                 .colliders
                 .insert_with_parent(collider, body, &mut world.bodies);
