@@ -26,7 +26,7 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.3 0.2 0.1"/></geometry>
+      <geometry><mesh filename="package://loopsim/assets/meshes/cart.stl"/></geometry>
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0"/>

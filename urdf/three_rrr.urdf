@@ -27,7 +27,7 @@
     </inertial>
     <visual>
       <origin xyz="0.1325 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.265 0.03 0.02"/></geometry>
+      <geometry><mesh filename="package://loopsim/assets/meshes/rrr_link.stl"/></geometry>
     </visual>
   </link>
 
@@ -39,7 +39,7 @@
     </inertial>
     <visual>
       <origin xyz="0.1325 0 0.03" rpy="0 0 0"/>
-      <geometry><box size="0.265 0.03 0.02"/></geometry>
+      <geometry><mesh filename="package://loopsim/assets/meshes/rrr_link.stl"/></geometry>
     </visual>
   </link>
 
@@ -67,7 +67,7 @@
     </inertial>
     <visual>
       <origin xyz="0.1325 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.265 0.03 0.02"/></geometry>
+      <geometry><mesh filename="package://loopsim/assets/meshes/rrr_link.stl"/></geometry>
     </visual>
   </link>
 
@@ -79,7 +79,7 @@
     </inertial>
     <visual>
       <origin xyz="0.1325 0 0.03" rpy="0 0 0"/>
-      <geometry><box size="0.265 0.03 0.02"/></geometry>
+      <geometry><mesh filename="package://loopsim/assets/meshes/rrr_link.stl"/></geometry>
     </visual>
   </link>
 
@@ -107,7 +107,7 @@
     </inertial>
     <visual>
       <origin xyz="0.1325 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.265 0.03 0.02"/></geometry>
+      <geometry><mesh filename="package://loopsim/assets/meshes/rrr_link.stl"/></geometry>
     </visual>
   </link>
 
@@ -119,7 +119,7 @@
     </inertial>
     <visual>
       <origin xyz="0.1325 0 0.03" rpy="0 0 0"/>
-      <geometry><box size="0.265 0.03 0.02"/></geometry>
+      <geometry><mesh filename="package://loopsim/assets/meshes/rrr_link.stl"/></geometry>
     </visual>
   </link>
 

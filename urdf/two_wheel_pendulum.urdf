@@ -56,7 +56,7 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
-      <geometry><cylinder radius="0.0331" length="0.015"/></geometry>
+      <geometry><mesh filename="package://loopsim/assets/meshes/wheel.stl"/></geometry>
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
@@ -72,7 +72,7 @@
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
-      <geometry><cylinder radius="0.0331" length="0.015"/></geometry>
+      <geometry><mesh filename="package://loopsim/assets/meshes/wheel.stl"/></geometry>
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>

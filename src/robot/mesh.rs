@@ -6,8 +6,9 @@
 //! `ROS_PACKAGE_PATH` (each entry a package folder named NAME or a folder holding one), in
 //! `AMENT_PREFIX_PATH` (`PREFIX/share/NAME`), and among the URDF's own ancestors (a folder named
 //! NAME, or one holding a `package.xml` whose `<name>` is NAME), as ROS's resource retriever and
-//! Pinocchio's parser search. `file://PATH` and plain paths are read as written, a relative one
-//! against the URDF's folder.
+//! Pinocchio's parser search; `package://loopsim/…` last in the source tree of this build
+//! ([`OWN_PACKAGE`]). `file://PATH` and plain paths are read as written, a relative one against
+//! the URDF's folder.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -110,6 +111,11 @@ pub struct NotFound {
     pub sources: Vec<String>,
 }
 
+/// The package of loopsim's own meshes (`package://loopsim/assets/meshes/…`, the bundled
+/// robots'): found like any other, and last in the source tree this build was compiled from, so
+/// that a bundled URDF copied elsewhere to be edited still finds them.
+pub const OWN_PACKAGE: &str = "loopsim";
+
 /// The folders `package://` names are searched in, in order, beside the URDF's ancestors.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PackagePaths {
@@ -159,6 +165,11 @@ impl PackagePaths {
             var("AMENT_PREFIX_PATH"),
             format!("the URDF's folder and its ancestors (none named `{name}` or holding a package.xml of that name)"),
         ]
+        .into_iter()
+        .chain((name == OWN_PACKAGE).then(|| {
+            format!("loopsim's own source tree ({})", env!("CARGO_MANIFEST_DIR"))
+        }))
+        .collect()
     }
 }
 
@@ -188,6 +199,9 @@ pub fn resolve(uri: &str, urdf: &Path, paths: &PackagePaths) -> Result<PathBuf, 
             {
                 candidates.push(dir.to_path_buf());
             }
+        }
+        if name == OWN_PACKAGE {
+            candidates.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")));
         }
         for root in candidates {
             let file = root.join(inner);

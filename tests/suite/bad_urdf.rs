@@ -649,7 +649,7 @@ fn every_kind_of_number_is_checked_at_its_attribute() {
         ("<dynamics damping=\"0\" friction=\"0\"/>", "<dynamics damping=\"0\" friction=\"inf\"/>", "friction=\"inf\"", "<dynamics friction> of joint `pole_hinge`"),
         ("<axis xyz=\"1 0 0\"/>", "<axis xyz=\"0 0 0\"/>", "xyz=\"0 0 0\"/>\n    <limit", "<axis xyz> of joint `cart_slider`: the direction is zero"),
         ("<origin xyz=\"0 0 0.05\" rpy=\"0 0 0\"/>", "<origin xyz=\"0 0 0.05\" quat_xyzw=\"0 0 0 0\"/>", "quat_xyzw=", "<origin quat_xyzw> of joint `pole_hinge`: the direction is zero"),
-        ("<geometry><box size=\"0.3 0.2 0.1\"/></geometry>\n    </visual>", "<geometry><box size=\"0.3 0.2 0.1\"/></geometry>\n      <material name=\"c\"><color rgba=\"1 0 0 2\"/></material>\n    </visual>", "rgba=", "<color rgba> of link `cart`: `2` is out of range"),
+        ("cart.stl\"/></geometry>\n    </visual>", "cart.stl\"/></geometry>\n      <material name=\"c\"><color rgba=\"1 0 0 2\"/></material>\n    </visual>", "rgba=", "<color rgba> of link `cart`: `2` is out of range"),
         ("<dynamics damping=\"12.98\" friction=\"0\"/>", "<dynamics damping=\"12.98\" friction=\"0\"/>\n    <safety_controller k_velocity=\"-inf\"/>", "k_velocity=", "<safety_controller k_velocity> of joint `cart_slider`"),
         ("<dynamics damping=\"12.98\" friction=\"0\"/>", "<dynamics damping=\"12.98\" friction=\"0\"/>\n    <calibration rising=\"nan\"/>", "rising=", "<calibration rising> of joint `cart_slider`"),
     ] {

@@ -473,3 +473,34 @@ fn a_ball_falls_into_a_cup_only_where_the_cup_keeps_its_concavity() {
     assert!((tris - 0.04).abs() < 1e-3, "trimesh: {tris}");
     assert!(parts > 0.035 && parts < 0.07, "decomposition: {parts}");
 }
+
+/// The bundled robots' meshes (assets/meshes/, `package://loopsim/…`) are found from the
+/// bundled URDFs through the repository's package.xml (an ancestor named by it), and from a copy
+/// of such a URDF anywhere through loopsim's own source tree, searched last for that package.
+#[test]
+fn the_bundled_meshes_are_found_from_the_repository_and_from_a_copy() {
+    use loopsim::robot::mesh::{resolve, PackagePaths};
+    let repo = crate::common::repo();
+    let uri = "package://loopsim/assets/meshes/wheel.stl";
+    let here = resolve(
+        uri,
+        &repo.join("urdf/two_wheel_pendulum.urdf"),
+        &PackagePaths::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e:?}"));
+    assert_eq!(here, repo.join("assets/meshes/wheel.stl"));
+    let d = tempfile::tempdir().unwrap();
+    let copy = d.path().join("my_robot.urdf");
+    let there = resolve(uri, &copy, &PackagePaths::default()).unwrap_or_else(|e| panic!("{e:?}"));
+    assert_eq!(
+        there.canonicalize().unwrap(),
+        repo.join("assets/meshes/wheel.stl").canonicalize().unwrap()
+    );
+    // Another package is not looked for in loopsim's tree.
+    let other = resolve(
+        "package://not_loopsim/assets/meshes/wheel.stl",
+        &copy,
+        &PackagePaths::default(),
+    );
+    assert!(other.is_err());
+}
