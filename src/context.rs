@@ -115,13 +115,28 @@ impl ControllerContext<'_> {
         values: &BTreeMap<String, f64>,
         keys: &[&str],
     ) -> Result<DVector<f64>> {
-        state_from_names(
-            &self.file,
-            self.model.as_ref(),
-            values,
-            keys,
-            self.state_bound,
-        )
+        let model = self.model.as_ref();
+        let mut x = state_from_names(&self.file, model, values, keys, self.state_bound)?;
+        // A floating base's orientation: upright unless given, and a unit quaternion if given.
+        if let Some(chart) = model.layout().base_chart() {
+            let names = model.layout().state_names();
+            if !names[chart.qw..chart.qw + 4]
+                .iter()
+                .any(|n| values.contains_key(n))
+            {
+                x[chart.qw] = 1.0;
+            } else {
+                let norm = x.rows(chart.qw, 4).norm();
+                if (norm - 1.0).abs() > 1e-6 {
+                    return Err(self.file.error(
+                        keys,
+                        format!("the base's quaternion (base_qw, base_qx, base_qy, base_qz) has norm {norm}, not 1"),
+                        "give a unit quaternion, or leave the four out for the upright base",
+                    ));
+                }
+            }
+        }
+        Ok(x)
     }
 }
 

@@ -40,6 +40,13 @@ pub enum Signal {
         value: f64,
         start_s: f64,
     },
+    /// A constant `value` from `start_s` for `duration_s` (a push), zero before and after.
+    Pulse {
+        joint: String,
+        value: f64,
+        start_s: f64,
+        duration_s: f64,
+    },
     /// amplitude · sin(2π f t).
     Sine {
         joint: String,
@@ -126,6 +133,7 @@ impl Signal {
                 Err("give exactly one of `joint` (a force) and `state` (a state jump E)".into())
             }
             Signal::Step { joint, .. }
+            | Signal::Pulse { joint, .. }
             | Signal::Sine { joint, .. }
             | Signal::Exosystem { joint, .. }
             | Signal::TsExosystem { joint, .. } => Ok(Target::Joint(joint)),
@@ -151,6 +159,18 @@ impl Signal {
             Signal::Step { value, start_s, .. } => {
                 if !(ok(*value) && ok(*start_s)) {
                     return Err("value and start_s must be finite".into());
+                }
+            }
+            Signal::Pulse {
+                value,
+                start_s,
+                duration_s,
+                ..
+            } => {
+                if !(ok(*value) && ok(*start_s) && ok(*duration_s) && *duration_s > 0.0) {
+                    return Err(format!(
+                        "value and start_s must be finite, duration_s = {duration_s} a positive time in seconds"
+                    ));
                 }
             }
             Signal::Sine {
@@ -200,6 +220,9 @@ impl Signal {
 pub enum Channel {
     /// A generalized force on the layout joint with this index.
     Joint(usize),
+    /// A force (N) along the world's axis x, y or z (0, 1, 2) at a floating base's origin: the
+    /// last three entries of the force vector ([`crate::models::Layout::force_count`]).
+    Base(usize),
     /// A state jump E·v at the start of each hold period.
     State(DVector<f64>),
 }
@@ -272,6 +295,25 @@ impl Disturbance {
                     .collect(),
                 1,
             ),
+            Signal::Pulse {
+                value,
+                start_s,
+                duration_s,
+                ..
+            } => (
+                (0..=steps)
+                    .map(|k| {
+                        let t = k as f64 * dt_s;
+                        // Half a step of slack: a pulse of 0.1 s at 1 ms acts for 100 steps.
+                        if t >= *start_s - 0.5 * dt_s && t < *start_s + *duration_s - 0.5 * dt_s {
+                            *value
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect(),
+                1,
+            ),
             Signal::Sine {
                 amplitude,
                 frequency_hz,
@@ -333,8 +375,11 @@ impl Disturbance {
     /// [`Self::forces`] into a buffer of one entry per joint (no allocation).
     pub fn forces_into(&self, k: usize, q: &mut [f64]) {
         q.fill(0.0);
-        if let Channel::Joint(j) = self.channel {
-            q[j] = self.values.get(k).copied().unwrap_or(0.0);
+        let value = self.values.get(k).copied().unwrap_or(0.0);
+        match self.channel {
+            Channel::Joint(j) => q[j] = value,
+            Channel::Base(axis) => q[q.len() - 3 + axis] = value,
+            Channel::State(_) => {}
         }
     }
 

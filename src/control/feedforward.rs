@@ -101,6 +101,11 @@ impl ModelFeedforward {
 
     /// u_ff(x): the least-squares input for q̈ = 0 under the model.
     pub fn input(&self, x: &DVector<f64>) -> DVector<f64> {
+        if self.terms == FeedforwardTerms::Gravity {
+            if let Some(u) = self.model.holding_inputs(x) {
+                return u;
+            }
+        }
         self.input_for(x, &DVector::zeros(self.rates.len()))
     }
 

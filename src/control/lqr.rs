@@ -7,7 +7,8 @@ use nalgebra::{DMatrix, DVector};
 
 use super::Controller;
 use crate::error::Result;
-use crate::models::{discretize_euler, discretize_zoh, linearize, Model};
+use crate::models::tangent::{linearize_tangent, BaseChart};
+use crate::models::{discretize_euler, discretize_zoh, Model};
 use crate::synth::riccati::{care, dare, RiccatiSolution};
 
 /// How the LQR gain is designed.
@@ -31,15 +32,18 @@ pub struct Lqr {
     pub design: LqrDesign,
     /// The Riccati solution the gain came from, with its residual.
     pub riccati: RiccatiSolution,
-    /// The linearisation used (continuous A, B).
+    /// The linearisation used (continuous A, B), on the reduced state for a floating base.
     pub a: DMatrix<f64>,
     pub b: DMatrix<f64>,
+    /// A floating base's chart: the error x ⊖ x₀ on the reduced state ([`BaseChart`]).
+    pub chart: Option<BaseChart>,
     /// Kept between updates so that an update allocates nothing.
     scratch: super::state_feedback::AffineScratch,
 }
 
 impl Lqr {
-    /// Designs the gain for `model` linearised at (x0, u0) with weights Q, R.
+    /// Designs the gain for `model` linearised at (x0, u0) with weights Q, R (Q on the reduced
+    /// state for a floating base, [`crate::models::tangent`]).
     pub fn design(
         model: &dyn Model,
         x0: DVector<f64>,
@@ -49,7 +53,8 @@ impl Lqr {
         design: LqrDesign,
         period_s: f64,
     ) -> Result<Self> {
-        let (a, b) = linearize(model, &x0, &u0);
+        let (a, b) = linearize_tangent(model, &x0, &u0);
+        let chart = model.layout().base_chart();
         let riccati = match design {
             LqrDesign::Continuous => care(&a, &b, q, r)?,
             LqrDesign::DiscreteZoh => {
@@ -70,6 +75,7 @@ impl Lqr {
             riccati,
             a,
             b,
+            chart,
             scratch: Default::default(),
         })
     }
@@ -85,13 +91,21 @@ impl Controller for Lqr {
         format!("LQR ({:?}), K = [{}]", self.design, k.join(", "))
     }
 
-    fn update(&mut self, _t_s: f64, x: &DVector<f64>) -> DVector<f64> {
+    fn update(&mut self, t_s: f64, x: &DVector<f64>) -> DVector<f64> {
+        if self.chart.is_some() {
+            let mut u = self.u0.clone();
+            self.update_into(t_s, x, &mut u);
+            return u;
+        }
         &self.u0 - &self.k * (x - &self.x0)
     }
 
-    /// u = u₀ − K (x − x₀) with the arithmetic of [`Self::update`] (the same bits).
+    /// u = u₀ − K (x − x₀) with the arithmetic of [`Self::update`] (the same bits); for a
+    /// floating base u₀ − K (x ⊖ x₀).
     fn update_into(&mut self, _t_s: f64, x: &DVector<f64>, u: &mut DVector<f64>) {
-        self.scratch.apply(&self.k, &self.x0, &self.u0, x, u);
+        let chart = self.chart.as_ref();
+        self.scratch
+            .apply_on(chart, &self.k, &self.x0, &self.u0, x, u);
     }
 
     fn clone_box(&self) -> Box<dyn Controller> {

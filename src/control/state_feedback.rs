@@ -1,4 +1,5 @@
-//! A fixed state-feedback law u = u₀ − K (x − x₀), with K designed elsewhere (`loopsim synth`).
+//! A fixed state-feedback law u = u₀ − K (x − x₀), with K designed elsewhere (`loopsim synth`);
+//! for a floating base u = u₀ − K (x ⊖ x₀) on the reduced state ([`crate::models::tangent`]).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -10,6 +11,8 @@ pub struct StateFeedback {
     pub x0: DVector<f64>,
     pub u0: DVector<f64>,
     pub period_s: f64,
+    /// A floating base's chart: K acts on the reduced error x ⊖ x₀.
+    pub chart: Option<crate::models::tangent::BaseChart>,
     pub scratch: AffineScratch,
 }
 
@@ -41,6 +44,30 @@ impl AffineScratch {
         u.copy_from(u0);
         *u -= &self.kdx;
     }
+
+    /// u = u₀ − K (x ⊖ x₀) with the chart of a floating base (K acts on the reduced state), or
+    /// [`Self::apply`] without one.
+    pub fn apply_on(
+        &mut self,
+        chart: Option<&crate::models::tangent::BaseChart>,
+        k: &DMatrix<f64>,
+        x0: &DVector<f64>,
+        u0: &DVector<f64>,
+        x: &DVector<f64>,
+        u: &mut DVector<f64>,
+    ) {
+        let Some(chart) = chart else {
+            return self.apply(k, x0, u0, x, u);
+        };
+        if self.dx.len() != chart.n - 1 || self.kdx.len() != k.nrows() {
+            self.dx = DVector::zeros(chart.n - 1);
+            self.kdx = DVector::zeros(k.nrows());
+        }
+        chart.difference_into(x, x0, &mut self.dx);
+        k.mul_to(&self.dx, &mut self.kdx);
+        u.copy_from(u0);
+        *u -= &self.kdx;
+    }
 }
 
 impl Controller for StateFeedback {
@@ -53,12 +80,19 @@ impl Controller for StateFeedback {
         format!("state feedback, K = [{}]", k.join(", "))
     }
 
-    fn update(&mut self, _t_s: f64, x: &DVector<f64>) -> DVector<f64> {
+    fn update(&mut self, t_s: f64, x: &DVector<f64>) -> DVector<f64> {
+        if self.chart.is_some() {
+            let mut u = self.u0.clone();
+            self.update_into(t_s, x, &mut u);
+            return u;
+        }
         &self.u0 - &self.k * (x - &self.x0)
     }
 
     fn update_into(&mut self, _t_s: f64, x: &DVector<f64>, u: &mut DVector<f64>) {
-        self.scratch.apply(&self.k, &self.x0, &self.u0, x, u);
+        let chart = self.chart.as_ref();
+        self.scratch
+            .apply_on(chart, &self.k, &self.x0, &self.u0, x, u);
     }
 
     fn clone_box(&self) -> Box<dyn Controller> {

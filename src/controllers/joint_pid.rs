@@ -209,19 +209,17 @@ impl JointPidSection {
             Feedforward::Gravity => FeedforwardTerms::Gravity,
             Feedforward::Bias => FeedforwardTerms::Bias,
         };
-        if cx
+        let floating = cx
             .model
             .layout()
             .states
             .iter()
-            .any(|s| s.quantity == Quantity::BaseVelocity)
-        {
-            // Measured: Solo-12 with the twin's g(q) at the physics' state tumbled over (its
-            // feet sink into rapier's floor by less than the twin's spring assumes).
+            .any(|s| s.quantity == Quantity::BaseVelocity);
+        if floating && terms == FeedforwardTerms::Bias {
             return Err(cx.error(
                 "feedforward",
-                "a floating base's gravity is carried by the floor's contact forces, which the feed-forward would take from the twin's compliant contact at the measured state (not the plant's)",
-                "use feedforward = \"none\" with a floating base (PD alone stands Solo-12: scenarios/solo12_drop.toml)",
+                "a floating base's bias feed-forward would cancel its motion's forces through contact forces the controller cannot know",
+                "use feedforward = \"gravity\" (the joint torques that hold the posture on the feet that touch the floor) or \"none\"",
             ));
         }
         let ff = ModelFeedforward::new(Arc::clone(cx.model), terms);

@@ -57,10 +57,25 @@ impl LqrSection {
         section: &[&str],
     ) -> Result<Box<dyn Controller>> {
         let model = cx.model;
-        let (n, m) = (model.state_dim(), model.input_dim());
-        check_weights(cx, section, &self.q_diag, n, "q_diag", true)?;
-        check_weights(cx, section, &self.r_diag, m, "r_diag", false)?;
-        let xop = cx.state_from_names(&self.operating_point, &["controller", "operating_point"])?;
+        let layout = model.layout();
+        let m = model.input_dim();
+        check_weights(cx, section, &self.q_diag, &layout.tangent_names(), "q_diag", true)?;
+        check_weights(cx, section, &self.r_diag, &layout.input_names(), "r_diag", false)?;
+        let op_keys = ["controller", "operating_point"];
+        let xop = cx.state_from_names(&self.operating_point, &op_keys)?;
+        // A floating base is held at its operating point by its inputs (a multicopter's
+        // thrust against its weight): the design's u₀.
+        let u0 = if layout.base_chart().is_some() {
+            crate::models::tangent::trim(model.as_ref(), &xop).map_err(|residual| {
+                cx.file.error(
+                    &op_keys,
+                    format!("the inputs cannot hold the floating base at rest at the operating point: the best of them leave accelerations of {residual:.3e} (SI units /s)"),
+                    "an LQR of a floating base is designed about an equilibrium: give inputs that can carry the robot's weight (e.g. [model] thrusters), or an operating point where the floor does",
+                )
+            })?
+        } else {
+            DVector::zeros(m)
+        };
         let design = match self.design {
             LqrDesignName::Continuous => LqrDesign::Continuous,
             LqrDesignName::DiscreteZoh => LqrDesign::DiscreteZoh,
@@ -71,7 +86,7 @@ impl LqrSection {
         let lqr = Lqr::design(
             model.as_ref(),
             xop,
-            DVector::zeros(m),
+            u0,
             &q,
             &r,
             design,
@@ -95,10 +110,11 @@ fn check_weights(
     cx: &ControllerContext,
     section: &[&str],
     w: &[f64],
-    len: usize,
+    names: &[String],
     key: &str,
     allow_zero: bool,
 ) -> Result<()> {
+    let len = names.len();
     let table = section.join(".");
     let at = || {
         let keys: Vec<&str> = section.iter().copied().chain([key]).collect();
@@ -111,7 +127,7 @@ fn check_weights(
                 "{table}.{key} has {} entries; the model needs {len}",
                 w.len()
             ),
-            "give one weight per state (q_diag) or input (r_diag)",
+            format!("give one weight for each of: {}", names.join(", ")),
         ));
     }
     let ok = |v: &f64| v.is_finite() && if allow_zero { *v >= 0.0 } else { *v > 0.0 };

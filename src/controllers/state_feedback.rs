@@ -31,7 +31,8 @@ impl ControllerSpec for StateFeedbackSection {
     }
 
     fn build(&self, cx: &ControllerContext) -> Result<Box<dyn Controller>> {
-        let (n, m) = (cx.model.state_dim(), cx.model.input_dim());
+        let layout = cx.model.layout();
+        let (n, m) = (layout.tangent_dim(), cx.model.input_dim());
         let k = self.gain(cx)?;
         if k.shape() != (m, n) {
             return Err(cx.error(
@@ -41,15 +42,33 @@ impl ControllerSpec for StateFeedbackSection {
                     k.nrows(),
                     k.ncols()
                 ),
-                "design the gain for this model's state and input",
+                format!(
+                    "design the gain for this model's state and input (columns: {})",
+                    layout.tangent_names().join(", ")
+                ),
             ));
         }
-        let x0 = cx.state_from_names(&self.operating_point, &["controller", "operating_point"])?;
+        let op_keys = ["controller", "operating_point"];
+        let x0 = cx.state_from_names(&self.operating_point, &op_keys)?;
+        // A floating base: the gain acts on the reduced error about the trim, as `synth`
+        // designed it (crate::models::tangent).
+        let chart = layout.base_chart();
+        let u0 = match chart {
+            None => DVector::zeros(m),
+            Some(_) => crate::models::tangent::trim(cx.model.as_ref(), &x0).map_err(|residual| {
+                cx.file.error(
+                    &op_keys,
+                    format!("the inputs cannot hold the floating base at rest at the operating point: the best of them leave accelerations of {residual:.3e} (SI units /s)"),
+                    "give the operating point the gain was designed at, where the inputs can carry the robot's weight",
+                )
+            })?,
+        };
         Ok(Box::new(StateFeedback {
             k,
             x0,
-            u0: DVector::zeros(m),
+            u0,
             period_s: self.period_s,
+            chart,
             scratch: Default::default(),
         }))
     }

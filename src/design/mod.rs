@@ -343,6 +343,38 @@ impl Spec {
         Ok(())
     }
 
+    /// A floating base's operating point completed (upright unless its quaternion is given,
+    /// which must be unit) and the inputs that hold it there ([`crate::models::tangent::trim`]),
+    /// errors located at `at`.
+    fn floating_trim(
+        &self,
+        model: &dyn crate::models::Model,
+        chart: &crate::models::tangent::BaseChart,
+        x: &mut DVector<f64>,
+        point: &BTreeMap<String, f64>,
+        at: &[&str],
+    ) -> Result<DVector<f64>> {
+        let quaternion = ["base_qw", "base_qx", "base_qy", "base_qz"];
+        if !quaternion.iter().any(|k| point.contains_key(*k)) {
+            x[chart.qw] = 1.0;
+        }
+        let norm = x.rows(chart.qw, 4).norm();
+        if (norm - 1.0).abs() > 1e-6 {
+            return Err(Error::input(
+                self.locate(at),
+                format!("the base's quaternion (base_qw, base_qx, base_qy, base_qz) has norm {norm}, not 1"),
+                "give a unit quaternion, or leave the four out for the upright base",
+            ));
+        }
+        crate::models::tangent::trim(model, x).map_err(|residual| {
+            Error::input(
+                self.locate(at),
+                format!("the inputs cannot hold the floating base at rest here: the best of them leave accelerations of {residual:.3e} (SI units /s)"),
+                "a floating base is designed about an equilibrium: give inputs that can carry its weight (e.g. [model] thrusters), or an operating point where the floor does",
+            )
+        })
+    }
+
     /// The model `scenario` or `urdf` names (relative to the spec).
     fn system_model(&self) -> Result<std::sync::Arc<dyn crate::models::Model>> {
         let sys = &self.file.system;
@@ -378,6 +410,7 @@ impl Spec {
     ) -> Result<()> {
         let sys = &self.file.system;
         let names = model.layout().state_names();
+        let chart = model.layout().base_chart();
         let points = if sys.operating_points.is_empty() {
             vec![BTreeMap::new()]
         } else {
@@ -395,11 +428,28 @@ impl Spec {
                 };
                 x[k] = *v;
             }
+            let at = ["system", "operating_points", &i.to_string()];
+            // A floating base: on the reduced state about its trim (crate::models::tangent), u
+            // the deviation from the trim and the affine term the reduced flow there (≈ 0).
+            let (a, mut b, c, p) = match &chart {
+                None => {
+                    let u0 = DVector::zeros(model.input_dim());
+                    let (a, b) = linearize(model, &x, &u0);
+                    // The affine term rides as the last input column, discretised with B₂.
+                    let c = model.derivative(&x, &u0) - &a * &x;
+                    (a, b, c, None)
+                }
+                Some(chart) => {
+                    let u0 = self.floating_trim(model, chart, &mut x, point, &at)?;
+                    let (a, b) = crate::models::tangent::linearize_tangent(model, &x, &u0);
+                    let (p, _) = chart.projections(&x);
+                    let c = &p * model.derivative(&x, &u0);
+                    (a, b, c, Some(p))
+                }
+            };
+            // The disturbance channel's column (f is affine in u and q: any u gives it).
             let u0 = DVector::zeros(model.input_dim());
-            let (a, mut b) = linearize(model, &x, &u0);
             let m = b.ncols();
-            // The affine term rides as the last input column, discretised with B₂.
-            let c = model.derivative(&x, &u0) - &a * &x;
             if let Some(joint) = &sys.disturbance_joint {
                 let joints = model.layout().joints();
                 let j = joints.iter().position(|n| n == joint).ok_or_else(|| {
@@ -415,8 +465,12 @@ impl Spec {
                     q[j] = v;
                     model.derivative_forced(&x, &u0, &q)
                 };
+                let column = (q(1.0) - q(-1.0)) / 2.0;
                 b = b.insert_column(m, 0.0);
-                b.set_column(m, &((q(1.0) - q(-1.0)) / 2.0));
+                b.set_column(
+                    m,
+                    &p.as_ref().map_or_else(|| column.clone(), |p| p * &column),
+                );
             }
             let last = b.ncols();
             b = b.insert_column(last, 0.0);

@@ -72,6 +72,7 @@ impl ActuatedModel {
             joints: vec![],
             unit: "V",
             limit: motor.v_max,
+            thruster: None,
         };
         inputs.splice(input..=input, [v("v_d"), v("v_q")]);
         Ok(Self {
@@ -184,6 +185,17 @@ impl Model for ActuatedModel {
         let n = self.inner.state_dim();
         let mut x = z.rows(0, n).into_owned();
         self.inner.end_substep(&mut x, h_s);
+        z.rows_mut(0, n).copy_from(&x);
+    }
+
+    fn impulse_names(&self) -> Vec<String> {
+        self.inner.impulse_names()
+    }
+
+    fn end_substep_measured(&self, z: &mut DVector<f64>, h_s: f64, impulses: &mut [f64]) {
+        let n = self.inner.state_dim();
+        let mut x = z.rows(0, n).into_owned();
+        self.inner.end_substep_measured(&mut x, h_s, impulses);
         z.rows_mut(0, n).copy_from(&x);
     }
 

@@ -264,6 +264,7 @@ impl CartPendulum {
                 joints: vec![cart_joint.into()],
                 unit: "N",
                 limit: params.force_limit,
+                thruster: None,
             }],
         };
         Self { params, layout }

@@ -8,6 +8,7 @@ pub mod cart_pendulum;
 pub mod ipmsm_ts;
 pub mod rigid;
 pub mod rotor;
+pub mod tangent;
 pub mod three_rrr;
 pub mod ts;
 pub mod ts_plant;
@@ -61,6 +62,24 @@ pub struct InputVar {
     pub unit: &'static str,
     /// Actuator bound |u| ≤ limit from the URDF's `<limit effort>` (summed over the joints).
     pub limit: f64,
+    /// A force at a link instead of a joint effort (then `joints` is empty).
+    pub thruster: Option<Thruster>,
+}
+
+/// An input that pushes a link: the force u·a (N) at the point p of the link, and the reaction
+/// moment c·u·a (N·m) of a spinning propeller about the same axis, both in the link's frame. A
+/// rotor of a multicopter is one: thrust along its axis, drag torque against its spin (c > 0
+/// for a clockwise rotor seen from above, c < 0 for a counter-clockwise one).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Thruster {
+    /// The URDF link pushed.
+    pub link: String,
+    /// The point of application in the link's frame, m.
+    pub point_m: [f64; 3],
+    /// The unit direction of the force in the link's frame.
+    pub axis: [f64; 3],
+    /// The moment per newton of force about `axis`, N·m/N (m).
+    pub moment_m: f64,
 }
 
 /// The layout of a model's state and input in terms of URDF joints.
@@ -91,6 +110,13 @@ impl Layout {
                         .any(|p| p.quantity == Quantity::Position && p.joint == s.joint)
             })
             .count()
+    }
+
+    /// The length of a plant's external force vector: one generalized force per joint
+    /// ([`Self::joints`]), then for a floating base the world-axis force (N) at its origin.
+    pub fn force_count(&self) -> usize {
+        let base = self.states.iter().any(|s| s.quantity == Quantity::BasePose);
+        self.joint_count() + if base { 3 } else { 0 }
     }
 
     /// The joints whose positions are states, in state order (each once).
@@ -210,6 +236,28 @@ pub trait Model: Send + Sync {
     /// impulse moves them). Models without such parts leave `x` as it is (the default).
     fn end_substep(&self, x: &mut DVector<f64>, h_s: f64) {
         let _ = (x, h_s);
+    }
+
+    /// The names of the impulses [`Self::end_substep_measured`] reports, one entry each: the
+    /// floor's tangential (friction) impulse per link that can touch it, reported by the plant
+    /// over a step as the force `<link>_tangential_n` (N), as the physics reports rapier's.
+    fn impulse_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// [`Self::end_substep`], adding the magnitudes of the impulses it applies (N·s, one entry
+    /// per [`Self::impulse_names`] name) into `impulses`.
+    fn end_substep_measured(&self, x: &mut DVector<f64>, h_s: f64, impulses: &mut [f64]) {
+        let _ = impulses;
+        self.end_substep(x, h_s);
+    }
+
+    /// The inputs that hold the model at rest in the posture of `x`, where the model knows them
+    /// better than "joint accelerations zero" (a floating base standing on its supports,
+    /// [`rigid::floating::FloatingModel::standing_inputs`]); `None`: the gravity feed-forward
+    /// solves q̈ = 0 ([`crate::control::feedforward`]).
+    fn holding_inputs(&self, _x: &DVector<f64>) -> Option<DVector<f64>> {
+        None
     }
 
     /// The fastest rate (1/s) of a part of the model that the linearisation at `x` does not see

@@ -124,6 +124,7 @@ impl Rotor {
                 joints: vec![name.clone()],
                 unit: "N·m",
                 limit: d.effort_limit,
+                thruster: None,
             }],
         };
         Ok(Self {

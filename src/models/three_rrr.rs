@@ -171,6 +171,7 @@ impl ThreeRrr {
                 joints: vec![format!("base_{i}")],
                 unit: "N·m",
                 limit: limit(i),
+                thruster: None,
             })
             .collect();
         let model = Self {

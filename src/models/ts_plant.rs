@@ -164,6 +164,7 @@ impl TsPlant {
                 joints: vec![],
                 unit: "1",
                 limit: f64::INFINITY,
+                thruster: None,
             }],
         };
         Ok(Self {

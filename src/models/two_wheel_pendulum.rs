@@ -222,6 +222,7 @@ impl TwoWheelPendulum {
                 joints: vec!["wheel_left".into(), "wheel_right".into()],
                 unit: "N·m",
                 limit: params.torque_limit,
+                thruster: None,
             }],
         };
         Self {

@@ -93,6 +93,9 @@ pub struct AnalyticPlant {
     /// RK4 stages and zero generalized forces, for stepping without allocation.
     work: Rk4Work,
     no_forces: Vec<f64>,
+    /// The model's measured impulses over the last step ([`Model::impulse_names`]), N·s.
+    impulse_names: Vec<String>,
+    impulses: Vec<f64>,
     /// Forward kinematics by index, when the model's joint positions are plain state copies:
     /// the plan, the state index of each of its joints, and a buffer of their positions.
     drawing: Option<(KinematicPlan, Vec<usize>, Vec<f64>)>,
@@ -115,8 +118,11 @@ impl AnalyticPlant {
             )
         });
         let limited = super::limited_states(&robot, model.layout());
+        let impulse_names = model.impulse_names();
         Self {
             drawing,
+            impulses: vec![0.0; impulse_names.len()],
+            impulse_names,
             work: Rk4Work::new(x0.len()),
             no_forces: vec![0.0; model.layout().joint_count()],
             model,
@@ -198,6 +204,7 @@ impl Plant for AnalyticPlant {
         self.model.limit_input_into(&self.x, u, self.dt_s, applied);
         let q = forces.unwrap_or(&self.no_forces);
         let h = self.substep_s();
+        self.impulses.fill(0.0);
         for _ in 0..self.substeps {
             rk4_step_into(
                 self.model.as_ref(),
@@ -207,7 +214,8 @@ impl Plant for AnalyticPlant {
                 h,
                 &mut self.work,
             );
-            self.model.end_substep(&mut self.x, h);
+            self.model
+                .end_substep_measured(&mut self.x, h, &mut self.impulses);
         }
         self.steps += 1;
         if !self.limited.is_empty() {
@@ -219,6 +227,7 @@ impl Plant for AnalyticPlant {
         let applied = self.model.limit_input(&self.x, u, self.dt_s);
         let h = self.substep_s();
         let start = self.x.clone();
+        self.impulses.fill(0.0);
         for k in 0..self.substeps {
             let t = self.steps as f64 * self.dt_s + k as f64 * h;
             self.x = match &self.perturbation {
@@ -236,7 +245,8 @@ impl Plant for AnalyticPlant {
                     &self.x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
                 }
             };
-            self.model.end_substep(&mut self.x, h);
+            self.model
+                .end_substep_measured(&mut self.x, h, &mut self.impulses);
         }
         if let Some(p) = &self.perturbation {
             if p.delay_steps > 0 {
@@ -256,8 +266,12 @@ impl Plant for AnalyticPlant {
         Ok(())
     }
 
+    /// The model's signals, then its impulses over the last step as forces (N).
     fn signals(&self) -> Vec<(String, f64)> {
-        self.model.signals(&self.x)
+        let mut out = self.model.signals(&self.x);
+        let per_step = self.impulses.iter().map(|p| p / self.dt_s);
+        out.extend(self.impulse_names.iter().cloned().zip(per_step));
+        out
     }
 
     fn limit_events(&self) -> Vec<super::LimitEvent> {

@@ -41,6 +41,66 @@ pub struct UrdfSection {
     /// Whether the URDF's root link is fixed to the world (the default) or free.
     #[serde(default)]
     pub base: BaseChoice,
+    /// Forces at links as inputs (a multicopter's rotors), after the joints' inputs; floating
+    /// base only.
+    #[serde(default)]
+    pub thrusters: Vec<ThrusterSection>,
+}
+
+/// One `[[model.thrusters]]`: the input `<link>_thrust`, a force along `axis` at `point_m` of
+/// `link` (the link's frame) with the reaction moment `moment_m` × force about the same axis.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThrusterSection {
+    pub link: String,
+    /// m, in the link's frame (default its origin).
+    #[serde(default)]
+    pub point_m: [f64; 3],
+    /// The force's direction in the link's frame (normalised; default +z).
+    #[serde(default = "up")]
+    pub axis: [f64; 3],
+    /// N·m per N of force, about `axis` (a propeller's drag torque: the sign is its spin).
+    #[serde(default)]
+    pub moment_m: f64,
+    /// The bound |u| ≤ max_n, N.
+    pub max_n: f64,
+}
+
+fn up() -> [f64; 3] {
+    [0.0, 0.0, 1.0]
+}
+
+impl ThrusterSection {
+    /// The thruster with its axis normalised, and its bound; an error at `[model] thrusters`
+    /// for a non-finite value, a zero axis or a bound that is not positive.
+    fn thruster(&self, cx: &RobotContext) -> Result<(crate::models::Thruster, f64)> {
+        let keys = ["model", "thrusters"];
+        let finite = self.point_m.iter().chain(&self.axis).chain([&self.moment_m]).all(|v| v.is_finite());
+        let norm = self.axis.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !finite || norm < 1e-9 {
+            return Err(cx.file.error(
+                &keys,
+                format!("the thruster on `{}` has a non-finite number or a zero axis", self.link),
+                "give finite point_m, axis and moment_m, the axis a non-zero direction",
+            ));
+        }
+        if !(self.max_n.is_finite() && self.max_n > 0.0) {
+            return Err(cx.file.error(
+                &keys,
+                format!("the thruster on `{}` has max_n = {}", self.link, self.max_n),
+                "give the largest force the thruster can push, a positive number of newtons",
+            ));
+        }
+        Ok((
+            crate::models::Thruster {
+                link: self.link.clone(),
+                point_m: self.point_m,
+                axis: self.axis.map(|v| v / norm),
+                moment_m: self.moment_m,
+            },
+            self.max_n,
+        ))
+    }
 }
 
 /// `[model] base`: the URDF's root link fixed to the world, or a free body (legged, humanoid
@@ -145,7 +205,22 @@ impl UrdfSection {
         let contact = cx
             .floor
             .map(|law| GroundContact::of_robot(&robot, &tree, law, &physics_hull));
-        let model = Arc::new(FloatingModel::from_urdf(&robot, cx.gravity_m_s2, contact)?);
+        let thrusters = self
+            .thrusters
+            .iter()
+            .map(|t| t.thruster(cx))
+            .collect::<Result<Vec<_>>>()?;
+        let model = FloatingModel::from_urdf(&robot, cx.gravity_m_s2, contact)?
+            .with_thrusters(&thrusters)
+            .map_err(|why| {
+                let links: Vec<&str> = robot.urdf.links.iter().map(|l| l.name.as_str()).collect();
+                cx.file.error(
+                    &["model", "thrusters"],
+                    why,
+                    format!("a thruster pushes one of the URDF's links: {}", links.join(", ")),
+                )
+            })?;
+        let model = Arc::new(model);
         let mut built = BuiltRobot::plain(robot, model.clone());
         built.parts.insert(model);
         built.max_step_s = self.max_step_s;
@@ -191,6 +266,13 @@ impl RobotSpec for UrdfSection {
         }
         if self.base == BaseChoice::Floating {
             return self.build_floating(cx, robot);
+        }
+        if !self.thrusters.is_empty() {
+            return Err(cx.file.error(
+                &["model", "thrusters"],
+                "thrusters push a free body: this robot's base is fixed",
+                "set [model] base = \"floating\" (a multicopter), or drive the robot's joints instead",
+            ));
         }
         let model = RigidModel::from_urdf(&robot, cx.gravity_m_s2)?
             .with_baumgarte(b)

@@ -114,7 +114,12 @@ impl Scenario {
                 "see docs/scenarios.md, section \"Disturbances, perturbations and the disturbance observer\"",
             )
         })?;
+        let base_axis = ["base_x", "base_y", "base_z"];
+        let floating = model.layout().base_chart().is_some();
         let channel = match target {
+            Target::Joint(joint) if floating && base_axis.contains(&joint) => {
+                Channel::Base(base_axis.iter().position(|a| *a == joint).unwrap_or(0))
+            }
             Target::Joint(joint) => {
                 let joints = model.layout().joints();
                 let Some(j) = joints.iter().position(|n| n == joint) else {
@@ -122,8 +127,13 @@ impl Scenario {
                         self.locate(&["disturbance", "joint"]),
                         format!("the model has no joint `{joint}`"),
                         format!(
-                            "disturbances act on the model's joints: {}",
-                            joints.join(", ")
+                            "disturbances act on the model's joints: {}{}",
+                            joints.join(", "),
+                            if floating {
+                                "; or push the floating base along the world's axes: base_x, base_y, base_z (N)"
+                            } else {
+                                ""
+                            }
                         ),
                     ));
                 };
@@ -213,6 +223,13 @@ impl Scenario {
         };
         let qw = diag(&o.qw_diag, n + nw, "qw_diag")?;
         let rv = diag(&o.rv_diag, n, "rv_diag")?;
+        if model.layout().base_chart().is_some() {
+            return Err(Error::input(
+                at,
+                "the disturbance observer is designed at the origin of the state, which a floating base's quaternion does not have",
+                "remove [disturbance_observer] for a floating base; it is not supported there yet",
+            ));
+        }
         let (x0, u0) = (DVector::zeros(n), DVector::zeros(m));
         let (a, b) = crate::models::linearize(model, &x0, &u0);
         let compensation = match (&o.joint, &o.regulated) {

@@ -169,7 +169,7 @@ impl<'a> LoopState<'a> {
         let dt_s = plant.dt_s();
         let layout = plant.layout();
         let (n, m) = (layout.states.len(), layout.inputs.len());
-        let n_joints = layout.joint_count();
+        let n_joints = layout.force_count();
         let hold = (controller.period_s() / dt_s).round().max(1.0) as usize;
         Self {
             noise_rng: ChaCha8Rng::seed_from_u64(opts.noise_seed),

@@ -416,9 +416,9 @@ fn bad_floating_base_input_is_located_with_help() {
         ),
         (
             "[run]\nduration_s = 0.01\n[controller]\nkind = \"joint_pid\"\nperiod_s = 0.001\n\
-             kp = 1.0\nkd = 0.1\nfeedforward = \"gravity\"\nhold = { FL_HAA = 0.1 }\n"
+             kp = 1.0\nkd = 0.1\nfeedforward = \"bias\"\nhold = { FL_HAA = 0.1 }\n"
                 .to_string(),
-            "a floating base's gravity is carried by the floor's contact forces",
+            "a floating base's bias feed-forward",
         ),
     ];
     for (body, what) in &cases {
@@ -529,5 +529,75 @@ fn the_landing_is_recorded_with_its_contact_forces() {
             .unwrap_or(0);
         // The feet touch at 0.155 s: measured 146 samples of 301 with arrows on each plant.
         assert!(rows > 100, "{plant}: {rows} samples of contact arrows");
+    }
+}
+
+/// The floor's tangential forces on both plants (`<link>_tangential_n`: the friction impulses
+/// over each step, rapier's on the physics and the twin's Coulomb impulses, divided by the step),
+/// on the standing Solo-12 of `solo12_push.toml` before and during its push (8 N along the
+/// world's y for 0.1 s at 0.5 s), and on the falling one of `solo12_drop.toml` before it lands.
+#[test]
+fn the_feet_friction_forces_are_signals_on_both_plants() {
+    let weight = 2.500_002_79 * 9.81; // the URDF's 17 masses (bench/floating/results.md)
+    let feet_sum = |t: &loopsim::sim::trace::Trace, suffix: &str| -> Vec<f64> {
+        let feet: Vec<&Vec<f64>> = t
+            .plant_signals
+            .iter()
+            .filter(|(n, _)| n.contains("_FOOT_") && n.ends_with(suffix))
+            .map(|(_, v)| v)
+            .collect();
+        assert_eq!(feet.len(), 4, "{:?}: four feet with {suffix}", t.plant);
+        (0..feet[0].len())
+            .map(|k| feet.iter().map(|v| v[k]).sum())
+            .collect()
+    };
+    let mean = |v: &[f64], from_s: f64, to_s: f64| {
+        let (a, b) = ((from_s / 1e-3) as usize, (to_s / 1e-3) as usize);
+        v[a..b].iter().sum::<f64>() / (b - a) as f64
+    };
+    let push = crate::common::scenario(
+        "solo12_push.toml",
+        &[("duration_s = 2.0", "duration_s = 0.6")],
+    );
+    for t in &crate::common::run_quiet(&push).traces {
+        let (tangential, normal) = (feet_sum(t, "_tangential_n"), feet_sum(t, "_normal_n"));
+        let (before, during) = (mean(&tangential, 0.3, 0.5), mean(&tangential, 0.52, 0.6));
+        let carried = mean(&normal, 0.3, 0.5) / weight;
+        // Standing, the splayed legs push outward and friction holds the feet: measured
+        // Σ|f_t| 14.1 N (physics) and 9.1 N (twin); static friction on four feet is
+        // indeterminate (it depends on how each plant came to rest), so only its presence is
+        // asserted. The push adds to it: measured 17.9 and 10.5 N while it lasts.
+        assert!(
+            (2.0..30.0).contains(&before),
+            "{:?}: Σ|f_t| {before} N standing",
+            t.plant
+        );
+        assert!(
+            during > before,
+            "{:?}: Σ|f_t| {during} N pushed, {before} N before",
+            t.plant
+        );
+        // The feet carry the weight: measured 1.089 m g (physics: rapier's impulses include its
+        // contact stabilisation) and 1.140 m g (twin: its spring–damper sampled at the end of a
+        // substep, after the friction's velocity kick; 1.027 m g at 50 substeps, an O(h)
+        // sampling bias, not a force the dynamics apply).
+        assert!(
+            (0.98..1.2).contains(&carried),
+            "{:?}: Σf_n = {carried} m g standing",
+            t.plant
+        );
+    }
+    let drop = crate::common::scenario(
+        "solo12_drop.toml",
+        &[("duration_s = 2.0", "duration_s = 0.14")],
+    );
+    for t in &crate::common::run_quiet(&drop).traces {
+        // Falling from 0.35 m the feet touch at 0.155 s: no friction before.
+        let tangential = feet_sum(t, "_tangential_n");
+        assert!(
+            tangential.iter().all(|f| *f == 0.0),
+            "{:?}: friction in the air",
+            t.plant
+        );
     }
 }

@@ -34,6 +34,7 @@ mod lqr;
 mod meshes;
 mod model;
 mod motor;
+mod multicopter;
 mod physics_vs_model;
 mod published_robots;
 mod recordings;

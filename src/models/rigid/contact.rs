@@ -176,6 +176,46 @@ impl GroundContact {
         out
     }
 
+    /// The points that may carry the robot where it stands: each shape's lowest point (every
+    /// corner of a box or cylinder) within `reach_m` above (or below) the floor, as (body, point
+    /// in body coordinates), for the bodies at the world frames `frame_of` gives. Kinematic, so
+    /// the same on a stiff floor (rapier's) and a compliant one (the twin's).
+    pub fn supports(
+        &self,
+        frame_of: impl Fn(Option<usize>) -> Transform<f64>,
+        reach_m: f64,
+    ) -> Vec<(Option<usize>, Vector3<f64>)> {
+        let mut out = Vec::new();
+        for e in &self.elements {
+            let frame = frame_of(e.body);
+            let height = |p: &Vector3<f64>| (frame.pos + frame.rot * p).z;
+            if height(&e.bound.0) > e.bound.1 + reach_m {
+                continue;
+            }
+            match &e.shape {
+                ContactShape::Sphere { centre, radius } => {
+                    let p = centre - frame.rot.transpose() * Vector3::z() * *radius;
+                    if height(&p) <= reach_m {
+                        out.push((e.body, p));
+                    }
+                }
+                ContactShape::Corners(points) => out.extend(
+                    points
+                        .iter()
+                        .filter(|p| height(p) <= reach_m)
+                        .map(|p| (e.body, *p)),
+                ),
+                ContactShape::Hull(points) => {
+                    let lowest = points.iter().min_by(|a, b| height(a).total_cmp(&height(b)));
+                    if let Some(p) = lowest.filter(|p| height(p) <= reach_m) {
+                        out.push((e.body, *p));
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// The points touching the floor: `frame_of(body)` gives a body's world frame and velocity
     /// (body coordinates).
     pub fn touches<T: Real>(
@@ -313,12 +353,14 @@ pub fn fastest_rate(law: &ContactLaw, rows: &[Vec<f64>], solve: impl Fn(&mut [f6
 /// impulses pᵢ, |pᵢ| ≤ boundᵢ, that bring the sliding nearest to rest, by projected
 /// Gauss–Seidel on the 2 × 2 blocks of W = J H⁻¹ Jᵀ: pᵢ ← proj(pᵢ − Wᵢᵢ⁻¹ Jᵢ v) onto the disc,
 /// v ← v + H⁻¹ Jᵀ Δp (Moreau 1988; Stewart and Trinkle, IJNME 39, 1996).
+///
+/// Returns the impulses pᵢ (N·s, world x and y), one per point.
 pub fn coulomb_impulses(
     j: &DMatrix<f64>,
     solve: impl Fn(&mut [f64]),
     bounds: &[f64],
     v: &mut DVector<f64>,
-) {
+) -> Vec<[f64; 2]> {
     let (rows, nv) = j.shape();
     // Y = H⁻¹ Jᵀ, W = J Y.
     let mut y = DMatrix::zeros(nv, rows);
@@ -349,6 +391,20 @@ pub fn coulomb_impulses(
             let dp = [next[0] - p[c][0], next[1] - p[c][1]];
             *v += y.column(r0) * dp[0] + y.column(r1) * dp[1];
             p[c] = next;
+        }
+    }
+    p
+}
+
+/// Adds each touch's impulse magnitude |pᵢ| (N·s) to its link's entry of `out` (in
+/// [`GroundContact::links`]' order).
+pub fn add_impulses(contact: &GroundContact, elements: &[usize], p: &[[f64; 2]], out: &mut [f64]) {
+    let links = contact.links();
+    for (e, pi) in elements.iter().zip(p) {
+        if let Some(k) = links.iter().position(|l| *l == contact.elements[*e].link) {
+            if let Some(o) = out.get_mut(k) {
+                *o += (pi[0] * pi[0] + pi[1] * pi[1]).sqrt();
+            }
         }
     }
 }

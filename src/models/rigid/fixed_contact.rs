@@ -113,7 +113,12 @@ impl RigidModel {
 
     /// The floor's Coulomb friction over a substep of `h_s` ([`super::contact::coulomb_impulses`]),
     /// the positions moved by ½ h of the rates' change.
-    pub(super) fn apply_floor_friction(&self, x: &mut DVector<f64>, h_s: f64) {
+    pub(super) fn apply_floor_friction(
+        &self,
+        x: &mut DVector<f64>,
+        h_s: f64,
+        impulses: Option<&mut [f64]>,
+    ) {
         let Some(contact) = &self.contact else {
             return;
         };
@@ -137,7 +142,11 @@ impl RigidModel {
         };
         let bounds: Vec<f64> = touches.iter().map(|t| mu * t.normal * h_s).collect();
         let mut v = DVector::from_vec(qd.clone());
-        super::contact::coulomb_impulses(&j, |y| ldl.solve(y), &bounds, &mut v);
+        let p = super::contact::coulomb_impulses(&j, |y| ldl.solve(y), &bounds, &mut v);
+        if let Some(out) = impulses {
+            let elements: Vec<usize> = touches.iter().map(|t| t.element).collect();
+            super::contact::add_impulses(contact, &elements, &p, out);
+        }
         for i in 0..n {
             x[2 * i] += 0.5 * h_s * (v[i] - qd[i]);
             x[2 * i + 1] = v[i];

@@ -55,9 +55,33 @@ pub struct FloatingModel {
     pub contact: Option<GroundContact>,
     /// Per joint, its URDF position limits, held by [`Model::end_substep`] as rapier holds them.
     pub limits: Vec<Option<(f64, f64)>>,
-    /// For each input, the body (joint) it drives.
+    /// For each joint input (the first inputs), the body (joint) it drives.
     input_joint: Vec<usize>,
+    /// The thrusters, inputs after the joints' ([`Self::with_thrusters`]).
+    thrusters: Vec<BodyThruster>,
     layout: Layout,
+}
+
+/// A thruster on the body it pushes (`None`: the base), in that body's coordinates.
+#[derive(Clone, Debug)]
+struct BodyThruster {
+    body: Option<usize>,
+    point: Vector3<f64>,
+    axis: Vector3<f64>,
+    moment_m: f64,
+}
+
+impl BodyThruster {
+    /// The spatial force (body coordinates, about the body's origin) of `u` newtons:
+    /// f = u a, n = p × f + c u a.
+    fn force<T: Real>(&self, u: T) -> Force<T> {
+        let a = self.axis.map(T::from_f64);
+        let f = a * u;
+        Force {
+            n: self.point.map(T::from_f64).cross(&f) + a * (u * T::from_f64(self.moment_m)),
+            f,
+        }
+    }
 }
 
 /// Where the base and the bodies are and how they move (body coordinates).
@@ -202,6 +226,12 @@ pub fn floating_acceleration<T: Real>(
     Some(rhs)
 }
 
+/// How far above the floor a shape's lowest point may be and still count as a support for
+/// [`FloatingModel::standing_inputs`], m: above both plants' penetration at rest (rapier's
+/// allowed 1 mm and less; the twin's m g / k, 0.06 mm per foot for Solo-12) and below any
+/// swing.
+pub const SUPPORT_REACH_M: f64 = 2e-3;
+
 /// Each body's velocity (body coordinates) from the base's velocity `v0` and the joint rates.
 pub fn velocities_from<T: Real>(
     tree: &Tree,
@@ -296,6 +326,7 @@ impl FloatingModel {
             gravity_m_s2,
             contact,
             input_joint,
+            thrusters: Vec::new(),
             layout: Layout { states, inputs },
         };
         let x0 = model.default_state();
@@ -310,6 +341,47 @@ impl FloatingModel {
             ));
         }
         Ok(model)
+    }
+
+    /// The model with `thrusters` as inputs after the joints' (each named `<link>_thrust`, or
+    /// `<link>_thrust_<k>` where a link has several), every link being one of the URDF's.
+    pub fn with_thrusters(
+        mut self,
+        thrusters: &[(crate::models::Thruster, f64)],
+    ) -> std::result::Result<Self, String> {
+        for (t, limit) in thrusters {
+            let Some(frame) = self.tree.link(&t.link) else {
+                return Err(format!("the robot has no link `{}`", t.link));
+            };
+            let axis = frame.offset.rot * Vector3::from(t.axis);
+            let point = frame.offset.point_to_parent(&Vector3::from(t.point_m));
+            self.thrusters.push(BodyThruster {
+                body: frame.body,
+                point,
+                axis,
+                moment_m: t.moment_m,
+            });
+            let same = thrusters.iter().filter(|(o, _)| o.link == t.link).count();
+            let name = if same > 1 {
+                let k = self
+                    .layout
+                    .inputs
+                    .iter()
+                    .filter(|i| i.thruster.as_ref().is_some_and(|o| o.link == t.link))
+                    .count();
+                format!("{}_thrust_{k}", t.link)
+            } else {
+                format!("{}_thrust", t.link)
+            };
+            self.layout.inputs.push(InputVar {
+                name,
+                joints: Vec::new(),
+                unit: "N",
+                limit: *limit,
+                thruster: Some(t.clone()),
+            });
+        }
+        Ok(self)
     }
 
     /// The number of moving joints.
@@ -426,7 +498,23 @@ impl FloatingModel {
         for (k, &j) in self.input_joint.iter().enumerate() {
             tau[j] += u[k];
         }
-        let (_, f_base, f_ext) = self.contact_forces(&pose, &xs, &x[vo - 6..vo + n]);
+        let (_, mut f_base, mut f_ext) = self.contact_forces(&pose, &xs, &x[vo - 6..vo + n]);
+        // A push on the base: the world-axis force after the joints' ([`Layout::force_count`]).
+        if let Some(push) = ext.get(n..n + 3).filter(|p| p.iter().any(|v| *v != 0.0)) {
+            let world = Vector3::new(push[0], push[1], push[2]).map(T::from_f64);
+            f_base.add_assign(&Force {
+                n: Vector3::zeros(),
+                f: pose.rot.transpose() * world,
+            });
+        }
+        let joint_inputs = self.input_joint.len();
+        for (t, &u) in self.thrusters.iter().zip(&u[joint_inputs..]) {
+            let f = t.force(u);
+            match t.body {
+                None => f_base.add_assign(&f),
+                Some(b) => f_ext[b].add_assign(&f),
+            }
+        }
         let Some(acc) = floating_acceleration(
             &self.tree,
             &xs,
@@ -493,6 +581,69 @@ impl FloatingModel {
             e += b.inertia.kinetic_energy(&k.v[i]) + height(&k.frames[i], &b.inertia);
         }
         e
+    }
+
+    /// The joint inputs that hold the robot still in the posture of `x` on the points that can
+    /// carry it ([`GroundContact::supports`] within [`SUPPORT_REACH_M`]): the floating-base
+    /// statics g(q) = Sᵀ τ + J_cᵀ λ (the base's six rows and any unactuated joint's balanced by
+    /// the support forces λ alone), with the smallest ‖τ‖ among the λ that do (the torque-optimal
+    /// distribution of Righetti, Buchli, Mistry, Kalakrishnan and Schaal, "Optimal distribution
+    /// of contact forces with inverse-dynamics control", IJRR 32(3), 2013, §3; without its
+    /// friction cones: a support may pull). Zero with no support (in free fall no torque is
+    /// needed to hold a posture). Thrusters get zero.
+    pub fn standing_inputs(&self, x: &[f64]) -> DVector<f64> {
+        let n = self.joints();
+        let (qo, vo) = self.offsets();
+        let mut u = DVector::zeros(self.layout.inputs.len());
+        let Some(contact) = &self.contact else {
+            return u;
+        };
+        let mut rest = x.to_vec();
+        rest[vo - 6..].iter_mut().for_each(|v| *v = 0.0);
+        let pose = Self::base_pose_of(&rest);
+        let xs = transforms(&self.tree, &rest[qo..qo + n]);
+        let frames = self.world_frames(&pose, &xs);
+        let base = Transform {
+            rot: pose.rot,
+            pos: pose.pos,
+        };
+        let points = contact.supports(|b| b.map_or(base, |i| frames[i]), SUPPORT_REACH_M);
+        // g = −H a₀: the generalised gravity from the acceleration at rest with no input.
+        let Some(a0) = self.free_acceleration(&rest, &vec![0.0; n]) else {
+            return u;
+        };
+        if points.is_empty() {
+            return u;
+        }
+        let h = floating_mass_matrix(&self.tree, &xs);
+        let nv = 6 + n;
+        let g = DVector::from_iterator(
+            nv,
+            (0..nv).map(|r| -(0..nv).map(|c| h.at(r, c) * a0[c]).sum::<f64>()),
+        );
+        let jt = self.point_jacobian(&pose, &xs, &points).transpose();
+        let driven: Vec<usize> = self.input_joint.iter().map(|&j| 6 + j).collect();
+        let held: Vec<usize> = (0..nv).filter(|r| !driven.contains(r)).collect();
+        let (a_c, g_c) = (jt.select_rows(&held), g.select_rows(&held));
+        let (a_o, g_o) = (jt.select_rows(&driven), g.select_rows(&driven));
+        let eps = 1e-10 * jt.amax().max(1.0);
+        let Ok(pinv_c) = a_c.clone().pseudo_inverse(eps) else {
+            return u;
+        };
+        // λ = λ_p + P_N μ: the least-squares balance of the held rows, then the null space's
+        // share that makes the driven joints' torques τ = g_o − A_o λ smallest.
+        let lambda_p = &pinv_c * &g_c;
+        let p_n = DMatrix::identity(jt.ncols(), jt.ncols()) - &pinv_c * &a_c;
+        let b = &g_o - &a_o * &lambda_p;
+        let Ok(pinv_o) = (&a_o * &p_n).pseudo_inverse(eps) else {
+            return u;
+        };
+        let lambda = lambda_p + &p_n * (pinv_o * &b);
+        let tau = g_o - a_o * lambda;
+        for (k, t) in tau.iter().enumerate() {
+            u[k] = *t;
+        }
+        u
     }
 
     /// The acceleration ν̇ (base linear, base angular, joints) at state `x` with joint forces
@@ -617,7 +768,7 @@ impl FloatingModel {
     /// W = J H⁻¹ Jᵀ (Jᵢ the points' tangential velocity Jacobians): pᵢ ← proj(pᵢ − Wᵢᵢ⁻¹ Jᵢ ν)
     /// onto the disc, ν ← ν + H⁻¹ Jᵀ Δp (Moreau 1988; Stewart and Trinkle, IJNME 39, 1996).
     /// The positions move by ½ h of the velocity change (a force held over the substep).
-    fn apply_contact_friction(&self, x: &mut DVector<f64>, h_s: f64) {
+    fn apply_contact_friction(&self, x: &mut DVector<f64>, h_s: f64, impulses: Option<&mut [f64]>) {
         let Some(contact) = &self.contact else {
             return;
         };
@@ -643,7 +794,11 @@ impl FloatingModel {
         };
         let bounds: Vec<f64> = touches.iter().map(|t| mu * t.normal * h_s).collect();
         let mut v = DVector::from_vec(nu.clone());
-        super::contact::coulomb_impulses(&j, |y| ldl.solve(y), &bounds, &mut v);
+        let p = super::contact::coulomb_impulses(&j, |y| ldl.solve(y), &bounds, &mut v);
+        if let Some(out) = impulses {
+            let elements: Vec<usize> = touches.iter().map(|t| t.element).collect();
+            super::contact::add_impulses(contact, &elements, &p, out);
+        }
         let dnu: Vec<f64> = v.iter().zip(&nu).map(|(a, b)| a - b).collect();
         // ½ h of the kinematic map of Δν onto the positions.
         let half_h = 0.5 * h_s;
@@ -666,6 +821,26 @@ impl FloatingModel {
             x[qo + i] += half_h * dnu[6 + i];
         }
         x.as_mut_slice()[vo - 6..vo + n].copy_from_slice(v.as_slice());
+    }
+
+    /// The floor's friction (its impulses added per link into `impulses`), the quaternion back
+    /// on the unit sphere (scalar part ≥ 0, as the physics reports it), then the joint stops.
+    fn finish_substep(&self, x: &mut DVector<f64>, h_s: f64, impulses: Option<&mut [f64]>) {
+        self.apply_contact_friction(x, h_s, impulses);
+        if x[3] < 0.0 {
+            for k in 3..7 {
+                x[k] = -x[k];
+            }
+        }
+        let norm = (x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]).sqrt();
+        if norm > 0.0 && norm.is_finite() {
+            for k in 3..7 {
+                x[k] /= norm;
+            }
+        }
+        if self.limits.iter().any(Option::is_some) {
+            self.stop_at_limits(x);
+        }
     }
 
     /// The exact Jacobians A = ∂f/∂x and B = ∂f/∂u at (x, u) by dual numbers (in the
@@ -777,25 +952,28 @@ impl Model for FloatingModel {
     /// The floor's friction, the quaternion back on the unit sphere (scalar part ≥ 0, as the
     /// physics reports it), then the joint stops.
     fn end_substep(&self, x: &mut DVector<f64>, h_s: f64) {
-        self.apply_contact_friction(x, h_s);
-        if x[3] < 0.0 {
-            for k in 3..7 {
-                x[k] = -x[k];
-            }
-        }
-        let norm = (x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]).sqrt();
-        if norm > 0.0 && norm.is_finite() {
-            for k in 3..7 {
-                x[k] /= norm;
-            }
-        }
-        if self.limits.iter().any(Option::is_some) {
-            self.stop_at_limits(x);
-        }
+        self.finish_substep(x, h_s, None);
+    }
+
+    fn impulse_names(&self) -> Vec<String> {
+        self.contact.as_ref().map_or_else(Vec::new, |c| {
+            c.links()
+                .into_iter()
+                .map(|l| format!("{l}_tangential_n"))
+                .collect()
+        })
+    }
+
+    fn end_substep_measured(&self, x: &mut DVector<f64>, h_s: f64, impulses: &mut [f64]) {
+        self.finish_substep(x, h_s, Some(impulses));
     }
 
     fn stiff_rate(&self, x: &DVector<f64>) -> f64 {
         self.contact_rate(x.as_slice())
+    }
+
+    fn holding_inputs(&self, x: &DVector<f64>) -> Option<DVector<f64>> {
+        Some(self.standing_inputs(x.as_slice()))
     }
 
     /// Each touching point's normal force (the friction's impulses are not kept).

@@ -124,6 +124,7 @@ impl RigidModel {
                     joints: vec![b.name.clone()],
                     unit,
                     limit: b.effort,
+                    thruster: None,
                 };
                 (i, input)
             })
@@ -600,7 +601,24 @@ impl Model for RigidModel {
 
     fn end_substep(&self, x: &mut DVector<f64>, h_s: f64) {
         self.apply_friction(x, h_s);
-        self.apply_floor_friction(x, h_s);
+        self.apply_floor_friction(x, h_s, None);
+        if self.limits.iter().any(Option::is_some) {
+            self.stop_at_limits(x);
+        }
+    }
+
+    fn impulse_names(&self) -> Vec<String> {
+        self.contact.as_ref().map_or_else(Vec::new, |c| {
+            c.links()
+                .into_iter()
+                .map(|l| format!("{l}_tangential_n"))
+                .collect()
+        })
+    }
+
+    fn end_substep_measured(&self, x: &mut DVector<f64>, h_s: f64, impulses: &mut [f64]) {
+        self.apply_friction(x, h_s);
+        self.apply_floor_friction(x, h_s, Some(impulses));
         if self.limits.iter().any(Option::is_some) {
             self.stop_at_limits(x);
         }

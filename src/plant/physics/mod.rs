@@ -96,6 +96,46 @@ struct MbJoint {
     origin: Isometry3<f64>,
 }
 
+/// An input that pushes a link ([`crate::models::Thruster`]) on the link's body.
+#[derive(Clone, Debug)]
+struct LinkThruster {
+    input: usize,
+    body: RigidBodyHandle,
+    /// The point and unit axis in the link's frame.
+    point: Vector3<f64>,
+    axis: Vector3<f64>,
+    /// The reaction moment per newton, m.
+    moment_m: f64,
+}
+
+/// The layout's thrusters on the bodies of `links`.
+fn link_thrusters(
+    robot: &RobotDescription,
+    layout: &Layout,
+    links: &[(String, RigidBodyHandle)],
+) -> Result<Vec<LinkThruster>> {
+    let with = layout.inputs.iter().enumerate();
+    with.filter_map(|(k, i)| i.thruster.as_ref().map(|t| (k, t)))
+        .map(|(input, t)| {
+            let body = links.iter().find(|(n, _)| *n == t.link).map(|(_, h)| *h);
+            let body = body.ok_or_else(|| {
+                Error::input(
+                    robot.locate("<robot"),
+                    format!("the thruster's link `{}` is not in the URDF", t.link),
+                    "name one of the URDF's links in [model] thrusters",
+                )
+            })?;
+            Ok(LinkThruster {
+                input,
+                body,
+                point: Vector3::from(t.point_m),
+                axis: Vector3::from(t.axis),
+                moment_m: t.moment_m,
+            })
+        })
+        .collect()
+}
+
 /// A `<loop_closure>` joint: (parent body, anchor in it, child body, anchor in it).
 type Closure = (RigidBodyHandle, Vector3<f64>, RigidBodyHandle, Vector3<f64>);
 
@@ -117,6 +157,8 @@ pub struct PhysicsPlant {
     input_joints: Vec<Vec<MbJoint>>,
     /// One entry per [`Layout::joints`] entry, for external generalized forces.
     force_joints: Vec<MbJoint>,
+    /// The inputs that push links ([`crate::models::Thruster`]).
+    thrusters: Vec<LinkThruster>,
     links: Vec<(String, RigidBodyHandle)>,
     /// Every moving URDF joint by name (for setting passive joints of closed chains).
     all_joints: HashMap<String, MbJoint>,
@@ -539,6 +581,7 @@ impl PhysicsPlant {
                     .collect::<Result<Vec<_>>>()
             })
             .collect::<Result<Vec<_>>>()?;
+        let thrusters = link_thrusters(robot, layout, &links)?;
         let force_joints = layout
             .joints()
             .iter()
@@ -556,7 +599,7 @@ impl PhysicsPlant {
         for &(a, _, b, _) in &closures {
             self_contacts.exclude(a, b);
         }
-        if multibody && multibodies.is_empty() {
+        if multibody && multibodies.is_empty() && base_states.is_none() {
             return Err(Error::input(
                 robot.locate("<robot"),
                 "the URDF has no moving joint",
@@ -576,6 +619,7 @@ impl PhysicsPlant {
             state_joints,
             input_joints,
             force_joints,
+            thrusters,
             links,
             all_joints,
             closures,
@@ -700,7 +744,8 @@ impl PhysicsPlant {
 
     /// Sets joint coordinates and velocities (the world is built at coordinates zero).
     pub fn set_state(&mut self, x: &DVector<f64>) {
-        if self.multibodies.is_empty() {
+        // A free body with no joint (a multicopter) has no multibody either.
+        if self.multibodies.is_empty() && self.base.is_none() {
             self.set_state_impulse(x);
         } else {
             self.set_state_multibody(x);
@@ -1059,6 +1104,24 @@ impl PhysicsPlant {
             for joint in joints {
                 apply_effort(&mut self.world.bodies, joint, *effort / joints.len() as f64);
             }
+        }
+        for t in &self.thrusters {
+            let rb = &mut self.world.bodies[t.body];
+            let iso = to_iso(rb.position());
+            let f = iso.rotation * t.axis * applied[t.input];
+            let at = (iso * nalgebra::Point3::from(t.point)).coords;
+            rb.add_force_at_point(to_vec(&f), to_vec(&at), true);
+            rb.add_torque(to_vec(&(f * t.moment_m)), true);
+        }
+        let pushes = q.and_then(|q| q.get(self.force_joints.len()..self.force_joints.len() + 3));
+        if let (Some((body, _, _)), Some(push)) = (self.base, pushes) {
+            let rb = &mut self.world.bodies[body];
+            let origin = to_iso(rb.position()).translation.vector;
+            rb.add_force_at_point(
+                to_vec(&Vector3::new(push[0], push[1], push[2])),
+                to_vec(&origin),
+                true,
+            );
         }
         for (joint, effort) in self.force_joints.iter().zip(q.unwrap_or_default()) {
             if *effort != 0.0 {
