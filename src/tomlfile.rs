@@ -9,8 +9,14 @@ use crate::error::{line_col, Error, Location, Result};
 
 pub mod numbers;
 
-/// Reads a text input file (`what` names it in messages: "scenario", "gains file"): a directory
-/// or a file that is not UTF-8 is a located input error with a hint, never a bare I/O error.
+/// The largest input file loopsim reads, bytes: 370 times the largest bundled scenario (2.8 KB),
+/// parsed and checked in about 0.3 s; a 13 MB file took 5–7 s (TOML parsed several times over,
+/// to locate errors at their keys).
+pub const MAX_SOURCE_BYTES: usize = 1 << 20;
+
+/// Reads a text input file (`what` names it in messages: "scenario", "gains file"): a directory,
+/// a file that is not UTF-8 or one larger than [`MAX_SOURCE_BYTES`] is a located input error
+/// with a hint, never a bare I/O error or a long wait.
 pub fn read_source(path: &Path, what: &str) -> Result<String> {
     if path.is_dir() {
         return Err(Error::input(
@@ -36,6 +42,22 @@ pub fn read_source(path: &Path, what: &str) -> Result<String> {
         }
         err
     })?;
+    if bytes.len() > MAX_SOURCE_BYTES {
+        // Located where the file passes the limit (the text before it, up to a UTF-8 boundary).
+        let head = &bytes[..MAX_SOURCE_BYTES];
+        let valid = std::str::from_utf8(head).map_or_else(|e| e.valid_up_to(), str::len);
+        let text = std::str::from_utf8(&head[..valid]).unwrap_or_default();
+        let (line, col) = line_col(text, valid);
+        return Err(Error::input(
+            Location::at(path, line, col),
+            format!(
+                "the {what} is {:.1} MB, more than the {} MiB loopsim reads; it passes the limit here",
+                bytes.len() as f64 / 1e6,
+                MAX_SOURCE_BYTES >> 20
+            ),
+            format!("a {what} describes a run in a few kilobytes: keep large data out of it (a sweep's axes, not one key per value)"),
+        ));
+    }
     String::from_utf8(bytes).map_err(|e| {
         let good = e.utf8_error().valid_up_to();
         let bytes = e.as_bytes();

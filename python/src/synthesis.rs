@@ -12,8 +12,10 @@ use crate::arrays::{self, square, to_matrix, to_square, to_vector};
 use crate::errors::{argument, design};
 use crate::scenario::PyScenario;
 
-/// (A, B) = (∂f/∂x, ∂f/∂u) of the scenario's analytic model at (x0, u0) (default: zeros): the
-/// model's exact Jacobians where it has them, otherwise central differences.
+/// (A, B) = (∂f/∂x, ∂f/∂u) of the scenario's analytic model at (x0, u0) (default: zeros, a
+/// floating base upright): the model's exact Jacobians where it has them, otherwise central
+/// differences; for a floating base on the reduced state, the quaternion's four entries replaced
+/// by the rotation `base_rx, base_ry, base_rz` (`loopsim::models::tangent`).
 #[pyfunction]
 #[pyo3(signature = (scenario, x0 = None, u0 = None))]
 pub fn linearize<'py>(
@@ -41,8 +43,12 @@ pub fn linearize<'py>(
         }
         Ok(x)
     };
-    let (x0, u0) = (point(x0, n, "x0")?, point(u0, m, "u0")?);
-    let (a, b) = loopsim::models::linearize(setup.model.as_ref(), &x0, &u0);
+    let given = x0.is_some();
+    let (mut x0, u0) = (point(x0, n, "x0")?, point(u0, m, "u0")?);
+    if let (Some(chart), false) = (layout.base_chart(), given) {
+        x0[chart.qw] = 1.0;
+    }
+    let (a, b) = loopsim::models::tangent::linearize_tangent(setup.model.as_ref(), &x0, &u0);
     PyTuple::new(py, [arrays::matrix(py, &a)?, arrays::matrix(py, &b)?])
 }
 

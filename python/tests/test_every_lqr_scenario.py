@@ -18,12 +18,15 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def lqr_scenarios() -> list[Path]:
-    """The bundled scenarios with `[controller] kind = "lqr"` and no disturbance observer (which
-    wraps the scenario's controller, so a Python law would replace both)."""
+    """The bundled scenarios with `[controller] kind = "lqr"`, no disturbance observer (which
+    wraps the scenario's controller, so a Python law would replace both) and no floating base
+    (whose LQR acts on the reduced state about its trim, u = u₀ − K (x ⊖ x₀): the law below is
+    u = −K (x − x_op); tests/suite/multicopter.rs checks that one)."""
     found = []
     for path in sorted((ROOT / "scenarios").glob("*.toml")):
         table = loopsim.Scenario.load(str(path)).table
-        if table["controller"]["kind"] == "lqr" and "disturbance_observer" not in table:
+        floating = table["model"].get("base") == "floating"
+        if table["controller"]["kind"] == "lqr" and "disturbance_observer" not in table and not floating:
             found.append(path)
     return found
 

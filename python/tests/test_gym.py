@@ -125,12 +125,28 @@ def test_reward_options(lqr_scenario: loopsim.Scenario) -> None:
         LoopsimEnv(lqr_scenario, plant="analytic", terminate_abs={"thetaa": 1.0})
 
 
-def test_control_period_holds_action(lqr_scenario: loopsim.Scenario) -> None:
-    env = LoopsimEnv(lqr_scenario, plant="analytic", control_period_s=0.01, episode_s=1.0)
+@pytest.mark.parametrize("plant", PLANTS)
+def test_control_period_holds_action(lqr_scenario: loopsim.Scenario, plant: str) -> None:
+    env = LoopsimEnv(lqr_scenario, plant=plant, control_period_s=0.01, episode_s=1.0)
     assert env.steps_per_action == 10 and env.max_steps == 100
     env.reset(seed=0)
-    _, _, _, _, info = env.step(np.array([1.0]))
+    obs, _, _, _, info = env.step(np.array([20.0]))
     assert info["t_s"] == pytest.approx(0.01, abs=1e-12)
+    # The action is held over all ten physics steps: the same as ten steps of an env that acts
+    # every physics step with the same action (the same plant, so the same bits), and not as
+    # one step of it followed by nine of nothing.
+    fine = LoopsimEnv(lqr_scenario, plant=plant, episode_s=1.0)
+    fine.reset(seed=0)
+    for _ in range(10):
+        held, *_ = fine.step(np.array([20.0]))
+    np.testing.assert_array_equal(obs, held)
+    once = LoopsimEnv(lqr_scenario, plant=plant, episode_s=1.0)
+    once.reset(seed=0)
+    once.step(np.array([20.0]))
+    for _ in range(9):
+        short, *_ = once.step(np.array([0.0]))
+    # 20 N on 1.43 kg for 9 ms more moves the cart's velocity by about 0.1 m/s.
+    assert abs(obs[1] - short[1]) > 0.05
     with pytest.raises(ValueError, match="whole number"):
         LoopsimEnv(lqr_scenario, plant="analytic", control_period_s=0.0015)
 

@@ -3,6 +3,7 @@ controller in the loop on both plants, against the scenario's own compiled ``lqr
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import control
@@ -38,12 +39,38 @@ def max_abs_diff(a: dict[str, Any], b: dict[str, Any]) -> float:
     return float(np.max(np.abs(a["X"] - b["X"])))
 
 
-def test_linearize_shapes(lqr_scenario: loopsim.Scenario) -> None:
+def test_linearize_is_the_textbook_cart_pole(lqr_scenario: loopsim.Scenario, lqr_path: Path) -> None:
+    """The upright linearisation against the cart-pole's, written here from Lagrange's equations
+    with the URDF's parameters (cart M on a rail with damping b, pole m with its centre of mass
+    l above the hinge and inertia J about it, θ from upright tipping towards +x):
+    (M+m) ẍ + m l θ̈ = u − b ẋ and m l ẍ + (J + m l²) θ̈ = m g l θ."""
+    import tomllib
+    import xml.etree.ElementTree as ET
+
     A, B = loopsim.linearize(lqr_scenario)
     assert A.shape == (4, 4) and B.shape == (4, 1)
     assert A.dtype == np.float64 and B.dtype == np.float64
-    # Upright is unstable: one open-loop eigenvalue in the right half plane.
-    assert np.max(np.linalg.eigvals(A).real) > 1.0
+    scenario = tomllib.loads(lqr_path.read_text())
+    g = scenario["world"]["gravity_m_s2"]
+    urdf = ET.parse(lqr_path.parent / scenario["model"]["urdf"]).getroot()
+    link = {l.get("name"): l.find("inertial") for l in urdf.iter("link")}
+    M = float(link["cart"].find("mass").get("value"))
+    m = float(link["pole"].find("mass").get("value"))
+    l = float(link["pole"].find("origin").get("xyz").split()[2])
+    J = float(link["pole"].find("inertia").get("iyy"))
+    joints = {j.get("name"): j for j in urdf.iter("joint")}
+    b = float(joints["cart_slider"].find("dynamics").get("damping"))
+    D = (M + m) * (J + m * l * l) - (m * l) ** 2
+    A_ref = np.array([
+        [0.0, 1.0, 0.0, 0.0],
+        [0.0, -b * (J + m * l * l) / D, -(m * l) ** 2 * g / D, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+        [0.0, m * l * b / D, (M + m) * m * g * l / D, 0.0],
+    ])
+    B_ref = np.array([[0.0], [(J + m * l * l) / D], [0.0], [-m * l / D]])
+    # Exact Jacobians of the same equations: rounding only (entries up to 190 /s²).
+    np.testing.assert_allclose(A, A_ref, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(B, B_ref, rtol=1e-10, atol=1e-12)
 
 
 def test_python_control_gain_equals_loopsim_lqr(
@@ -135,3 +162,21 @@ def test_period_attribute_is_used(lqr_scenario: loopsim.Scenario, gain: np.ndarr
     # Zero-order hold: the applied force is piecewise constant over 10 physics steps.
     f = r["analytic"]["force"]
     assert len(np.unique(f[:100])) <= 11
+
+
+def test_linearize_reduces_a_floating_base(repo: Path) -> None:
+    """A floating base is linearised on the reduced state (the quaternion's four entries as the
+    rotation base_rx, base_ry, base_rz): the Hector quadrotor of scenarios/hector_hover.toml at
+    hover, where a pitch δθ_y turns gravity into forward acceleration g δθ_y (base frame) and
+    each rotor's thrust lifts by 1/m (tests/suite/multicopter.rs checks every entry)."""
+    s = loopsim.Scenario.load(str(repo / "scenarios" / "hector_hover.toml"))
+    x0 = np.zeros(len(s.state_names))
+    x0[s.state_names.index("base_z")] = 1.0
+    x0[s.state_names.index("base_qw")] = 1.0
+    u0 = np.full(4, 1.477 * 9.81 / 4)
+    A, B = loopsim.linearize(s, x0, u0)
+    assert A.shape == (12, 12) and B.shape == (12, 4)
+    # Rows and columns: base_x, y, z, rx, ry, rz, vx, vy, vz, wx, wy, wz.
+    assert A[6, 4] == pytest.approx(9.81, rel=1e-12)
+    assert A[7, 3] == pytest.approx(-9.81, rel=1e-12)
+    np.testing.assert_allclose(B[8], np.full(4, 1 / 1.477), rtol=1e-12)

@@ -95,6 +95,8 @@ pub struct Recorder {
     mesh_collision: crate::plant::physics::MeshCollision,
     /// The logged collision shapes' subtrees, one per link.
     collisions: Vec<String>,
+    /// Where the scenario was read from, absolute ([`Self::set_scenario_path`]).
+    scenario_path: Option<PathBuf>,
     /// The plants whose contact forces have been drawn (a later chunk without any clears them).
     touched: BTreeSet<PlantKind>,
     /// The drawn length of a contact force, m per N ([`scene::arrow_m_per_n`]).
@@ -195,6 +197,12 @@ impl Recorder {
         self.boxes = boxes.to_vec();
     }
 
+    /// The scenario's file, recorded (absolute) at `meta/scenario_path` so that `loopsim report`
+    /// finds its robot from any folder.
+    pub fn set_scenario_path(&mut self, path: &Path) {
+        self.scenario_path = std::fs::canonicalize(path).ok();
+    }
+
     /// What the physics makes of collision meshes (`[physics] mesh_collision`): the collision
     /// shapes [`Self::begin`] draws.
     pub fn set_mesh_collision(&mut self, how: crate::plant::physics::MeshCollision) {
@@ -228,8 +236,15 @@ impl Recorder {
         let boxes = std::mem::take(&mut self.boxes);
         let (how, physics) = (self.mesh_collision, plants.contains(&PlantKind::Physics));
         let mut collisions = Vec::new();
+        let scenario_path = self.scenario_path.clone();
         self.each(|rec| {
             log_header(rec, scenario_text, layout, robot, plants)?;
+            if let Some(p) = &scenario_path {
+                rec.log_static(
+                    "meta/scenario_path",
+                    &rerun::TextDocument::new(p.display().to_string()),
+                )?;
+            }
             scene::log_world_boxes(rec, &boxes)?;
             if physics && has_shapes(robot) {
                 collisions = scene::log_collision_shapes(rec, robot, how)?;

@@ -453,14 +453,16 @@ pub fn link_reach(robot: &RobotDescription) -> BTreeMap<String, f64> {
             let reach = link
                 .visual
                 .iter()
-                .map(|v| Vector3::from(v.origin.xyz.0).norm() + half_diagonal(&v.geometry))
+                .map(|v| Vector3::from(v.origin.xyz.0).norm() + half_diagonal(&v.geometry, robot))
                 .fold(0.0, f64::max);
             (link.name.clone(), reach)
         })
         .collect()
 }
 
-fn half_diagonal(g: &urdf_rs::Geometry) -> f64 {
+/// How far a shape reaches from its origin, m: half a primitive's diagonal, or a loaded mesh's
+/// farthest vertex (scaled).
+fn half_diagonal(g: &urdf_rs::Geometry, robot: &RobotDescription) -> f64 {
     match g {
         urdf_rs::Geometry::Box { size } => 0.5 * Vector3::from(size.0).norm(),
         urdf_rs::Geometry::Cylinder { radius, length }
@@ -468,7 +470,22 @@ fn half_diagonal(g: &urdf_rs::Geometry) -> f64 {
             (radius * radius + 0.25 * length * length).sqrt() + radius
         }
         urdf_rs::Geometry::Sphere { radius } => *radius,
-        urdf_rs::Geometry::Mesh { .. } => 0.0,
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let s = scale.map_or([1.0; 3], |s| s.0);
+            robot.meshes.get(filename).map_or(0.0, |m| {
+                m.vertices
+                    .iter()
+                    .map(|v| {
+                        let p = Vector3::new(
+                            v[0] as f64 * s[0],
+                            v[1] as f64 * s[1],
+                            v[2] as f64 * s[2],
+                        );
+                        p.norm()
+                    })
+                    .fold(0.0, f64::max)
+            })
+        }
     }
 }
 

@@ -40,7 +40,8 @@ pub fn page(path: &Path, rec: &RecordingContents) -> Result<Built> {
             "report a recording written by `loopsim run SCENARIO --out FILE.rrd`",
         ));
     }
-    let source = Source::of(path, rec.texts.get("meta/scenario").map(String::as_str));
+    let text = |key: &str| rec.texts.get(key).map(String::as_str);
+    let source = Source::of(path, text("meta/scenario"), text("meta/scenario_path"));
     let mut page = Page::new(&format!("Run report: {}", source.name()));
     page.paragraph(&format!(
         "Recording {} ({}).",
@@ -186,7 +187,7 @@ fn input_table(page: &mut Page, source: &Source, traces: &[Trace], summaries: &[
             m.resolved_from.display()
         )),
         None => page.note(
-            "Units and actuator limits are left out: the scenario's robot could not be rebuilt from beside the recording, scenarios/ or the working directory (run `loopsim report` from where the scenario's relative paths resolve, e.g. the repository root).",
+            "Units and actuator limits are left out: the scenario's robot could not be rebuilt from where the recording says the scenario was, beside the recording, scenarios/ or the working directory (the scenario or its URDF moved: run `loopsim report` from where the scenario's relative paths resolve).",
         ),
     }
 }

@@ -49,22 +49,26 @@ pub struct Source {
 /// default as `[expect] settling_band` (state units).
 pub const DEFAULT_BAND: f64 = 0.01;
 
-/// Where a scenario's relative paths may have pointed: beside the recording, in `scenarios/`
-/// of the working directory (the bundled scenarios, from the repository root), and the working
+/// Where a scenario's relative paths may have pointed: where the recording says the scenario
+/// was read from (`meta/scenario_path`, absolute), beside the recording, in `scenarios/` of the
+/// working directory (the bundled scenarios, from the repository root), and the working
 /// directory itself.
-fn candidates(recording: &Path, name: &str) -> Vec<PathBuf> {
+fn candidates(recording: &Path, name: &str, stored: Option<&str>) -> Vec<PathBuf> {
     let file = format!("{name}.toml");
     let beside = recording.parent().unwrap_or(Path::new(".")).join(&file);
-    vec![
+    let mut out: Vec<PathBuf> = stored.map(PathBuf::from).into_iter().collect();
+    out.extend([
         beside,
         Path::new("scenarios").join(&file),
         PathBuf::from(&file),
-    ]
+    ]);
+    out
 }
 
 impl Source {
-    /// The scenario of the recording at `recording` whose stored text is `text`.
-    pub fn of(recording: &Path, text: Option<&str>) -> Self {
+    /// The scenario of the recording at `recording` whose stored text is `text`, read from
+    /// `stored_path` when the recording says.
+    pub fn of(recording: &Path, text: Option<&str>, stored_path: Option<&str>) -> Self {
         let Some(text) = text else {
             return Self {
                 scenario: None,
@@ -76,7 +80,7 @@ impl Source {
             .and_then(|t| t.get("name").and_then(|v| v.as_str().map(str::to_string)))
             .unwrap_or_else(|| "scenario".into());
         let mut first = None;
-        for path in candidates(recording, &name) {
+        for path in candidates(recording, &name, stored_path) {
             let Ok(s) = Scenario::parse(&path, text.to_string()) else {
                 continue;
             };

@@ -127,6 +127,7 @@ fn record(
     let layout = setup.model.layout();
     recorder.set_world_boxes(&scenario.file.world.boxes);
     recorder.set_mesh_collision(scenario.file.physics.mesh_collision);
+    recorder.set_scenario_path(&scenario.path);
     recorder.begin(
         &scenario.source,
         &setup.robot,

@@ -60,6 +60,7 @@ pub fn run_streaming(run: &StreamRun, recorder: &mut Recorder) -> Result<Streame
     let layout = setup.model.layout();
     recorder.set_world_boxes(&run.settings.boxes);
     recorder.set_mesh_collision(run.settings.mesh_collision);
+    recorder.set_scenario_path(&run.scenario.path);
     recorder.begin(
         &run.scenario.source,
         &setup.robot,

@@ -186,7 +186,9 @@ pub fn check(path: &Path, source: &str, bound_of: impl Fn(&Number) -> Bound) -> 
         return Ok(());
     };
     for n in &numbers {
-        let at = match &n.span {
+        // Located only for an offender: line_col scans the text before it, so locating every
+        // number would be quadratic in the file's size.
+        let at = || match &n.span {
             Some(s) => {
                 let (line, col) = line_col(source, s.start);
                 Location::at(path, line, col)
@@ -201,7 +203,7 @@ pub fn check(path: &Path, source: &str, bound_of: impl Fn(&Number) -> Bound) -> 
             .map_or_else(|| show(n.value), |w| w.trim().to_string());
         if !n.value.is_finite() {
             return Err(Error::input(
-                at,
+                at(),
                 format!("{} = {written} is not a finite number", n.name()),
                 "TOML's nan and inf are not values loopsim can use: give a finite number in \
                  the key's unit (the suffix: `_s` seconds, `_m` metres, `_rad` radians)",
@@ -210,7 +212,7 @@ pub fn check(path: &Path, source: &str, bound_of: impl Fn(&Number) -> Bound) -> 
         let b = bound_of(n);
         if !b.contains(n.value) {
             return Err(Error::input(
-                at,
+                at(),
                 format!(
                     "{} = {written} is outside {}: {}",
                     n.name(),

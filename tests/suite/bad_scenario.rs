@@ -879,3 +879,28 @@ fn an_unknown_mesh_collision_is_rejected_naming_the_choices() {
         assert!(o.stderr.contains(word), "`{word}`: {}", o.stderr);
     }
 }
+
+/// A scenario of 13 MB (a million keys) is refused at the line where it passes the 1 MiB that
+/// loopsim reads (src/tomlfile.rs, MAX_SOURCE_BYTES), by `validate` and `run` alike; before,
+/// locating each of its numbers scanned the text before it (quadratic: `validate` ran for more
+/// than 5 minutes), and its TOML is parsed several times over (5–7 s at 13 MB even when linear).
+#[test]
+fn a_scenario_of_13_mb_is_refused_where_it_passes_the_size_limit() {
+    let mut big = String::from("[zz_huge]\n");
+    for i in 0..1_000_000 {
+        big.push_str(&format!("key{i} = {i}.5\n"));
+    }
+    let (dir, text) = workspace(
+        "cart_pendulum_lqr.toml",
+        &[("[run]", &format!("{big}[run]"))],
+    );
+    assert!(text.len() > 13_000_000, "{} bytes", text.len());
+    let limit = loopsim::tomlfile::MAX_SOURCE_BYTES;
+    let (line, col) = loopsim::error::line_col(&text, limit);
+    both_commands(
+        dir.path(),
+        &format!("scenarios/s.toml:{line}:{col}"),
+        "more than the 1 MiB loopsim reads",
+        "keep large data out of it",
+    );
+}

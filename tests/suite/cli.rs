@@ -122,19 +122,79 @@ fn validate_accepts_the_bundled_scenarios() {
             "{stdout}"
         );
     }
+    // It designs what it validates: the LQR's gain as printed is the Riccati solution of the
+    // scenario's model (Q = diag(1, 1, 10, 1), R = 1), and a design that cannot be made (a zero
+    // input weight) is refused at its key.
+    let o = loopsim(
+        &["validate", "scenarios/cart_pendulum_lqr.toml"],
+        &common::repo(),
+    );
+    let stdout = text(&o).0;
+    let scenario =
+        loopsim::scenario::Scenario::load(&common::repo().join("scenarios/cart_pendulum_lqr.toml"))
+            .unwrap();
+    let model = scenario.build().unwrap().model;
+    let q =
+        nalgebra::DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 1.0, 10.0, 1.0]));
+    let lqr = loopsim::control::lqr::Lqr::design(
+        model.as_ref(),
+        nalgebra::DVector::zeros(4),
+        nalgebra::DVector::zeros(1),
+        &q,
+        &nalgebra::DMatrix::identity(1, 1),
+        loopsim::control::lqr::LqrDesign::Continuous,
+        1e-3,
+    )
+    .unwrap();
+    let k: Vec<String> = lqr.k.iter().map(|v| format!("{v:.4}")).collect();
+    assert!(
+        stdout.contains(&format!("K = [{}]", k.join(", "))),
+        "{stdout}"
+    );
+    let d = tempfile::tempdir().unwrap();
+    let text_of = std::fs::read_to_string(common::repo().join("scenarios/cart_pendulum_lqr.toml"))
+        .unwrap()
+        .replace("../urdf/", &format!("{}/urdf/", common::repo().display()));
+    let bad = d.path().join("bad.toml");
+    assert!(text_of.contains("r_diag = [1.0]"), "the edit must match");
+    std::fs::write(&bad, text_of.replace("r_diag = [1.0]", "r_diag = [0.0]")).unwrap();
+    let o = loopsim(&["validate", bad.to_str().unwrap()], &common::repo());
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o).1);
+    assert!(
+        text(&o).1.contains("bad.toml:") && text(&o).1.contains("r_diag"),
+        "{}",
+        text(&o).1
+    );
 }
 
 #[test]
 fn help_is_available_on_every_command() {
-    for args in [
-        &["--help"][..],
-        &["run", "--help"],
-        &["validate", "--help"],
-        &["reproduce", "--help"],
+    // Each command's own help: its usage line and what only it takes (clap prints "Usage" for
+    // any command, so the usage line must name this one).
+    for (args, own) in [
+        (
+            &["--help"][..],
+            &["Usage: loopsim <COMMAND>", "validate", "reproduce"][..],
+        ),
+        (
+            &["run", "--help"],
+            &["Usage: loopsim run", "--out <FILE.rrd>", "--no-save"],
+        ),
+        (
+            &["validate", "--help"],
+            &["Usage: loopsim validate", "<SCENARIO>"],
+        ),
+        (
+            &["reproduce", "--help"],
+            &["Usage: loopsim reproduce", "two-wheel", "motor"],
+        ),
     ] {
         let o = loopsim(args, &common::repo());
         assert!(o.status.success());
-        assert!(text(&o).0.contains("Usage"));
+        let help = text(&o).0;
+        for token in own {
+            assert!(help.contains(token), "{args:?}: no `{token}` in\n{help}");
+        }
     }
 }
 

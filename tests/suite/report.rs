@@ -470,3 +470,41 @@ fn a_reproduction_page_has_a_bar_pair_per_headline_with_two_numbers_and_every_ve
         100.0 * ink(&pixels)
     );
 }
+
+/// A recording reported from another folder keeps its units and limits: the recording holds the
+/// scenario's absolute path (`meta/scenario_path`), from which its robot is rebuilt. Before, only
+/// places relative to the working directory and the recording were tried, and from elsewhere
+/// the page said the robot "could not be rebuilt".
+#[test]
+fn a_recording_reported_from_another_folder_keeps_its_units_and_limits() {
+    let d = tempfile::tempdir().unwrap();
+    let rrd = d.path().join("r.rrd");
+    ok(&[
+        "run",
+        "scenarios/cart_pendulum_lqr.toml",
+        "--out",
+        rrd.to_str().unwrap(),
+    ]);
+    let elsewhere = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_loopsim"))
+        .args(["report", rrd.to_str().unwrap(), "--out", "page.html"])
+        .current_dir(elsewhere.path())
+        .env("LOOPSIM_CACHE_DIR", "off")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let html = std::fs::read_to_string(elsewhere.path().join("page.html")).unwrap();
+    let scenario = std::fs::canonicalize(root().join("scenarios/cart_pendulum_lqr.toml")).unwrap();
+    assert!(
+        html.contains(&format!("as if the scenario were {}", scenario.display())),
+        "no units: {}",
+        html.lines()
+            .find(|l| l.contains("Units and"))
+            .unwrap_or("no note")
+    );
+    assert!(!html.contains("could not be rebuilt"));
+}

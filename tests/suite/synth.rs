@@ -172,6 +172,29 @@ fn cli_writes_a_gains_file_a_scenario_can_use() {
     let (file, k) = read_gains(&out).unwrap();
     assert_eq!(file.convention, "u = -K x");
     assert_eq!(k[0].shape(), (1, 4));
+    // What the file's K promises, recomputed here from the scenario's model: at each of the
+    // spec's three operating points, the poles of A − B K (the model's own linearisation,
+    // u = 0) in Re s < −2, inside the 45° sector and in |s| < 15. A zero, sign-flipped or
+    // mis-ordered K leaves the upright pole unstable.
+    let model = Scenario::load(&common::repo().join("scenarios/cart_pendulum_lqr.toml"))
+        .unwrap()
+        .build()
+        .unwrap()
+        .model;
+    for theta in [0.0, 0.3, -0.3] {
+        let x = DVector::from_vec(vec![0.0, 0.0, theta, 0.0]);
+        let (a, b) = loopsim::models::linearize(model.as_ref(), &x, &DVector::zeros(1));
+        let poles = (&a - &b * &k[0]).complex_eigenvalues();
+        for p in poles.iter() {
+            // The LMI's strict margins hold by 1e-6 at least (its certificate); 1e-9 here.
+            assert!(p.re < -2.0 + 1e-9, "θ = {theta}: pole {p} right of −2");
+            assert!(
+                p.im.abs() <= -p.re * (1.0 + 1e-9),
+                "θ = {theta}: pole {p} outside 45°"
+            );
+            assert!(p.norm() < 15.0, "θ = {theta}: pole {p} outside |s| < 15");
+        }
+    }
 }
 
 fn rejected(text: &str) -> String {

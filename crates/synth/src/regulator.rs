@@ -97,6 +97,15 @@ mod tests {
         let c = DMatrix::from_row_slice(1, 2, &[1., -1.]);
         let e = DMatrix::from_column_slice(2, 1, &[1., 0.]);
         let w = DMatrix::zeros(1, 1);
-        assert!(regulator_equations(&a, &b, &e, &w, &c).is_err());
+        let err = regulator_equations(&a, &b, &e, &w, &c).unwrap_err();
+        // The singular-value test fires (not the shape check, not LU by chance): B = [1, 1]ᵀ
+        // drives x₁ − x₂ not at all, so the system's matrix has an exact zero singular value.
+        assert!(
+            err.contains("singular (smallest singular value") && err.contains("transmission zero"),
+            "{err}"
+        );
+        // The same plant with an input that reaches x₁ − x₂ solves.
+        let b = DMatrix::from_column_slice(2, 1, &[1., 0.]);
+        assert!(regulator_equations(&a, &b, &e, &w, &c).is_ok());
     }
 }
