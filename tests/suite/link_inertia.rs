@@ -106,3 +106,55 @@ fn a_thin_rod_with_a_zero_moment_about_its_axis_swings_alike_on_both_plants() {
     // this test fails (the physics parts from the twin at once).
     assert!(d < 5e-3, "{d:e}");
 }
+
+/// A link whose `<inertial>` frame is rotated (rpy = 0.4, −0.7, 1.1 on an anisotropic diagonal
+/// tensor) hangs from a hinge about y: its small-swing stiffness on the twin is the compound
+/// pendulum's, −m g d / (I_yy + m d²), with I = R diag(Ixx, Iyy, Izz) Rᵀ and R = Rz(y) Ry(p) Rx(r)
+/// (the URDF's fixed-axis rpy) computed here; and the physics (its own reading of the same
+/// tensor) swings it as the twin does. A twin that rotated the tensor the other way (Rᵀ I R:
+/// I_yy 1.85e-3 instead of 1.45e-3 kg·m² here) passed every other test in the suite's model
+/// modules (a hand mutation, docs/testing.md): no URDF there has a rotated inertial frame that
+/// tells the two apart.
+#[test]
+fn a_rotated_inertial_frame_gives_the_compound_pendulum_on_both_plants() {
+    let (r, p, y) = (0.4_f64, -0.7_f64, 1.1_f64);
+    let (ixx, iyy, izz, m, d) = (2e-3, 5e-4, 1e-3, 0.5, 0.1);
+    let urdf = format!(
+        r#"<?xml version="1.0"?>
+<robot name="tilted">
+  <link name="base"/>
+  <link name="bob"><inertial><origin xyz="0 0 -{d}" rpy="{r} {p} {y}"/><mass value="{m}"/>
+    <inertia ixx="{ixx}" ixy="0" ixz="0" iyy="{iyy}" iyz="0" izz="{izz}"/></inertial></link>
+  <joint name="hinge" type="continuous"><parent link="base"/><child link="bob"/><axis xyz="0 1 0"/></joint>
+</robot>
+"#
+    );
+    let rot = nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), y)
+        * nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::y_axis(), p)
+        * nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::x_axis(), r);
+    let tensor = rot.matrix()
+        * nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(ixx, iyy, izz))
+        * rot.matrix().transpose();
+    let i_hinge = tensor[(1, 1)] + m * d * d;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("tilted.urdf");
+    std::fs::write(&path, &urdf).unwrap();
+    let desc = loopsim::robot::RobotDescription::load(&path).unwrap();
+    let model = loopsim::models::rigid::RigidModel::from_urdf(&desc, 9.81).unwrap();
+    let (a, _) = loopsim::models::linearize(
+        &model,
+        &nalgebra::DVector::zeros(2),
+        &nalgebra::DVector::zeros(0),
+    );
+    let expected = -m * 9.81 * d / i_hinge;
+    // Exact Jacobians against a closed form: rounding only.
+    assert!(
+        (a[(1, 0)] - expected).abs() < 1e-10 * expected.abs(),
+        "∂q̈/∂q = {} against −m g d / I = {expected} (I_yy about the centre {:e})",
+        a[(1, 0)],
+        tensor[(1, 1)]
+    );
+    let apart = swing("tilted", &urdf, "hinge = 0.5", "hinge");
+    // The step's error, as for the jaw above (measured below 1e-3 rad over 0.1 s).
+    assert!(apart < 5e-3, "{apart:e}");
+}
