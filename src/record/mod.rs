@@ -267,7 +267,7 @@ impl Recorder {
             .filter(|l| !robot.urdf.joints.iter().any(|j| j.child.link == l.name))
             .map(|l| l.name.as_str())
             .collect();
-        self.swept = Some(scene::SweptBox::new(scene::link_reach(robot), &fixed));
+        self.swept = Some(scene::SweptBox::new(scene::link_boxes(robot), &fixed));
         self.layout = Some(layout.clone());
         self.scene = has_shapes(robot);
         self.arrow_m_per_n = scene::arrow_m_per_n(robot);

@@ -442,49 +442,62 @@ pub fn log_link_poses(rec: &RecordingStream, trace: &Trace) -> LogResult {
     Ok(())
 }
 
-/// How far each link's visuals reach from its origin, m (visual offset plus the shape's half
-/// diagonal): what the swept box adds around a link's path.
-pub fn link_reach(robot: &RobotDescription) -> BTreeMap<String, f64> {
-    robot
-        .urdf
-        .links
-        .iter()
-        .map(|link| {
-            let reach = link
-                .visual
-                .iter()
-                .map(|v| Vector3::from(v.origin.xyz.0).norm() + half_diagonal(&v.geometry, robot))
-                .fold(0.0, f64::max);
-            (link.name.clone(), reach)
-        })
-        .collect()
+/// A box in a link's frame, m: (lower corner, upper corner).
+pub type LinkBox = (Vector3<f64>, Vector3<f64>);
+
+/// The box each link's visuals fill in its own frame (each visual's box in its `<origin>`, its
+/// corners moved into the link's frame): what the swept box adds around a link's pose.
+pub fn link_boxes(robot: &RobotDescription) -> BTreeMap<String, LinkBox> {
+    let mut out = BTreeMap::new();
+    for link in &robot.urdf.links {
+        let mut b: Option<LinkBox> = None;
+        for v in &link.visual {
+            let Some((lo, hi)) = shape_box(&v.geometry, robot) else {
+                continue;
+            };
+            let at = pose_of(&v.origin);
+            for p in corners(&(lo, hi)) {
+                let q = (at * Point3::from(p)).coords;
+                b = Some(b.map_or((q, q), |(l, h)| (l.inf(&q), h.sup(&q))));
+            }
+        }
+        if let Some(b) = b {
+            out.insert(link.name.clone(), b);
+        }
+    }
+    out
 }
 
-/// How far a shape reaches from its origin, m: half a primitive's diagonal, or a loaded mesh's
-/// farthest vertex (scaled).
-fn half_diagonal(g: &urdf_rs::Geometry, robot: &RobotDescription) -> f64 {
+/// The eight corners of a box.
+fn corners((lo, hi): &LinkBox) -> [Vector3<f64>; 8] {
+    std::array::from_fn(|k| {
+        Vector3::new(
+            if k & 1 == 0 { lo.x } else { hi.x },
+            if k & 2 == 0 { lo.y } else { hi.y },
+            if k & 4 == 0 { lo.z } else { hi.z },
+        )
+    })
+}
+
+/// A shape's box in its own frame, m: a primitive's, or a loaded mesh's vertices' (scaled).
+fn shape_box(g: &urdf_rs::Geometry, robot: &RobotDescription) -> Option<LinkBox> {
+    let half = |x: f64, y: f64, z: f64| Some((-Vector3::new(x, y, z), Vector3::new(x, y, z)));
     match g {
-        urdf_rs::Geometry::Box { size } => 0.5 * Vector3::from(size.0).norm(),
-        urdf_rs::Geometry::Cylinder { radius, length }
-        | urdf_rs::Geometry::Capsule { radius, length } => {
-            (radius * radius + 0.25 * length * length).sqrt() + radius
+        urdf_rs::Geometry::Box { size } => half(0.5 * size[0], 0.5 * size[1], 0.5 * size[2]),
+        urdf_rs::Geometry::Cylinder { radius, length } => half(*radius, *radius, 0.5 * length),
+        urdf_rs::Geometry::Capsule { radius, length } => {
+            half(*radius, *radius, 0.5 * length + radius)
         }
-        urdf_rs::Geometry::Sphere { radius } => *radius,
+        urdf_rs::Geometry::Sphere { radius } => half(*radius, *radius, *radius),
         urdf_rs::Geometry::Mesh { filename, scale } => {
             let s = scale.map_or([1.0; 3], |s| s.0);
-            robot.meshes.get(filename).map_or(0.0, |m| {
-                m.vertices
-                    .iter()
-                    .map(|v| {
-                        let p = Vector3::new(
-                            v[0] as f64 * s[0],
-                            v[1] as f64 * s[1],
-                            v[2] as f64 * s[2],
-                        );
-                        p.norm()
-                    })
-                    .fold(0.0, f64::max)
-            })
+            let mesh = robot.meshes.get(filename)?;
+            let mut points = mesh
+                .vertices
+                .iter()
+                .map(|v| Vector3::new(v[0] as f64 * s[0], v[1] as f64 * s[1], v[2] as f64 * s[2]));
+            let first = points.next()?;
+            Some(points.fold((first, first), |(l, h), p| (l.inf(&p), h.sup(&p))))
         }
     }
 }
@@ -492,7 +505,7 @@ fn half_diagonal(g: &urdf_rs::Geometry, robot: &RobotDescription) -> f64 {
 /// The box every link's shapes swept over the run, m (world frame).
 #[derive(Clone, Debug)]
 pub struct SweptBox {
-    reach: BTreeMap<String, f64>,
+    boxes: BTreeMap<String, LinkBox>,
     min: Point3<f64>,
     max: Point3<f64>,
 }
@@ -500,37 +513,44 @@ pub struct SweptBox {
 impl SweptBox {
     /// An empty box, holding the fixed links (those never posed: the world's shapes) at the
     /// origin.
-    pub fn new(reach: BTreeMap<String, f64>, fixed: &[&str]) -> Self {
+    pub fn new(boxes: BTreeMap<String, LinkBox>, fixed: &[&str]) -> Self {
         let mut b = Self {
-            reach,
+            boxes,
             min: Point3::from([f64::INFINITY; 3]),
             max: Point3::from([f64::NEG_INFINITY; 3]),
         };
         for link in fixed {
-            let r = b.reach.get(*link).copied().unwrap_or(0.0);
-            if r > 0.0 {
-                b.add(Point3::origin(), r);
+            if let Some(lb) = b.boxes.get(*link).copied() {
+                b.add(&nalgebra::Isometry3::identity(), Some(&lb));
             }
         }
         b
     }
 
-    fn add(&mut self, p: Point3<f64>, r: f64) {
-        let r = Vector3::repeat(r);
-        self.min = self.min.inf(&(p - r));
-        self.max = self.max.sup(&(p + r));
+    /// Adds a link at `pose`: its box's corners, or its origin for a link with no visual.
+    fn add(&mut self, pose: &nalgebra::Isometry3<f64>, b: Option<&LinkBox>) {
+        let mut put = |p: Point3<f64>| {
+            self.min = self.min.inf(&p);
+            self.max = self.max.sup(&p);
+        };
+        match b {
+            Some(b) => corners(b)
+                .into_iter()
+                .for_each(|c| put(pose * Point3::from(c))),
+            None => put(Point3::from(pose.translation.vector)),
+        }
     }
 
     /// Adds the link poses of a chunk.
     pub fn feed(&mut self, t: &Trace) {
-        let reach: Vec<f64> = t
+        let boxes: Vec<Option<LinkBox>> = t
             .link_names
             .iter()
-            .map(|l| self.reach.get(l).copied().unwrap_or(0.0))
+            .map(|l| self.boxes.get(l).copied())
             .collect();
         for pose in &t.poses {
-            for (p, r) in pose.iter().zip(&reach) {
-                self.add(Point3::from(p.translation.vector), *r);
+            for (p, b) in pose.iter().zip(&boxes) {
+                self.add(p, b.as_ref());
             }
         }
     }

@@ -22,6 +22,26 @@ pub fn scenario(name: &str, edits: &[(&str, &str)]) -> Scenario {
     Scenario::parse(&path, text).unwrap()
 }
 
+/// `loopsim validate` on a scenario `s.toml` (in a temp folder) of `urdf` with `model_keys` (its
+/// `[model]` keys after `urdf`, then any further tables): the exit code and stderr.
+pub fn validate_model(urdf: &std::path::Path, model_keys: &str) -> (Option<i32>, String) {
+    let d = tempfile::tempdir().unwrap();
+    let path = d.path().join("s.toml");
+    let text = format!(
+        "name = \"s\"\n[model]\nurdf = \"{}\"\n{model_keys}",
+        urdf.display()
+    );
+    std::fs::write(&path, text).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_loopsim"))
+        .args(["validate", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 /// Runs a scenario without writing a recording.
 pub fn run_quiet(s: &Scenario) -> RunReport {
     run_recording_to(s, None).unwrap()

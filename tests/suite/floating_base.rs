@@ -370,24 +370,7 @@ fn validate(body: &str) -> (Option<i32>, String) {
 
 /// `loopsim validate` on a floating-base scenario of `urdf` with `body` after its `[model]`.
 fn validate_urdf(urdf: &Path, body: &str) -> (Option<i32>, String) {
-    let d = tempfile::tempdir().unwrap();
-    let path = d.path().join("s.toml");
-    std::fs::write(
-        &path,
-        format!(
-            "name = \"s\"\n[model]\nurdf = \"{}\"\nbase = \"floating\"\n{body}",
-            urdf.display()
-        ),
-    )
-    .unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_loopsim"))
-        .args(["validate", path.to_str().unwrap()])
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    crate::common::validate_model(urdf, &format!("base = \"floating\"\n{body}"))
 }
 
 #[test]

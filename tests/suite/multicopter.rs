@@ -156,24 +156,7 @@ fn reduced_jacobians_match_differences_in_the_chart() {
 fn validate(body: &str) -> (Option<i32>, String) {
     let urdf =
         crate::published_robots::robots_dir().join("hector_description/robots/quadrotor_base.urdf");
-    let d = tempfile::tempdir().unwrap();
-    let path = d.path().join("s.toml");
-    std::fs::write(
-        &path,
-        format!(
-            "name = \"s\"\n[model]\nurdf = \"{}\"\n{body}",
-            urdf.display()
-        ),
-    )
-    .unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_loopsim"))
-        .args(["validate", path.to_str().unwrap()])
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    crate::common::validate_model(&urdf, body)
 }
 
 /// Thrusters on a fixed base, on a link the URDF lacks, with no bound or a zero axis, and an LQR

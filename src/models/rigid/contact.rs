@@ -176,6 +176,15 @@ impl GroundContact {
         out
     }
 
+    /// The names of the tangential impulses a twin reports per link that can touch the floor
+    /// ([`crate::models::Model::impulse_names`]): `<link>_tangential_n`.
+    pub fn impulse_names(&self) -> Vec<String> {
+        self.links()
+            .into_iter()
+            .map(|l| format!("{l}_tangential_n"))
+            .collect()
+    }
+
     /// The points that may carry the robot where it stands: each shape's lowest point (every
     /// corner of a box or cylinder) within `reach_m` above (or below) the floor, as (body, point
     /// in body coordinates), for the bodies at the world frames `frame_of` gives. Kinematic, so

@@ -956,12 +956,9 @@ impl Model for FloatingModel {
     }
 
     fn impulse_names(&self) -> Vec<String> {
-        self.contact.as_ref().map_or_else(Vec::new, |c| {
-            c.links()
-                .into_iter()
-                .map(|l| format!("{l}_tangential_n"))
-                .collect()
-        })
+        self.contact
+            .as_ref()
+            .map_or_else(Vec::new, GroundContact::impulse_names)
     }
 
     fn end_substep_measured(&self, x: &mut DVector<f64>, h_s: f64, impulses: &mut [f64]) {
