@@ -96,15 +96,18 @@ def test_plant_step_rejects_non_finite(lqr_scenario: loopsim.Scenario) -> None:
             p.step(float("nan"))
         with pytest.raises(loopsim.InputError):
             p.step(np.array([np.inf]))
-        with pytest.raises((loopsim.InputError, TypeError)):
+        with pytest.raises(loopsim.InputError, match="u has 2 entries; the model has 1 inputs") as e:
             p.step(np.zeros(2))
+        assert "give one value per input: force" in str(e.value)
 
 
 def test_unknown_plant_name(lqr_scenario: loopsim.Scenario) -> None:
-    with pytest.raises((loopsim.InputError, TypeError)):
+    # Located at the key the plant name overrides, with the two names it could be.
+    with pytest.raises(loopsim.InputError, match="unknown variant `physicss`, expected `physics` or `analytic`"):
         loopsim.run(lqr_scenario, plants=["physicss"])
-    with pytest.raises((loopsim.InputError, TypeError)):
+    with pytest.raises(loopsim.InputError, match='unknown plant "physicss"') as e:
         loopsim.Plant(lqr_scenario, kind="physicss")
+    assert 'plants are "physics" and "analytic"' in str(e.value)
 
 
 def test_a_nan_from_a_python_controller_stops_the_run_as_diverged(

@@ -676,6 +676,23 @@ fn every_number_of_every_bundled_scenario_is_checked_at_its_value() {
         }
         let text = std::fs::read_to_string(&path).unwrap();
         let numbers = loopsim::tomlfile::numbers::numbers(&text).unwrap();
+        // The walker finds every number the TOML holds: as many as the toml crate's own parse
+        // (integers and floats at any depth of tables, arrays and inline tables).
+        fn count(v: &toml::Value) -> usize {
+            match v {
+                toml::Value::Integer(_) | toml::Value::Float(_) => 1,
+                toml::Value::Array(a) => a.iter().map(count).sum(),
+                toml::Value::Table(t) => t.values().map(count).sum(),
+                _ => 0,
+            }
+        }
+        let parsed: toml::Value = toml::from_str(&text).unwrap();
+        assert_eq!(
+            numbers.len(),
+            count(&parsed),
+            "{}: numbers found",
+            path.display()
+        );
         for n in &numbers {
             let span = n.span.clone().unwrap();
             for bad in ["nan", "inf", "-inf", "1e308", "-1e308"] {
@@ -704,8 +721,9 @@ fn every_number_of_every_bundled_scenario_is_checked_at_its_value() {
             }
         }
     }
-    // All five variants of every number of the 31 bundled scenarios but the seeds' ±1e308:
-    // 4087 today (821 numbers, 9 of them seeds); the bound only guards against an empty sweep.
+    // All five variants of every number of the bundled scenarios but the seeds' ±1e308 (each
+    // file's numbers counted against the toml crate above): 4087 when this was written (821
+    // numbers, 9 of them seeds); the bound only guards against an empty folder.
     assert!(checked > 3000, "{checked} variants checked");
 }
 
