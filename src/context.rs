@@ -120,21 +120,16 @@ impl ControllerContext<'_> {
         // A floating base's orientation: upright unless given, and a unit quaternion if given.
         if let Some(chart) = model.layout().base_chart() {
             let names = model.layout().state_names();
-            if !names[chart.qw..chart.qw + 4]
+            let given = names[chart.qw..chart.qw + 4]
                 .iter()
-                .any(|n| values.contains_key(n))
-            {
-                x[chart.qw] = 1.0;
-            } else {
-                let norm = x.rows(chart.qw, 4).norm();
-                if (norm - 1.0).abs() > 1e-6 {
-                    return Err(self.file.error(
-                        keys,
-                        format!("the base's quaternion (base_qw, base_qx, base_qy, base_qz) has norm {norm}, not 1"),
-                        "give a unit quaternion, or leave the four out for the upright base",
-                    ));
-                }
-            }
+                .any(|n| values.contains_key(n));
+            chart.complete_orientation(&mut x, given).map_err(|norm| {
+                self.file.error(
+                    keys,
+                    format!("the base's quaternion (base_qw, base_qx, base_qy, base_qz) has norm {norm}, not 1"),
+                    "give a unit quaternion, or leave the four out for the upright base",
+                )
+            })?;
         }
         Ok(x)
     }

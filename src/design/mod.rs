@@ -355,17 +355,14 @@ impl Spec {
         at: &[&str],
     ) -> Result<DVector<f64>> {
         let quaternion = ["base_qw", "base_qx", "base_qy", "base_qz"];
-        if !quaternion.iter().any(|k| point.contains_key(*k)) {
-            x[chart.qw] = 1.0;
-        }
-        let norm = x.rows(chart.qw, 4).norm();
-        if (norm - 1.0).abs() > 1e-6 {
-            return Err(Error::input(
+        let given = quaternion.iter().any(|k| point.contains_key(*k));
+        chart.complete_orientation(x, given).map_err(|norm| {
+            Error::input(
                 self.locate(at),
                 format!("the base's quaternion (base_qw, base_qx, base_qy, base_qz) has norm {norm}, not 1"),
                 "give a unit quaternion, or leave the four out for the upright base",
-            ));
-        }
+            )
+        })?;
         crate::models::tangent::trim(model, x).map_err(|residual| {
             Error::input(
                 self.locate(at),

@@ -97,6 +97,19 @@ impl BaseChart {
         }
     }
 
+    /// An operating point's orientation: upright when `given` is false (no quaternion entry
+    /// named), else it must be unit; `Err` with its norm otherwise.
+    pub fn complete_orientation(&self, x: &mut DVector<f64>, given: bool) -> Result<(), f64> {
+        if !given {
+            x[self.qw] = 1.0;
+        }
+        let norm = x.rows(self.qw, 4).norm();
+        if (norm - 1.0).abs() > 1e-6 {
+            return Err(norm);
+        }
+        Ok(())
+    }
+
     /// P = ∂δ/∂x at x₀ ((n − 1) × n) and R = ∂x/∂δ at δ = 0 (n × (n − 1)).
     pub fn projections(&self, x0: &DVector<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
         let (n, k) = (self.n, self.qw);

@@ -95,6 +95,8 @@ impl ContactElement {
 pub struct GroundContact {
     pub law: ContactLaw,
     pub elements: Vec<ContactElement>,
+    /// Per element, its link's index in [`Self::links`] (found once, for the per-substep sums).
+    link_of: Vec<usize>,
 }
 
 impl GroundContact {
@@ -162,7 +164,18 @@ impl GroundContact {
                 }
             }
         }
-        Self { law, elements }
+        let mut contact = Self {
+            law,
+            elements,
+            link_of: Vec::new(),
+        };
+        let links = contact.links();
+        contact.link_of = contact
+            .elements
+            .iter()
+            .map(|e| links.iter().position(|l| *l == e.link).unwrap_or(0))
+            .collect();
+        contact
     }
 
     /// The links with a shape that can touch the floor, each once, in the URDF's order.
@@ -408,12 +421,9 @@ pub fn coulomb_impulses(
 /// Adds each touch's impulse magnitude |pᵢ| (N·s) to its link's entry of `out` (in
 /// [`GroundContact::links`]' order).
 pub fn add_impulses(contact: &GroundContact, elements: &[usize], p: &[[f64; 2]], out: &mut [f64]) {
-    let links = contact.links();
     for (e, pi) in elements.iter().zip(p) {
-        if let Some(k) = links.iter().position(|l| *l == contact.elements[*e].link) {
-            if let Some(o) = out.get_mut(k) {
-                *o += (pi[0] * pi[0] + pi[1] * pi[1]).sqrt();
-            }
+        if let Some(o) = contact.link_of.get(*e).and_then(|&k| out.get_mut(k)) {
+            *o += (pi[0] * pi[0] + pi[1] * pi[1]).sqrt();
         }
     }
 }
