@@ -51,7 +51,7 @@ const DEFECTS: &[(&str, &str, &str)] = &[
     ),
     (
         "hector_description/robots/quadrotor_base.urdf",
-        "one rigid body and no joint: nothing moves until floating bases exist",
+        "one rigid body and no joint: on a fixed base nothing moves (it flies with base = \"floating\": scenarios/hector_hover.toml)",
         "no moving joint",
     ),
     (
