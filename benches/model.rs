@@ -70,5 +70,44 @@ fn models(c: &mut Criterion) {
     derivative(c, "derivative/three_rrr_generic", &generic, &xg);
 }
 
-criterion_group!(benches, models);
+/// A planar chain of `n` links (0.1 m, 0.1 kg, full inertia tensors) as URDF text.
+fn chain_urdf(n: usize) -> String {
+    let mut s = String::from("<robot name=\"chain\"><link name=\"l0\"/>");
+    for i in 1..=n {
+        s += &format!(
+            "<link name=\"l{i}\"><inertial><origin xyz=\"0 0 -0.05\" rpy=\"0.1 0.2 0.3\"/>\
+             <mass value=\"0.1\"/><inertia ixx=\"1e-4\" ixy=\"1e-6\" ixz=\"2e-6\" \
+             iyy=\"1.2e-4\" iyz=\"3e-6\" izz=\"2e-5\"/></inertial></link>\
+             <joint name=\"j{i}\" type=\"continuous\"><parent link=\"l{p}\"/>\
+             <child link=\"l{i}\"/><origin xyz=\"0 0 {z}\"/><axis xyz=\"0 1 0\"/>\
+             <limit effort=\"1\" velocity=\"10\"/></joint>",
+            p = i - 1,
+            z = if i == 1 { 0.0 } else { -0.1 },
+        );
+    }
+    s + "</robot>"
+}
+
+/// The generic twin's derivative (the articulated-body algorithm) beside the composite-rigid-
+/// body path (CRBA + LDLᵀ, what the twin used before) on chains of 2…64 links.
+fn chains(c: &mut Criterion) {
+    use loopsim::models::rigid::dynamics::{forward_dynamics, transforms};
+    for n in [2, 8, 16, 32, 64] {
+        let desc = RobotDescription::from_source(Path::new("chain.urdf"), chain_urdf(n)).unwrap();
+        let model = RigidModel::from_urdf(&desc, 9.81).unwrap();
+        let x = DVector::from_fn(2 * n, |i, _| 0.1 + 0.01 * i as f64);
+        derivative(c, &format!("chain/aba/{n}"), &model, &x);
+        let q: Vec<f64> = (0..n).map(|i| x[2 * i]).collect();
+        let qd: Vec<f64> = (0..n).map(|i| x[2 * i + 1]).collect();
+        let tau = vec![0.3; n];
+        c.bench_function(&format!("chain/crba/{n}"), |b| {
+            b.iter(|| {
+                let xs = transforms(&model.tree, black_box(&q));
+                black_box(forward_dynamics(&model.tree, &xs, &qd, &tau, 9.81).map(|r| r.0[0]))
+            })
+        });
+    }
+}
+
+criterion_group!(benches, models, chains);
 criterion_main!(benches);

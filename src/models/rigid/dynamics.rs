@@ -78,6 +78,17 @@ pub fn transforms<T: Real>(tree: &Tree, q: &[T]) -> PerBody<Transform<T>> {
         .collect()
 }
 
+/// [`transforms`] into `out` (no allocation once it has grown to the tree).
+pub fn transforms_into<T: Real>(tree: &Tree, q: &[T], out: &mut Vec<Transform<T>>) {
+    out.clear();
+    out.extend(
+        tree.bodies
+            .iter()
+            .zip(q)
+            .map(|(b, qi)| joint_transform(b, *qi)),
+    );
+}
+
 /// Each body's frame in the root (world) frame.
 pub fn world_transforms<T: Real>(tree: &Tree, xs: &[Transform<T>]) -> PerBody<Transform<T>> {
     let mut out: PerBody<Transform<T>> = SmallVec::with_capacity(xs.len());

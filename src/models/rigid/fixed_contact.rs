@@ -7,9 +7,7 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use smallvec::SmallVec;
 
 use super::contact::{GroundContact, Touch};
-use super::dynamics::{
-    mass_matrix, rnea, transforms, velocities, world_transforms, Ldl, PerBody, RootMotion,
-};
+use super::dynamics::{mass_matrix, transforms, velocities, world_transforms, Ldl, PerBody};
 use super::scalar::Real;
 use super::spatial::{Force, Motion, Transform};
 use super::RigidModel;
@@ -43,24 +41,13 @@ impl RigidModel {
         (touches, f_ext)
     }
 
-    /// The floor's normal forces as joint forces, τ = Σ Jᵢᵀ fᵢ (N·m or N): minus the RNEA of the
-    /// external forces alone (no motion, no gravity).
-    pub(super) fn floor_torques<T: Real>(&self, xs: &[Transform<T>], qd: &[T]) -> PerBody<T> {
-        let n = xs.len();
-        let Some(contact) = &self.contact else {
-            return SmallVec::from_elem(T::zero(), n);
-        };
-        let (touches, f_ext) = self.floor_touches(contact, xs, qd);
-        if touches.is_empty() {
-            return SmallVec::from_elem(T::zero(), n);
+    /// The floor's normal forces on each body (body coordinates), zero where nothing touches
+    /// (what the articulated-body algorithm takes as external forces).
+    pub(super) fn floor_forces<T: Real>(&self, xs: &[Transform<T>], qd: &[T]) -> PerBody<Force<T>> {
+        match &self.contact {
+            None => SmallVec::from_elem(Force::zero(), xs.len()),
+            Some(contact) => self.floor_touches(contact, xs, qd).1,
         }
-        let zero: PerBody<T> = SmallVec::from_elem(T::zero(), n);
-        let still = RootMotion {
-            v: Motion::zero(),
-            a: Motion::zero(),
-        };
-        let (tau, _) = rnea(&self.tree, xs, &still, &zero, &zero, Some(&f_ext));
-        tau.iter().map(|t| -*t).collect()
     }
 
     /// The world velocity of body points as a linear map of the joint rates: three rows (x, y,

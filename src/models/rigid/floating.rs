@@ -24,10 +24,10 @@ use nalgebra::{
 };
 use smallvec::SmallVec;
 
+use super::aba;
 use super::contact::{GroundContact, Touch};
 use super::dynamics::{
-    composite_inertias, lift_inertia, rnea, subspace, transforms, world_transforms, Ldl, PerBody,
-    RootMotion, Square,
+    composite_inertias, lift_inertia, subspace, transforms, world_transforms, Ldl, PerBody, Square,
 };
 use super::scalar::Real;
 use super::spatial::{Force, Motion, Transform};
@@ -60,6 +60,8 @@ pub struct FloatingModel {
     /// The thrusters, inputs after the joints' ([`Self::with_thrusters`]).
     thrusters: Vec<BodyThruster>,
     layout: Layout,
+    /// Each thread's arrays for [`Model::derivative_into`].
+    scratch: super::work::PerThread,
 }
 
 /// A thruster on the body it pushes (`None`: the base), in that body's coordinates.
@@ -185,7 +187,8 @@ pub fn floating_mass_matrix<T: Real>(tree: &Tree, xs: &[Transform<T>]) -> Square
 /// ν̇ = H⁻¹ ((0, τ) − C + external): the base's spatial acceleration (base coordinates, linear
 /// then angular) and the joints' accelerations, for the base at `pose` moving with `nu_base`,
 /// joint rates `qd`, joint forces `tau` and external forces `f_ext` on the base (`f_base`) and
-/// bodies (body coordinates). `None` where H is singular.
+/// bodies (body coordinates), by the floating-base articulated-body algorithm in O(n)
+/// ([`aba`], Featherstone §9.3) in the arrays of `work`. `None` where H is singular.
 #[allow(clippy::too_many_arguments)]
 pub fn floating_acceleration<T: Real>(
     tree: &Tree,
@@ -197,33 +200,21 @@ pub fn floating_acceleration<T: Real>(
     f_base: &Force<T>,
     f_ext: &[Force<T>],
     gravity_m_s2: f64,
+    work: &mut aba::AbaWork<T>,
 ) -> Option<PerBody<T>> {
     let n = tree.bodies.len();
-    let g = pose.rot.transpose() * Vector3::new(T::zero(), T::zero(), T::from_f64(gravity_m_s2));
-    let root = RootMotion {
+    let root = aba::Root::Floating {
+        inertia: &tree.base_inertia,
         v: base_motion(nu_base),
-        a: Motion {
-            w: Vector3::zeros(),
-            v: g,
-        },
+        f_ext: *f_base,
+        gravity_up: pose.rot.transpose()
+            * Vector3::new(T::zero(), T::zero(), T::from_f64(gravity_m_s2)),
     };
-    let zero: PerBody<T> = SmallVec::from_elem(T::zero(), n);
-    let (bias, to_base) = rnea(tree, xs, &root, qd, &zero, Some(f_ext));
-    // The base's own bias: I₀ a_g + v₀ ×* I₀ v₀ − f_ext + what its children exert.
-    let i0 = lift_inertia::<T>(&tree.base_inertia);
-    let mut c0 = i0.apply(&root.a);
-    c0.add_assign(&root.v.cross_force(&i0.apply(&root.v)));
-    c0.sub_assign(f_base);
-    c0.add_assign(&to_base);
-    let mut rhs: PerBody<T> = SmallVec::from_elem(T::zero(), 6 + n);
-    for (r, v) in base_force(&c0).iter().enumerate() {
-        rhs[r] = -*v;
-    }
-    for i in 0..n {
-        rhs[6 + i] = tau[i] - bias[i];
-    }
-    Ldl::factor(floating_mass_matrix(tree, xs))?.solve(&mut rhs);
-    Some(rhs)
+    let mut out: PerBody<T> = SmallVec::from_elem(T::zero(), 6 + n);
+    let (base, joints) = out.split_at_mut(6);
+    let a0 = aba::aba(tree, xs, &root, qd, tau, Some(f_ext), work, joints)??;
+    base.copy_from_slice(&[a0.v.x, a0.v.y, a0.v.z, a0.w.x, a0.w.y, a0.w.z]);
+    Some(out)
 }
 
 /// How far above the floor a shape's lowest point may be and still count as a support for
@@ -328,6 +319,7 @@ impl FloatingModel {
             input_joint,
             thrusters: Vec::new(),
             layout: Layout { states, inputs },
+            scratch: super::work::PerThread::default(),
         };
         let x0 = model.default_state();
         let xs = transforms(&model.tree, &x0.as_slice()[7..7 + model.joints()]);
@@ -477,7 +469,14 @@ impl FloatingModel {
     }
 
     /// ẋ at state `x` with inputs `u` and external joint forces `ext`.
-    fn vector_field<T: Real>(&self, x: &[T], u: &[T], ext: &[f64], dx: &mut [T]) {
+    fn vector_field<T: Real>(
+        &self,
+        x: &[T],
+        u: &[T],
+        ext: &[f64],
+        dx: &mut [T],
+        work: &mut aba::AbaWork<T>,
+    ) {
         let n = self.joints();
         let (qo, vo) = self.offsets();
         let q = &x[qo..qo + n];
@@ -525,6 +524,7 @@ impl FloatingModel {
             &f_base,
             &f_ext,
             self.gravity_m_s2,
+            work,
         ) else {
             dx.iter_mut().for_each(|v| *v = T::from_f64(f64::NAN));
             return;
@@ -671,6 +671,7 @@ impl FloatingModel {
             &Force::zero(),
             &none,
             self.gravity_m_s2,
+            &mut aba::AbaWork::default(),
         )
         .map(|a| a.to_vec())
     }
@@ -847,7 +848,10 @@ impl FloatingModel {
     /// quaternion's four coordinates, not the tangent space).
     pub fn jacobians(&self, x: &DVector<f64>, u: &DVector<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
         let ext = vec![0.0; self.joints()];
-        super::dual_jacobians(x, u, |xd, ud, dx| self.vector_field(xd, ud, &ext, dx))
+        let work = std::cell::RefCell::new(aba::AbaWork::default());
+        super::dual_jacobians(x, u, |xd, ud, dx| {
+            self.vector_field(xd, ud, &ext, dx, &mut work.borrow_mut());
+        })
     }
 
     /// The inelastic joint stops, as the fixed-base twin's ([`super::stop_at_limits_pgs`]) with the
@@ -904,7 +908,15 @@ impl Model for FloatingModel {
 
     fn derivative_forced(&self, x: &DVector<f64>, u: &DVector<f64>, q: &[f64]) -> DVector<f64> {
         let mut dx = DVector::zeros(x.len());
-        self.vector_field(x.as_slice(), u.as_slice(), q, dx.as_mut_slice());
+        self.scratch.with(|work| {
+            self.vector_field(
+                x.as_slice(),
+                u.as_slice(),
+                q,
+                dx.as_mut_slice(),
+                &mut work.aba,
+            );
+        });
         dx
     }
 
@@ -915,7 +927,15 @@ impl Model for FloatingModel {
         q: &[f64],
         dx: &mut DVector<f64>,
     ) {
-        self.vector_field(x.as_slice(), u.as_slice(), q, dx.as_mut_slice());
+        self.scratch.with(|work| {
+            self.vector_field(
+                x.as_slice(),
+                u.as_slice(),
+                q,
+                dx.as_mut_slice(),
+                &mut work.aba,
+            );
+        });
     }
 
     fn jacobians(

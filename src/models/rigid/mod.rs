@@ -14,6 +14,7 @@
 //! the vector field (smooth, but the twin creeps at q̇ ≈ v_s atanh(τ / F) where rapier sticks,
 //! and the slope F / v_s makes the model stiff).
 
+pub mod aba;
 pub mod closure;
 pub mod contact;
 pub mod dynamics;
@@ -24,14 +25,19 @@ mod refuse;
 pub mod scalar;
 pub mod spatial;
 pub mod tree;
+mod work;
 
 use nalgebra::{DMatrix, DVector};
 
 use self::closure::{Anchor, Closure};
-use self::dynamics::{forward_dynamics, inverse_dynamics, mass_matrix, transforms, Ldl, PerBody};
+use self::dynamics::{
+    forward_dynamics, inverse_dynamics, mass_matrix, transforms, transforms_into, Ldl, PerBody,
+    RootMotion,
+};
 use self::mimic::Coupling;
 use self::scalar::{Dual, Real};
 use self::tree::{Joint, Tree};
+use self::work::Work;
 use super::{InputVar, Layout, Model, Quantity, StateVar};
 use crate::error::{Error, Result};
 use crate::robot::RobotDescription;
@@ -71,6 +77,8 @@ pub struct RigidModel {
     /// For each input, the body (joint) it drives.
     input_joint: Vec<usize>,
     layout: Layout,
+    /// Each thread's arrays for [`Model::derivative_into`].
+    scratch: work::PerThread,
 }
 
 impl RigidModel {
@@ -153,6 +161,7 @@ impl RigidModel {
             contact: None,
             input_joint,
             layout: Layout { states, inputs },
+            scratch: work::PerThread::default(),
         };
         refuse::singular_mass(desc, &model)?;
         Ok(model)
@@ -230,67 +239,94 @@ impl RigidModel {
     /// With mimic joints, `q`, `qd` and `tau` are the tree's (every moving joint) and q̈ is the
     /// independent joints' ([`mimic`]).
     pub fn acceleration<T: Real>(&self, q: &[T], qd: &[T], tau: &[T]) -> Option<PerBody<T>> {
-        let xs = transforms(&self.tree, q);
-        let v_s = self.regularised_width().map(T::from_f64);
-        let total: PerBody<T> = tau
-            .iter()
-            .zip(qd)
-            .zip(&self.tree.bodies)
-            .map(|((t, v), b)| {
-                let viscous = *t - *v * T::from_f64(b.damping);
-                match (b.friction, v_s) {
-                    (0.0, _) | (_, None) => viscous,
-                    (f, Some(v_s)) => viscous - T::from_f64(f) * (*v / v_s).tanh(),
-                }
-            })
-            .collect();
-        if let Some(c) = &self.coupling {
-            let zero: PerBody<T> = qd.iter().map(|_| T::zero()).collect();
-            let bias = inverse_dynamics(&self.tree, &xs, qd, &zero, self.gravity_m_s2);
-            let free: PerBody<T> = total.iter().zip(&bias).map(|(t, b)| *t - *b).collect();
-            let mut qdd = c.reduce_force(&free);
-            Ldl::factor(c.reduce_mass(&mass_matrix(&self.tree, &xs)))?.solve(&mut qdd);
-            return Some(qdd);
-        }
-        let total = match &self.contact {
-            None => total,
-            Some(_) => {
-                let floor = self.floor_torques(&xs, qd);
-                total.iter().zip(&floor).map(|(t, f)| *t + *f).collect()
-            }
-        };
-        let (mut qdd, h) = forward_dynamics(&self.tree, &xs, qd, &total, self.gravity_m_s2)?;
-        if !self.closures.is_empty() {
-            let rate = self.baumgarte_per_s;
-            closure::constrain(&self.tree, &self.closures, q, qd, &h, rate, &mut qdd)?;
-        }
-        Some(qdd)
+        let mut work = Work::default();
+        let qdd = self.acceleration_in(q, qd, tau, &mut work)?;
+        Some(qdd.iter().copied().collect())
     }
 
-    /// ẋ at state `x` (interleaved q, q̇) with inputs `u` and external joint forces `ext`.
-    fn vector_field<T: Real>(&self, x: &[T], u: &[T], ext: &[f64], dx: &mut [T]) {
+    /// [`Self::acceleration`] in the arrays of `work` (no allocation once they have grown to
+    /// the tree, on an open tree without mimics): the articulated-body algorithm in O(n)
+    /// ([`aba`]); with closures the CRBA's H, whose factors the constraint needs.
+    fn acceleration_in<'w, T: Real>(
+        &self,
+        q: &[T],
+        qd: &[T],
+        tau: &[T],
+        work: &'w mut Work<T>,
+    ) -> Option<&'w [T]> {
+        transforms_into(&self.tree, q, &mut work.xs);
+        let v_s = self.regularised_width().map(T::from_f64);
+        work.total.clear();
+        work.total.extend(
+            tau.iter()
+                .zip(qd)
+                .zip(&self.tree.bodies)
+                .map(|((t, v), b)| {
+                    let viscous = *t - *v * T::from_f64(b.damping);
+                    match (b.friction, v_s) {
+                        (0.0, _) | (_, None) => viscous,
+                        (f, Some(v_s)) => viscous - T::from_f64(f) * (*v / v_s).tanh(),
+                    }
+                }),
+        );
+        let (xs, total) = (&work.xs, &work.total);
+        work.qdd.clear();
+        if let Some(c) = &self.coupling {
+            let zero: PerBody<T> = qd.iter().map(|_| T::zero()).collect();
+            let bias = inverse_dynamics(&self.tree, xs, qd, &zero, self.gravity_m_s2);
+            let free: PerBody<T> = total.iter().zip(&bias).map(|(t, b)| *t - *b).collect();
+            let mut qdd = c.reduce_force(&free);
+            Ldl::factor(c.reduce_mass(&mass_matrix(&self.tree, xs)))?.solve(&mut qdd);
+            work.qdd.extend(qdd);
+            return Some(&work.qdd);
+        }
+        if self.closures.is_empty() {
+            let floor = self.contact.as_ref().map(|_| self.floor_forces(xs, qd));
+            let root = aba::Root::Fixed(RootMotion::fixed(self.gravity_m_s2));
+            work.qdd.resize(q.len(), T::zero());
+            let f_ext = floor.as_deref();
+            aba::aba(
+                &self.tree,
+                xs,
+                &root,
+                qd,
+                total,
+                f_ext,
+                &mut work.aba,
+                &mut work.qdd,
+            )?;
+            return Some(&work.qdd);
+        }
+        let (qdd, h) = forward_dynamics(&self.tree, xs, qd, total, self.gravity_m_s2)?;
+        work.qdd.extend(qdd);
+        let rate = self.baumgarte_per_s;
+        closure::constrain(&self.tree, &self.closures, q, qd, &h, rate, &mut work.qdd)?;
+        Some(&work.qdd)
+    }
+
+    /// ẋ at state `x` (interleaved q, q̇) with inputs `u` and external joint forces `ext`, in
+    /// the arrays of `work`.
+    fn vector_field<T: Real>(
+        &self,
+        x: &[T],
+        u: &[T],
+        ext: &[f64],
+        dx: &mut [T],
+        work: &mut Work<T>,
+    ) {
         let n = self.dof();
-        let qr: PerBody<T> = (0..n).map(|i| x[2 * i]).collect();
-        let qdr: PerBody<T> = (0..n).map(|i| x[2 * i + 1]).collect();
-        let (q, qd) = self.expand(&qr, &qdr);
-        let mut tau: PerBody<T> = (0..self.tree.bodies.len()).map(|_| T::zero()).collect();
-        for (k, v) in ext.iter().enumerate().take(n) {
-            let body = self.coupling.as_ref().map_or(k, |c| c.independent[k]);
-            tau[body] = T::from_f64(*v);
-        }
-        for (k, &j) in self.input_joint.iter().enumerate() {
-            tau[j] += u[k];
-        }
-        let qd_r = qdr;
-        match self.acceleration(&q, &qd, &tau) {
+        let mut joint = std::mem::take(&mut work.joint);
+        joint.fill_from(self, x, ext, u, &self.input_joint);
+        match self.acceleration_in(&joint.q, &joint.qd, &joint.tau, work) {
             Some(qdd) => {
                 for i in 0..n {
-                    dx[2 * i] = qd_r[i];
+                    dx[2 * i] = x[2 * i + 1];
                     dx[2 * i + 1] = qdd[i];
                 }
             }
             None => dx.iter_mut().for_each(|v| *v = T::from_f64(f64::NAN)),
         }
+        work.joint = joint;
     }
 
     /// The inelastic stop of [`Model::end_substep`]: each coordinate past a limit is put on
@@ -386,6 +422,10 @@ impl RigidModel {
     /// coupled joints: pᵢ ← clamp(pᵢ − q̇ᵢ / (H⁻¹)ᵢᵢ, −Fᵢ h, Fᵢ h) (Moreau, "Unilateral contact
     /// and dry friction in finite freedom dynamics", 1988; Stewart and Trinkle, IJNME 39, 1996).
     pub fn apply_friction(&self, x: &mut DVector<f64>, h_s: f64) {
+        // No joint rubs (the common case): nothing to allocate or solve.
+        if self.tree.bodies.iter().all(|b| b.friction == 0.0) {
+            return;
+        }
         let bounds = self.friction_bounds();
         let rubbing: Vec<usize> = (0..bounds.len()).filter(|&i| bounds[i] > 0.0).collect();
         if rubbing.is_empty() || self.regularised_width().is_some() {
@@ -448,7 +488,10 @@ impl RigidModel {
     /// vector field per column, seeded with ε on that state or input.
     pub fn jacobians(&self, x: &DVector<f64>, u: &DVector<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
         let ext = vec![0.0; self.dof()];
-        dual_jacobians(x, u, |xd, ud, dx| self.vector_field(xd, ud, &ext, dx))
+        let work = std::cell::RefCell::new(Work::default());
+        dual_jacobians(x, u, |xd, ud, dx| {
+            self.vector_field(xd, ud, &ext, dx, &mut work.borrow_mut());
+        })
     }
 }
 
@@ -557,7 +600,7 @@ impl Model for RigidModel {
 
     fn derivative_forced(&self, x: &DVector<f64>, u: &DVector<f64>, q: &[f64]) -> DVector<f64> {
         let mut dx = DVector::zeros(x.len());
-        self.vector_field(x.as_slice(), u.as_slice(), q, dx.as_mut_slice());
+        self.derivative_into(x, u, q, &mut dx);
         dx
     }
 
@@ -568,7 +611,9 @@ impl Model for RigidModel {
         q: &[f64],
         dx: &mut DVector<f64>,
     ) {
-        self.vector_field(x.as_slice(), u.as_slice(), q, dx.as_mut_slice());
+        self.scratch.with(|work| {
+            self.vector_field(x.as_slice(), u.as_slice(), q, dx.as_mut_slice(), work);
+        });
     }
 
     fn jacobians(

@@ -192,6 +192,15 @@ impl<T: Real> Transform<T> {
         }
     }
 
+    /// A child-coordinate motion in parent coordinates: ω_p = R ω, v_p = R v + p × ω_p.
+    pub fn motion_to_parent(&self, m: &Motion<T>) -> Motion<T> {
+        let w = self.rot * m.w;
+        Motion {
+            w,
+            v: self.rot * m.v + self.pos.cross(&w),
+        }
+    }
+
     /// A child-coordinate force in parent coordinates: f_p = R f, n_p = R n + p × f_p.
     pub fn force_to_parent(&self, f: &Force<T>) -> Force<T> {
         let fp = self.rot * f.f;
