@@ -63,9 +63,7 @@ impl SampleSink for Discard {
 /// Allocations of a run of `steps` steps of the bundled scenario `file` on `plant`, every step
 /// recorded (into a sink that keeps nothing).
 fn allocations(file: &str, plant: PlantKind, steps: usize) -> usize {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join(file);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
     let scenario = Scenario::load(&path).unwrap();
     let setup = scenario.build().unwrap();
     let mut opts = setup.loop_options(&scenario.file);
@@ -102,6 +100,15 @@ fn the_analytic_cart_loops_allocate_nothing_per_step() {
         "cart_pendulum_pdc_paper.toml",
         "cart_pendulum_release.toml",
     ] {
-        assert_eq!(per_step(file, PlantKind::Analytic), 0.0, "{file}");
+        let file = format!("scenarios/{file}");
+        assert_eq!(per_step(&file, PlantKind::Analytic), 0.0, "{file}");
     }
+}
+
+/// The generic twin of a 16-body tree (beyond the eight bodies its per-body arrays hold on the
+/// stack): its work arrays are kept between steps, so no step allocates.
+#[test]
+fn the_generic_twin_of_a_large_tree_allocates_nothing_per_step() {
+    let file = "tests/scenarios/tree_16_release.toml";
+    assert_eq!(per_step(file, PlantKind::Analytic), 0.0);
 }
