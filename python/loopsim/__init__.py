@@ -15,6 +15,7 @@ controller or with a Python one, and returns numpy arrays::
 from . import errors
 from ._loopsim import (
     Plant,
+    Plants,
     Scenario,
     __version__,
     c2d,
@@ -37,6 +38,7 @@ from .errors import (
 
 __all__ = [
     "Plant",
+    "Plants",
     "Scenario",
     "__version__",
     "c2d",

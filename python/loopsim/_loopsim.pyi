@@ -257,6 +257,53 @@ class Plant:
     def applied(self) -> _FloatArray:
         """The last applied input (after saturation)."""
 
+@final
+class Plants:
+    """``num`` plants of one scenario stepped together (what ``loopsim.gym.LoopsimVectorEnv`` is
+    built on): one :meth:`step` steps every plant on all cores, without the GIL.
+
+    Each plant is exactly a :class:`Plant` of the scenario: the same numbers for the same inputs.
+    """
+
+    def __new__(cls, scenario: Scenario, num: int, kind: _PlantKind = "physics") -> Plants:
+        """Build ``num`` copies of the ``kind`` plant of ``scenario`` at its initial state.
+
+        Raises:
+            InputError: ``num`` = 0, an unknown ``kind`` or a scenario that cannot be built.
+        """
+
+    def reset(self, x0: _ArrayLike, mask: list[bool] | None = None) -> _FloatArray:
+        """Rebuild the plants where ``mask`` is true (all without it) at the rows of ``x0``
+        (``num × states``); returns every plant's state (``num × states``).
+
+        Raises:
+            InputError: ``x0`` or ``mask`` of the wrong size.
+        """
+
+    def step(self, u: _ArrayLike, steps: int = 1) -> _FloatArray:
+        """Hold each plant's row of ``u`` (``num × inputs``, saturated at the effort limits) for
+        ``steps`` physics steps; returns the states after them (``num × states``).
+
+        Raises:
+            InputError: ``u`` of the wrong size.
+        """
+
+    @property
+    def states(self) -> _FloatArray:
+        """Every plant's state, ``num × states``."""
+    @property
+    def applied(self) -> _FloatArray:
+        """The inputs the last step applied (after saturation), ``num × inputs``."""
+    @property
+    def num(self) -> int:
+        """The number of plants."""
+    @property
+    def dt_s(self) -> float:
+        """The physics step, s."""
+    @property
+    def kind(self) -> str:
+        """``"physics"`` or ``"analytic"``."""
+
 # --------------------------------------------------------------------------------------------
 # Linearisation and synthesis
 # --------------------------------------------------------------------------------------------

@@ -28,11 +28,15 @@ import numpy as np
 import numpy.typing as npt
 from gymnasium import spaces
 
-from ._loopsim import Plant, Scenario
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
 
-__all__ = ["LoopsimEnv", "ENV_ID"]
+from ._loopsim import Plant, Plants, Scenario
 
-#: The id :func:`gymnasium.make` knows this environment by.
+__all__ = ["LoopsimEnv", "LoopsimVectorEnv", "ENV_ID"]
+
+#: The id :func:`gymnasium.make` knows this environment by (and
+#: :func:`gymnasium.make_vec` with ``vectorization_mode="vector_entry_point"`` its vector form).
 ENV_ID = "loopsim/Loopsim-v0"
 
 FloatArray = npt.NDArray[np.float64]
@@ -229,5 +233,142 @@ class LoopsimEnv(gymnasium.Env[FloatArray, FloatArray]):
         return None
 
 
+class LoopsimVectorEnv(VectorEnv[FloatArray, FloatArray, FloatArray]):
+    """``num_envs`` copies of :class:`LoopsimEnv` stepped together in Rust: one call per batch
+    step runs every plant (``loopsim.Plants``) on all cores without the GIL, with the actions
+    and observations as ``num_envs × …`` arrays.
+
+    Takes :class:`LoopsimEnv`'s arguments (``reward`` is then called once per sub-environment).
+    It gives the numbers ``num_envs`` single environments give with the same seeds (gymnasium's
+    convention: ``reset(seed=s)`` seeds sub-environment ``i`` with ``s + i``): the same
+    observations, terminations and truncations bit for bit, the default reward to rounding (one
+    matrix product instead of a dot product per row). Autoreset follows
+    ``AutoresetMode.NEXT_STEP``, as gymnasium's own vector environments: the step after a
+    sub-environment ends returns its reset observation, reward 0, and ignores its action.
+
+    ``infos`` holds ``"t_s"`` (each plant's time) and ``"applied"`` (the inputs applied).
+    """
+
+    metadata: dict[str, Any] = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        scenario: Scenario | str | os.PathLike[str],
+        num_envs: int,
+        plant: str = "physics",
+        **kwargs: Any,
+    ) -> None:
+        num_envs = int(num_envs)
+        if num_envs < 1:
+            raise ValueError(f"num_envs must be ≥ 1, got {num_envs}")
+        #: One environment of the batch: its spaces, bounds, weights and noise are the batch's.
+        self.template = LoopsimEnv(scenario, plant=plant, **kwargs)
+        t = self.template
+        self.num_envs = num_envs
+        self.render_mode = None
+        self.single_observation_space = t.observation_space
+        self.single_action_space = t.action_space
+        self.observation_space = batch_space(t.observation_space, num_envs)
+        self.action_space = batch_space(t.action_space, num_envs)
+        self._plants = Plants(t.scenario, num_envs, kind=plant)
+        self._rngs: list[np.random.Generator] = [
+            gymnasium.utils.seeding.np_random()[0] for _ in range(num_envs)
+        ]
+        self._t_steps = np.zeros(num_envs, dtype=np.int64)
+        self._autoreset = np.zeros(num_envs, dtype=np.bool_)
+
+    @property
+    def plants(self) -> Plants:
+        """The :class:`loopsim.Plants` the environment steps."""
+        return self._plants
+
+    def _infos(self, applied: FloatArray) -> dict[str, Any]:
+        # As the single environment's plant counts its time: physics steps × dt.
+        t_s = (self._t_steps * self.template.steps_per_action) * self._plants.dt_s
+        return {"t_s": t_s.astype(np.float64), "applied": applied.copy()}
+
+    def _initial(self, k: int) -> FloatArray:
+        t = self.template
+        return t._x0 + self._rngs[k].uniform(-t._noise, t._noise)
+
+    def reset(
+        self,
+        *,
+        seed: int | list[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[FloatArray, dict[str, Any]]:
+        """Start every sub-environment's episode (``options["reset_mask"]``: only those where
+        it is true). ``seed``: an int seeds sub-environment ``i`` with ``seed + i``; a list
+        gives each its own. ``options["x0"]``: one initial state per sub-environment (no noise)."""
+        n = self.num_envs
+        if seed is None:
+            seeds: list[int | None] = [None] * n
+        elif isinstance(seed, int):
+            seeds = [seed + i for i in range(n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"seed has {len(seeds)} entries; there are {n} sub-environments")
+        for k, s in enumerate(seeds):
+            if s is not None:
+                self._rngs[k] = gymnasium.utils.seeding.np_random(s)[0]
+        mask = np.ones(n, dtype=np.bool_)
+        if options and "reset_mask" in options:
+            mask = np.asarray(options["reset_mask"], dtype=np.bool_).reshape(n)
+        # Each reset sub-environment draws its noise, even under an explicit x0 (as the single
+        # environment does); the others keep their generators' states.
+        x0 = np.stack([self._initial(k) if mask[k] else self.template._x0 for k in range(n)])
+        if options and "x0" in options:
+            x0 = np.asarray(options["x0"], dtype=np.float64).reshape(n, -1)
+        x = self._plants.reset(x0, mask=[bool(m) for m in mask])
+        self._t_steps[mask] = 0
+        self._autoreset[mask] = False
+        obs = self.template._observe(x)
+        return obs, self._infos(np.zeros((n, len(self.template._limits))))
+
+    def step(
+        self, actions: FloatArray
+    ) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_], npt.NDArray[np.bool_], dict[str, Any]]:
+        """Hold each row of ``actions`` for one control period; returns
+        ``(observations, rewards, terminations, truncations, infos)``, each with one row or entry
+        per sub-environment."""
+        t = self.template
+        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
+        u = a * t._limits if t._normalize else a
+        u = np.clip(u, -t._limits, t._limits)
+        x = np.asarray(self._plants.step(u, steps=t.steps_per_action), dtype=np.float64)
+        self._t_steps += 1
+        obs = t._observe(x)
+        finite = np.all(np.isfinite(x), axis=1)
+        terminated = (~finite) | np.any(np.abs(x) > t._terminate, axis=1)
+        truncated = (~terminated) & (self._t_steps >= t.max_steps)
+        if t._reward_fn is not None:
+            rewards = np.array(
+                [float(t._reward_fn(obs[k].copy(), u[k].copy())) for k in range(self.num_envs)]
+            )
+        else:
+            rewards = -((obs * obs) @ t.reward_weights) * t.control_period_s
+        # NEXT_STEP autoreset: the sub-environments that ended at the last step start again now.
+        again = self._autoreset
+        if np.any(again):
+            x0 = np.stack([self._initial(k) if again[k] else t._x0 for k in range(self.num_envs)])
+            xr = self._plants.reset(x0, mask=[bool(m) for m in again])
+            obs[again] = t._observe(xr[again])
+            rewards[again] = 0.0
+            terminated[again] = False
+            truncated[again] = False
+            self._t_steps[again] = 0
+        self._autoreset = terminated | truncated
+        return obs, rewards, terminated, truncated, self._infos(u)
+
+    def render(self) -> None:
+        """No rendering (``render_mode`` is always ``None``)."""
+        return None
+
+
 if ENV_ID not in gymnasium.registry:
-    gymnasium.register(id=ENV_ID, entry_point="loopsim.gym:LoopsimEnv")
+    gymnasium.register(
+        id=ENV_ID,
+        entry_point="loopsim.gym:LoopsimEnv",
+        vector_entry_point="loopsim.gym:LoopsimVectorEnv",
+    )

@@ -3,6 +3,7 @@
 //! synthesis, all with numpy arrays (docs/python.md).
 
 mod arrays;
+mod batch;
 mod controller;
 mod errors;
 mod plant;
@@ -17,6 +18,7 @@ use pyo3::prelude::*;
 fn _loopsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<plant::PyPlant>()?;
+    m.add_class::<batch::PyPlants>()?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(synthesis::linearize, m)?)?;
     m.add_function(wrap_pyfunction!(synthesis::lqr, m)?)?;

@@ -30,7 +30,7 @@ pub struct PyPlant {
     state: Mutex<Stepped>,
 }
 
-fn kind_of(name: &str) -> PyResult<PlantKind> {
+pub(crate) fn kind_of(name: &str) -> PyResult<PlantKind> {
     match name {
         "physics" => Ok(PlantKind::Physics),
         "analytic" => Ok(PlantKind::Analytic),
