@@ -13,6 +13,7 @@ use std::sync::Arc;
 use nalgebra::{DVector, Isometry3, Vector3};
 use rapier3d_f64::prelude::*;
 
+mod limit_gate;
 pub mod self_contact;
 pub mod urdf_world;
 pub mod world_box;
@@ -180,6 +181,10 @@ pub struct PhysicsPlant {
     warnings: Vec<String>,
     /// The `<mimic>` joints, set from their sources with the state.
     mimics: Vec<Mimic>,
+    /// The multibody joint limits, handed to rapier only near them.
+    limit_gate: limit_gate::LimitGate,
+    /// Whether the last step put user forces on the bodies (to be reset before this one).
+    forces_set: bool,
 }
 
 use super::limited_states;
@@ -211,6 +216,9 @@ fn apply_effort(bodies: &mut RigidBodySet, joint: &MbJoint, effort: f64) {
 /// collider when the scene has one.
 fn new_world(settings: &PhysicsSettings) -> (PhysicsWorld, Option<ColliderHandle>) {
     let mut world = PhysicsWorld::new();
+    // rapier's timing counters (on by default) are read by nothing here; their statistics pass
+    // scans every contact-colour bucket at every step (6 % of a 2-link chain's step).
+    world.physics_pipeline.counters.disable();
     world.gravity = Vector::new(0.0, 0.0, -settings.gravity_m_s2);
     world.integration_parameters.dt = settings.dt_s;
     world.integration_parameters.num_solver_iterations = settings.solver_iterations.max(1);
@@ -631,7 +639,13 @@ impl PhysicsPlant {
             self_contacts,
             warnings: Vec::new(),
             mimics,
+            limit_gate: limit_gate::LimitGate::default(),
+            forces_set: false,
         };
+        let mut gated: Vec<(MultibodyJointHandle, usize)> =
+            plant.all_joints.values().filter_map(|j| j.mb).collect();
+        gated.sort_by_key(|(h, c)| (h.0.into_raw_parts(), *c));
+        plant.limit_gate = limit_gate::LimitGate::of(&plant.world, gated);
         plant.set_state(x0);
         if settings.self_collision {
             plant.exclude_overlapping_links();
@@ -1093,13 +1107,25 @@ impl PhysicsPlant {
     /// One step with input `u` (saturated into `applied`) and external forces `q` (none: zero).
     fn advance(&mut self, u: &DVector<f64>, q: Option<&[f64]>, applied: &mut DVector<f64>) {
         self.layout.saturate_into(u, applied);
+        self.limit_gate.update(&mut self.world, self.dt_s);
 
-        for (_, h) in &self.links {
-            if let Some(rb) = self.world.bodies.get_mut(*h) {
-                rb.reset_forces(false);
-                rb.reset_torques(false);
+        // Only the bodies pushed at the last step carry user forces: a `get_mut` marks a body
+        // modified (rapier then revisits it), so the others are left alone.
+        if std::mem::take(&mut self.forces_set) {
+            for (_, h) in &self.links {
+                if let Some(rb) = self.world.bodies.get_mut(*h) {
+                    rb.reset_forces(false);
+                    rb.reset_torques(false);
+                }
             }
         }
+        let pushed =
+            applied.iter().any(|e| *e != 0.0) || q.is_some_and(|q| q.iter().any(|f| *f != 0.0));
+        if !pushed {
+            self.world.step_with_events(&self.self_contacts, &());
+            return self.after_step();
+        }
+        self.forces_set = true;
         for (joints, effort) in self.input_joints.iter().zip(applied.iter()) {
             for joint in joints {
                 apply_effort(&mut self.world.bodies, joint, *effort / joints.len() as f64);
@@ -1129,6 +1155,12 @@ impl PhysicsPlant {
             }
         }
         self.world.step_with_events(&self.self_contacts, &());
+        self.after_step();
+    }
+
+    /// What follows rapier's step: the step count, the unwrapped angles of the impulse
+    /// backend's joints, the limits reached.
+    fn after_step(&mut self) {
         self.steps += 1;
         if self.multibodies.is_empty() {
             for i in 0..self.state_joints.len() {
