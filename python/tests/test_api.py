@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import subprocess
 from pathlib import Path
 
 import control
@@ -43,13 +45,32 @@ def test_overrides_change_the_run(lqr_path: Path, lqr_scenario: loopsim.Scenario
     assert "0.1" in s.source
 
 
-def test_record_writes_rrd(lqr_scenario: loopsim.Scenario, tmp_path: Path) -> None:
+def _cli(repo: Path) -> Path:
+    """The loopsim CLI of this checkout (built by `cargo test --release`, which CI runs first;
+    built here otherwise)."""
+    exe = repo / "target" / "release" / "loopsim"
+    if not exe.is_file():
+        subprocess.run(["cargo", "build", "--release", "--bin", "loopsim"], cwd=repo, check=True)
+    return exe
+
+
+def test_record_writes_rrd(lqr_scenario: loopsim.Scenario, tmp_path: Path, repo: Path) -> None:
+    """The recording holds the run's series: `loopsim inspect` reads it back and recomputes the
+    samples, each state's final value and the peak input from its series, which equal what
+    `run` returned (the recording keeps float64: exactly)."""
     out = tmp_path / "run.rrd"
-    loopsim.run(lqr_scenario, plants=["analytic"], record=str(out))
-    assert out.is_file()
-    # A rerun recording of 5000 samples of 4 states and an input: far more than a header.
-    assert out.stat().st_size > 10_000
+    r = loopsim.run(lqr_scenario, plants=["analytic"], record=str(out))["analytic"]
     assert out.read_bytes()[:4] == b"RRF2"
+    shown = subprocess.run([str(_cli(repo)), "inspect", str(out), "--format", "json"],
+                           capture_output=True, text=True, check=True)
+    report = json.loads(shown.stdout)
+    (plant,) = report["plants"]
+    assert plant["plant"] == "analytic" and not plant["diverged"]
+    assert plant["samples"] == len(r["t"]) and report["timeline"]["end_s"] == r["t"][-1]
+    finals = {s["name"]: s["final"] for s in plant["states"]}
+    assert finals == {n: r[n][-1] for n in ("x", "x_dot", "theta", "theta_dot")}
+    (force,) = plant["inputs"]
+    assert force["peak_abs"] == np.max(np.abs(r["force"]))
 
 
 def test_plants_analytic_only(lqr_scenario: loopsim.Scenario) -> None:
