@@ -76,13 +76,7 @@ fn matrix_out<'py>(
 
 impl PyPlants {
     fn with<T>(&self, f: impl FnOnce(&mut Batch) -> PyResult<T>) -> PyResult<T> {
-        let mut b = self.batch.lock().map_err(|_| {
-            argument(
-                "the plants were poisoned by an earlier panic",
-                "make new Plants",
-            )
-        })?;
-        f(&mut b)
+        f(&mut *crate::errors::locked(&self.batch, "new Plants")?)
     }
 
     fn states_of(&self, b: &Batch) -> Vec<f64> {

@@ -91,3 +91,17 @@ pub fn design(what: &str, e: impl std::fmt::Display) -> PyErr {
         help: None,
     })
 }
+
+/// The value behind `m`, or an InputError when an earlier panic poisoned it (`what`: the object,
+/// as the user made it, e.g. "a new Plant").
+pub fn locked<'a, T>(
+    m: &'a std::sync::Mutex<T>,
+    what: &str,
+) -> PyResult<std::sync::MutexGuard<'a, T>> {
+    m.lock().map_err(|_| {
+        argument(
+            "this object was poisoned by an earlier panic",
+            format!("make {what}"),
+        )
+    })
+}

@@ -43,13 +43,7 @@ pub(crate) fn kind_of(name: &str) -> PyResult<PlantKind> {
 
 impl PyPlant {
     fn with<T>(&self, f: impl FnOnce(&mut Stepped) -> PyResult<T>) -> PyResult<T> {
-        let mut s = self.state.lock().map_err(|_| {
-            argument(
-                "the plant was poisoned by an earlier panic",
-                "make a new Plant",
-            )
-        })?;
-        f(&mut s)
+        f(&mut *crate::errors::locked(&self.state, "a new Plant")?)
     }
 }
 

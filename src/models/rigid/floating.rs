@@ -908,15 +908,7 @@ impl Model for FloatingModel {
 
     fn derivative_forced(&self, x: &DVector<f64>, u: &DVector<f64>, q: &[f64]) -> DVector<f64> {
         let mut dx = DVector::zeros(x.len());
-        self.scratch.with(|work| {
-            self.vector_field(
-                x.as_slice(),
-                u.as_slice(),
-                q,
-                dx.as_mut_slice(),
-                &mut work.aba,
-            );
-        });
+        self.derivative_into(x, u, q, &mut dx);
         dx
     }
 
