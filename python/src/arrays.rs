@@ -130,3 +130,34 @@ pub fn to_square(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<DMatrix<f64>> {
     let n = m.nrows();
     square(m, n, name)
 }
+
+/// `obj` as `rows` × `cols` values, row-major (any array or nested lists of that many entries,
+/// e.g. a 1-D array of `rows` values when `cols` = 1), or an error naming it.
+pub fn matrix_in(
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+    rows: usize,
+    cols: usize,
+) -> PyResult<Vec<f64>> {
+    let (shape, values) = as_array(obj, what)?;
+    if values.len() != rows * cols {
+        return Err(argument(
+            format!(
+                "{what} has {} entries (shape {shape:?}); expected {rows} × {cols}",
+                values.len()
+            ),
+            format!("give one row of {cols} values per plant ({rows} plants)"),
+        ));
+    }
+    Ok(values)
+}
+
+/// A fresh rows × cols float64 array.
+pub fn matrix_out<'py>(
+    py: Python<'py>,
+    values: &[f64],
+    rows: usize,
+    cols: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    vector(py, values)?.call_method1("reshape", ((rows, cols),))
+}

@@ -8,10 +8,10 @@ use loopsim::plant::{Plant, PlantKind};
 use loopsim::runner::build_plant;
 use loopsim::scenario::Setup;
 use nalgebra::DVector;
-use pyo3::buffer::PyBuffer;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
+use crate::arrays::{matrix_in, matrix_out};
 use crate::errors::{argument, to_py};
 use crate::plant::kind_of;
 use crate::scenario::PyScenario;
@@ -37,41 +37,6 @@ pub struct PyPlants {
     states: usize,
     inputs: usize,
     batch: Mutex<Batch>,
-}
-
-/// A C-contiguous float64 array of `rows` × `cols` entries, row-major.
-fn matrix_in(obj: &Bound<'_, PyAny>, what: &str, rows: usize, cols: usize) -> PyResult<Vec<f64>> {
-    let py = obj.py();
-    let array = match PyBuffer::<f64>::get(obj) {
-        Ok(b) if b.is_c_contiguous() => b,
-        _ => {
-            let numpy = py.import("numpy")?;
-            let converted = numpy.call_method1("ascontiguousarray", (obj, "float64"))?;
-            PyBuffer::<f64>::get(&converted)?
-        }
-    };
-    let values = array.to_vec(py)?;
-    if values.len() != rows * cols {
-        return Err(argument(
-            format!(
-                "{what} has {} entries (shape {:?}); expected {rows} × {cols}",
-                values.len(),
-                array.shape()
-            ),
-            format!("give one row of {cols} values per plant ({rows} plants)"),
-        ));
-    }
-    Ok(values)
-}
-
-/// A fresh rows × cols float64 array.
-fn matrix_out<'py>(
-    py: Python<'py>,
-    values: &[f64],
-    rows: usize,
-    cols: usize,
-) -> PyResult<Bound<'py, PyAny>> {
-    crate::arrays::vector(py, values)?.call_method1("reshape", ((rows, cols),))
 }
 
 impl PyPlants {
