@@ -148,6 +148,17 @@ impl Layout {
     }
 }
 
+/// The loop closure farthest from shut at a state ([`Model::closure_gap`]).
+#[derive(Clone, Debug)]
+pub struct ClosureGap {
+    /// The `<loop_closure>`'s name.
+    pub name: String,
+    /// The distance between its two sides' points, m.
+    pub gap_m: f64,
+    /// The same state with coordinates nearby that shut every closure, when one was found.
+    pub assembled: Option<DVector<f64>>,
+}
+
 /// A continuous-time model ẋ = f(x, u).
 pub trait Model: Send + Sync {
     fn layout(&self) -> &Layout;
@@ -221,6 +232,13 @@ pub trait Model: Send + Sync {
                 .map(|(i, s)| (s.joint.clone(), i))
                 .collect(),
         )
+    }
+
+    /// How far the model's loop closures are from shut at state `x` (`None`: no closures, or a
+    /// model that assembles its own loops, as the hand-derived 3-RRR does).
+    fn closure_gap(&self, x: &DVector<f64>) -> Option<ClosureGap> {
+        let _ = x;
+        None
     }
 
     /// The position limits the model holds: (state index, lower, upper), rad or m (either side

@@ -646,7 +646,52 @@ impl Scenario {
                 ));
             }
         }
+        self.closures_shut(model, &x0)?;
         Ok(x0)
+    }
+
+    /// A closed chain must start assembled: rapier's loop joint would snap an open loop shut in
+    /// the first steps (the 3-RRR from all zeros: 2e19 rad at step 3) while the twin holds the
+    /// gap, so the plants could never agree. An error at `[initial]` naming the loop and its
+    /// gap, with a nearby assembled start to copy.
+    fn closures_shut(&self, model: &dyn Model, x0: &DVector<f64>) -> Result<()> {
+        let Some(gap) = model.closure_gap(x0) else {
+            return Ok(());
+        };
+        if gap.gap_m <= CLOSURE_GAP_M {
+            return Ok(());
+        }
+        let names = model.layout().state_names();
+        let help = match &gap.assembled {
+            Some(x) => format!(
+                "start from an assembled configuration; one near this start: [initial] {}",
+                names
+                    .iter()
+                    .zip(x.iter())
+                    .zip(x0.iter())
+                    .filter(|((n, _), _)| !n.ends_with("_dot"))
+                    .map(|((n, v), _)| format!("{n} = {v:.15}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            None => "start from an assembled configuration (no assembly was found near this start)"
+                .to_string(),
+        };
+        let key: &[&str] = if self.file.initial.is_empty() {
+            &["model", "urdf"]
+        } else {
+            &["initial"]
+        };
+        Err(self.file_context().error(
+            key,
+            format!(
+                "the starting coordinates leave loop closure `{}` open by {:.3e} m (the URDF's \
+                 <loop_closure>): the physics would snap it shut in its first steps and the plants \
+                 would start apart",
+                gap.name, gap.gap_m
+            ),
+            help,
+        ))
     }
 
     /// A starting state the model derives (the 3-RRR's platform pose, an actuator's currents)
@@ -689,6 +734,12 @@ impl Scenario {
         (self.file.run.duration_s / self.file.physics.dt_s).round() as usize
     }
 }
+
+/// The largest loop-closure gap a start may leave, m. Measured on the bundled 3-RRR release
+/// (8 s): started assembled (gap 5e-16 m) the plants end 3.6e-6 rad apart on base_1; from its
+/// angles rounded to four decimals (gap 3.6e-5 m) 7.4e-5 rad apart, twenty times more. A gap of
+/// 1e-6 m, scaled alike, adds about 2e-6 rad: below the physics' own first-order error.
+const CLOSURE_GAP_M: f64 = 1e-6;
 
 /// Removes `.` and `dir/..` pairs without touching the file system (for readable messages).
 pub(crate) fn normalize(path: &Path) -> PathBuf {

@@ -4,13 +4,16 @@
 //! dir, mutates its TOML — keys and sections deleted or duplicated, values changed in type,
 //! numbers replaced by nan/inf/±1e308/0/−1/huge integers, strings replaced, arrays emptied or
 //! reshaped, the text truncated or bytes inserted — and feeds it to the library's scenario load
-//! and validation (`Scenario::load` + `build`, the path of `loopsim validate`).
+//! and validation (`Scenario::load` + `build`, the path of `loopsim validate`); a valid mutant
+//! then runs its first steps on its plants. In about a third of the cases the URDF the scenario
+//! loads is mutated too (once, by the URDF fuzzer's mutator), so that scenarios meet broken
+//! robots as well; the mutated URDF is kept beside a finding.
 //!
 //! The property: no panic, no hang (each case is bounded in time), and every error is an input
 //! error of the exit-code-2 class that says where: a location with a line in a file, or an I/O
 //! error naming the path with a hint.
 //!
-//! Budget: `LOOPSIM_FUZZ_CASES` cases (default 200, a few seconds) or `LOOPSIM_FUZZ_SECONDS` of
+//! Budget: `LOOPSIM_FUZZ_CASES` cases (default 1,000, about 2 s in release) or `LOOPSIM_FUZZ_SECONDS` of
 //! fuzzing, from `LOOPSIM_FUZZ_SEED` (default 14). Failing inputs are written to
 //! `LOOPSIM_FUZZ_OUT` (default `target/fuzz-findings/scenario/`); each one kept belongs in
 //! `tests/fuzz_regressions/scenario/` (first line `# base: NAME.toml`), which
@@ -111,6 +114,12 @@ fn corpus() -> Vec<(String, String)> {
         .collect();
     out.sort();
     out
+}
+
+/// The file name of the bundled URDF a scenario's `[model] urdf = "../urdf/…"` names.
+fn urdf_of(text: &str) -> Option<&str> {
+    let rest = text.split("urdf = \"../urdf/").nth(1)?;
+    rest.split('"').next()
 }
 
 /// A temp dir laid out as the repo (urdf/, scenarios/gains/) for mutated scenarios.
@@ -471,7 +480,7 @@ fn mutated_scenarios_fail_cleanly() {
     let cases = env_number("LOOPSIM_FUZZ_CASES");
     let seconds = env_number("LOOPSIM_FUZZ_SECONDS");
     let (cases, seconds) = match (cases, seconds) {
-        (None, None) => (200, u64::MAX),
+        (None, None) => (1000, u64::MAX),
         (c, s) => (c.unwrap_or(u64::MAX), s.unwrap_or(u64::MAX)),
     };
     let seed = env_number("LOOPSIM_FUZZ_SEED").unwrap_or(14);
@@ -484,13 +493,33 @@ fn mutated_scenarios_fail_cleanly() {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let start = Instant::now();
     let (mut n, mut accepted, mut findings) = (0u64, 0u64, Vec::new());
+    let mut urdf_mutants = 0u64;
     let mut tally = std::collections::BTreeMap::<String, u64>::new();
     while n < cases && start.elapsed().as_secs() < seconds {
         let (name, text) = &corpus[rng.random_range(0..corpus.len())];
         let bytes = mutant(text, &mut rng);
+        // A third of the cases also mutate the URDF the scenario loads, once (restored after).
+        let urdf = urdf_of(text)
+            .map(|name| dir.path().join("urdf").join(name))
+            .filter(|p| p.is_file() && rng.random_bool(0.3));
+        let original = urdf.as_ref().map(|p| std::fs::read(p).unwrap());
+        if let (Some(p), Some(orig)) = (&urdf, &original) {
+            let mut mutated = orig.clone();
+            crate::fuzz_urdf::mutate(&mut rng, &mut mutated);
+            std::fs::write(p, mutated).unwrap();
+            urdf_mutants += 1;
+        }
         n += 1;
         let mut seen = String::new();
         let verdict = run_case(dir.path(), &bytes, &mut seen);
+        if let (Some(p), Some(orig)) = (&urdf, &original) {
+            if verdict.is_some() {
+                // Keep the mutated URDF beside the finding's scenario.
+                std::fs::create_dir_all(&out).unwrap();
+                std::fs::copy(p, out.join(format!("seed{seed}-case{n}.urdf"))).unwrap();
+            }
+            std::fs::write(p, orig).unwrap();
+        }
         *tally.entry(shape(&seen)).or_default() += 1;
         if std::env::var("LOOPSIM_FUZZ_SHOW").is_ok_and(|w| shape(&seen).contains(w.as_str())) {
             eprintln!("--- {seen}");
@@ -530,7 +559,8 @@ fn mutated_scenarios_fail_cleanly() {
         eprintln!("{} distinct outcomes", tally.len());
     }
     eprintln!(
-        "fuzz: {n} mutated scenarios from seed {seed} in {:.1} s ({accepted} valid), {} findings",
+        "fuzz: {n} mutated scenarios from seed {seed} in {:.1} s ({accepted} valid, \
+         {urdf_mutants} with a mutated URDF), {} findings",
         start.elapsed().as_secs_f64(),
         findings.len()
     );
@@ -542,8 +572,9 @@ fn mutated_scenarios_fail_cleanly() {
     assert!(n >= cases.min(1), "ran {n} cases");
     if seconds == u64::MAX && findings.is_empty() {
         // Every case ran, and the mutants reached both sides: some valid (run), most refused, in
-        // many distinct ways (measured at the default seed 14: 26 of 200 valid, 129 distinct
-        // outcomes). A fuzzer whose mutants all fail to parse alike would test one path only.
+        // many distinct ways (measured at seeds 14, 1, 2 over 1,000 cases: 107–112 valid,
+        // 431–462 distinct outcomes, 207–243 with a mutated URDF). A fuzzer whose mutants all
+        // fail to parse alike would test one path only.
         assert_eq!(n, cases, "ran {n} of {cases} cases");
         if cases >= 100 {
             assert!(

@@ -6,12 +6,16 @@
 //! duplicates, wraps and deeply nests elements, swaps names between links and joints, deletes
 //! attributes, replaces numbers with nan/inf/1e308/-0/huge values, renames tags, truncates and
 //! inserts bytes (also non-UTF-8). Each input goes through `RobotDescription` (UTF-8 decoding and
-//! `from_source`), and for the cart-pendulum URDF through building its scenario
-//! (`Scenario::parse` + `build`: model and LQR design) with the URDF in a temp dir.
+//! `from_source`); for the cart-pendulum URDF through building its scenario (`Scenario::parse` +
+//! `build`: model and LQR design) with the URDF in a temp dir; and every accepted input, from any
+//! seed, into the dynamics: a scenario of its own builds both plants (rapier's multibody world
+//! and the generic twin) and runs [`DYNAMICS_STEPS`] steps of zero input.
 //!
 //! The property: no panic, no hang (each case within [`CASE_LIMIT`]), and every `Err` an
 //! `Error::Input` with a line (for the scenario build a controller-design failure of a URDF that
-//! passed validation is also a clean, exit-2 outcome).
+//! passed validation is also a clean, exit-2 outcome); a run that goes through has finite states
+//! at every sample, or it stopped with a divergence report (never a NaN without one). An input
+//! whose only mutation replaced a number by a non-number must be refused at the line it changed.
 //!
 //! Budget: `LOOPSIM_FUZZ_CASES` cases (default [`DEFAULT_CASES`], a few seconds in release) or
 //! `LOOPSIM_FUZZ_SECONDS` seconds; `LOOPSIM_FUZZ_SEED` picks another sequence. A failing input is
@@ -36,12 +40,20 @@ const DEFAULT_CASES: u64 = 3000;
 /// largest (100,000 nested elements) well under a second in release.
 const CASE_LIMIT: Duration = Duration::from_secs(20);
 
+/// Steps of zero input each accepted URDF runs on both plants (1 ms each): enough to integrate a
+/// start and its first contacts and limits.
+const DYNAMICS_STEPS: usize = 10;
+
 /// What one input did.
 #[derive(Debug)]
 enum Outcome {
     Accepted,
-    /// A located input error (or a design failure of a validated URDF): fine.
-    Rejected(String),
+    /// Accepted and stepped on both plants; `diverged` when a plant stopped with a report.
+    Stepped {
+        diverged: bool,
+    },
+    /// A located input error (or a design failure of a validated URDF): fine. Its kind and line.
+    Rejected(String, Option<usize>),
     /// A property violation: panic, hang or an error without a line.
     Finding(String),
 }
@@ -89,7 +101,7 @@ fn check_input(bytes: &[u8], with_scenario: bool, dir: &Path) -> Outcome {
         }
     }
     if !with_scenario {
-        return Outcome::Accepted;
+        return step_dynamics(bytes, dir);
     }
     std::fs::write(&urdf, bytes).unwrap();
     let scenario = dir.join("scenarios/s.toml");
@@ -98,6 +110,64 @@ fn check_input(bytes: &[u8], with_scenario: bool, dir: &Path) -> Outcome {
         Ok(()) => Outcome::Accepted,
         Err(e) => judge(e, true),
     }
+}
+
+/// Builds both plants of an accepted URDF (`urdf/dyn.urdf` under `scenarios/dyn.toml`) and steps
+/// them: a clean refusal, a divergence report, or finite states throughout.
+fn step_dynamics(bytes: &[u8], dir: &Path) -> Outcome {
+    std::fs::write(dir.join("urdf/dyn.urdf"), bytes).unwrap();
+    let path = dir.join("scenarios/dyn.toml");
+    let run = Scenario::load(&path).and_then(|s| {
+        let setup = s.build()?;
+        let mut opts = setup.loop_options(&s.file);
+        opts.steps = opts.steps.min(DYNAMICS_STEPS);
+        loopsim::runner::run_scenario_plants(&s, &setup, &opts)
+    });
+    let traces = match run {
+        Ok(t) => t,
+        Err(e) => return judge(e, true),
+    };
+    let mut diverged = false;
+    for t in &traces {
+        if let Some(d) = &t.divergence {
+            if std::env::var_os("LOOPSIM_FUZZ_VERBOSE").is_some() {
+                eprintln!(
+                    "  diverged: {} plant at step {}: {}",
+                    t.plant.name(),
+                    d.step,
+                    d.reason
+                );
+            }
+            diverged = true;
+            continue;
+        }
+        let bad = t
+            .states
+            .iter()
+            .zip(&t.state_names)
+            .find_map(|(series, name)| {
+                series
+                    .iter()
+                    .position(|v| !v.is_finite())
+                    .map(|k| (name, k))
+            });
+        if let Some((name, k)) = bad {
+            return Outcome::Finding(format!(
+                "the {} plant's {name} is {} at sample {k} without a divergence report",
+                t.plant.name(),
+                t.states[t.state_names.iter().position(|n| n == name).unwrap()][k]
+            ));
+        }
+        if t.t_s.len() != DYNAMICS_STEPS + 1 {
+            return Outcome::Finding(format!(
+                "the {} plant kept {} samples of {} without a divergence report",
+                t.plant.name(),
+                t.t_s.len(),
+                DYNAMICS_STEPS + 1
+            ));
+        }
+    }
+    Outcome::Stepped { diverged }
 }
 
 /// An error is fine when it is located input (or, after validation, a design failure).
@@ -109,9 +179,11 @@ fn judge(e: Error, design_ok: bool) -> Outcome {
             Outcome::Finding(format!("passed the pre-check, rejected by urdf-rs: {e}"))
         }
         Error::Input { location, help, .. } if location.line.is_some() && help.is_some() => {
-            Outcome::Rejected(kind_of(&e))
+            Outcome::Rejected(kind_of(&e), location.line)
         }
-        Error::Design { .. } if design_ok => Outcome::Rejected(format!("design: {}", kind_of(&e))),
+        Error::Design { .. } if design_ok => {
+            Outcome::Rejected(format!("design: {}", kind_of(&e)), None)
+        }
         _ => Outcome::Finding(format!("error without a line or help: {e}")),
     }
 }
@@ -146,6 +218,10 @@ fn kind_of(e: &Error) -> String {
 const NUMBERS: [&str; 16] = [
     "nan", "NaN", "inf", "-inf", "1e308", "-1e308", "1e400", "-0", "0", "1e-320", "", "abc", "1e7",
     "-1", "0x10", "1 2",
+];
+/// The entries of [`NUMBERS`] that are not a finite number in any reading (`1e400` overflows).
+const NOT_NUMBERS: [&str; 9] = [
+    "nan", "NaN", "inf", "-inf", "1e400", "", "abc", "0x10", "1 2",
 ];
 /// Tags to rename or wrap with.
 const TAGS: [&str; 12] = [
@@ -187,8 +263,9 @@ fn shape(bytes: &[u8]) -> Option<Shape> {
     Some(s)
 }
 
-/// One mutation of `bytes`, structure-aware when the text parses.
-fn mutate(rng: &mut ChaCha8Rng, bytes: &mut Vec<u8>) {
+/// One mutation of `bytes`, structure-aware when the text parses. Returns the line (1-based) of
+/// a numeric attribute whose value it made a non-number, if that is what it did.
+pub(crate) fn mutate(rng: &mut ChaCha8Rng, bytes: &mut Vec<u8>) -> Option<usize> {
     let pick = rng.random_range(0..12);
     if let (Some(s), true) = (shape(bytes), pick < 9) {
         if !s.elements.is_empty() && !s.attrs.is_empty() {
@@ -196,9 +273,21 @@ fn mutate(rng: &mut ChaCha8Rng, bytes: &mut Vec<u8>) {
         }
     }
     raw(rng, bytes);
+    None
 }
 
-fn structural(rng: &mut ChaCha8Rng, bytes: &mut Vec<u8>, s: &Shape, pick: u32) {
+/// Whether every token of `text` is a finite number (an attribute that holds numbers).
+fn numeric(text: &str) -> bool {
+    let mut tokens = text.split_whitespace().peekable();
+    tokens.peek().is_some() && tokens.all(|t| t.parse::<f64>().is_ok_and(f64::is_finite))
+}
+
+/// The 1-based line of byte `at`.
+fn line_of(bytes: &[u8], at: usize) -> usize {
+    1 + bytes[..at].iter().filter(|&&b| b == b'\n').count()
+}
+
+fn structural(rng: &mut ChaCha8Rng, bytes: &mut Vec<u8>, s: &Shape, pick: u32) -> Option<usize> {
     let (range, tag) = s.elements[rng.random_range(0..s.elements.len())].clone();
     let (aname, arange, value) = s.attrs[rng.random_range(0..s.attrs.len())].clone();
     let piece = bytes[range.clone()].to_vec();
@@ -247,12 +336,14 @@ fn structural(rng: &mut ChaCha8Rng, bytes: &mut Vec<u8>, s: &Shape, pick: u32) {
             let mut tokens: Vec<String> = old.split_whitespace().map(String::from).collect();
             let n = NUMBERS[rng.random_range(0..NUMBERS.len())].to_string();
             if tokens.is_empty() {
-                tokens.push(n);
+                tokens.push(n.clone());
             } else {
                 let i = rng.random_range(0..tokens.len());
-                tokens[i] = n;
+                tokens[i] = n.clone();
             }
+            let line = line_of(bytes, value.start);
             drop(bytes.splice(value, tokens.join(" ").into_bytes()));
+            return (numeric(&old) && NOT_NUMBERS.contains(&n.as_str())).then_some(line);
         }
         6 => drop(bytes.splice(arange.start.saturating_sub(1)..arange.end, [])),
         7 => {
@@ -273,6 +364,7 @@ fn structural(rng: &mut ChaCha8Rng, bytes: &mut Vec<u8>, s: &Shape, pick: u32) {
             drop(bytes.splice(value, v.into_bytes()));
         }
     }
+    None
 }
 
 /// Byte-level mutations: truncate, insert or flip bytes.
@@ -328,8 +420,20 @@ fn scenario_dir() -> tempfile::TempDir {
         dir.path().join("scenarios/s.toml"),
     )
     .unwrap();
+    std::fs::write(dir.path().join("scenarios/dyn.toml"), DYNAMICS_SCENARIO).unwrap();
     dir
 }
+
+/// The scenario that steps any accepted URDF: both plants, zero input, the default physics.
+const DYNAMICS_SCENARIO: &str = r#"name = "fuzz_dynamics"
+[model]
+urdf = "../urdf/dyn.urdf"
+[run]
+duration_s = 0.01
+[controller]
+kind = "constant"
+period_s = 0.001
+"#;
 
 fn env_u64(name: &str) -> Option<u64> {
     std::env::var(name).ok().and_then(|v| v.parse().ok())
@@ -357,6 +461,7 @@ fn mutated_urdfs_never_panic_hang_or_fail_without_a_line() {
     let start = Instant::now();
     let (mut accepted, mut rejected, mut findings) =
         (0u64, std::collections::BTreeMap::new(), Vec::new());
+    let (mut stepped, mut diverged_runs, mut located) = (0u64, 0u64, 0u64);
     let mut case = 0u64;
     while match secs {
         Some(s) => start.elapsed().as_secs() < s,
@@ -366,13 +471,38 @@ fn mutated_urdfs_never_panic_hang_or_fail_without_a_line() {
         let mut rng = ChaCha8Rng::seed_from_u64(base.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ case);
         let (name, seed) = &seeds[rng.random_range(0..seeds.len())];
         let mut bytes = seed.clone();
-        for _ in 0..rng.random_range(1..=4) {
-            mutate(&mut rng, &mut bytes);
+        let mutations = rng.random_range(1..=4);
+        let mut not_a_number = None;
+        for _ in 0..mutations {
+            not_a_number = mutate(&mut rng, &mut bytes);
         }
+        // The line a lone number-to-non-number mutation changed: the refusal must point there.
+        let expect_line = not_a_number.filter(|_| mutations == 1);
         let with_scenario = name == "cart_pendulum.urdf";
-        match run_case(bytes.clone(), with_scenario, dir.path().to_path_buf()) {
+        let outcome = match run_case(bytes.clone(), with_scenario, dir.path().to_path_buf()) {
+            Outcome::Rejected(_, line) if expect_line.is_some_and(|l| line != Some(l)) => {
+                Outcome::Finding(format!(
+                    "a number made a non-number on line {} was refused at line {line:?}",
+                    expect_line.unwrap_or_default()
+                ))
+            }
+            Outcome::Accepted | Outcome::Stepped { .. } if expect_line.is_some() => {
+                Outcome::Finding(format!(
+                    "a number made a non-number on line {} was accepted",
+                    expect_line.unwrap_or_default()
+                ))
+            }
+            other => other,
+        };
+        located += expect_line.is_some() as u64;
+        match outcome {
             Outcome::Accepted => accepted += 1,
-            Outcome::Rejected(kind) => *rejected.entry(kind).or_insert(0u64) += 1,
+            Outcome::Stepped { diverged } => {
+                accepted += 1;
+                stepped += 1;
+                diverged_runs += diverged as u64;
+            }
+            Outcome::Rejected(kind, _) => *rejected.entry(kind).or_insert(0u64) += 1,
             Outcome::Finding(why) => {
                 let path = keep(&bytes, case, name);
                 eprintln!(
@@ -386,7 +516,9 @@ fn mutated_urdfs_never_panic_hang_or_fail_without_a_line() {
     }
     let total: u64 = rejected.values().sum();
     eprintln!(
-        "fuzz_urdf: {case} inputs in {:.1} s: {accepted} accepted, {total} rejected, {} findings",
+        "fuzz_urdf: {case} inputs from seed {base} in {:.1} s: {accepted} accepted ({stepped} \
+         stepped on both plants, {diverged_runs} of them stopped by a divergence report), \
+         {total} rejected, {located} checked for the mutated line, {} findings",
         start.elapsed().as_secs_f64(),
         findings.len()
     );
@@ -405,6 +537,12 @@ fn mutated_urdfs_never_panic_hang_or_fail_without_a_line() {
         accepted > 0 && total > 0,
         "accepted {accepted}, rejected {total}"
     );
+    if secs.is_none() && cases >= 1000 {
+        // And it must reach the dynamics and the location check. Measured over 3,000 cases at
+        // seeds 1–5 and 14: 224–268 stepped on both plants, 22–33 located checks.
+        assert!(stepped >= cases / 20, "only {stepped} inputs stepped");
+        assert!(located >= cases / 200, "only {located} located checks");
+    }
 }
 
 /// Every kept input (a former crash, hang or unlocated error) replays under the same property.
@@ -423,7 +561,7 @@ fn regressions_replay_cleanly() {
             .contains("cart_pendulum");
         match run_case(bytes, with_scenario, dir.path().to_path_buf()) {
             Outcome::Finding(why) => panic!("{}: {why}", path.display()),
-            Outcome::Accepted | Outcome::Rejected(_) => n += 1,
+            Outcome::Accepted | Outcome::Stepped { .. } | Outcome::Rejected(..) => n += 1,
         }
     }
     assert!(n > 0, "no regression inputs in {}", folder.display());

@@ -121,15 +121,24 @@ const QUARTER_STEP_RATIO: f64 = 0.35;
 
 /// The largest |physics − twin| over the position states up to `until_s`, and its state.
 fn early_disagreement(r: &loopsim::runner::RunReport, until_s: f64) -> (f64, String) {
+    use loopsim::plant::PlantKind;
     let [a, b] = &r.traces[..] else {
-        return (0.0, String::new());
+        panic!(
+            "expected a physics and an analytic trace, got {}",
+            r.traces.len()
+        );
     };
+    assert_eq!(
+        (a.plant, b.plant),
+        (PlantKind::Physics, PlantKind::Analytic)
+    );
+    assert_eq!(a.t_s.len(), b.t_s.len(), "both plants ran the whole run");
     let mut worst = (0.0, String::new());
     for (i, name) in a.state_names.iter().enumerate() {
         if name.ends_with("_dot") {
             continue;
         }
-        for k in 0..a.t_s.len().min(b.t_s.len()) {
+        for k in 0..a.t_s.len() {
             let d = (a.states[i][k] - b.states[i][k]).abs();
             if a.t_s[k] <= until_s + 1e-12 && d > worst.0 {
                 worst = (d, name.clone());
@@ -292,25 +301,32 @@ fn every_mesh_of_the_running_robots_is_found_and_read() {
         robot
             .load_meshes(&loopsim::robot::mesh::PackagePaths::default())
             .unwrap_or_else(|e| panic!("{rel}: {e}"));
-        let is_mesh = |g: &urdf_rs::Geometry| matches!(g, urdf_rs::Geometry::Mesh { .. });
+        // Each mesh named is among those read, with triangles whose indices name its vertices.
+        let read = |filename: &str, what: &str| {
+            let m = robot
+                .meshes
+                .get(filename)
+                .unwrap_or_else(|| panic!("{rel}: {what} mesh {filename} not read"));
+            let n = m.vertices.len() as u32;
+            assert!(
+                !m.triangles.is_empty() && m.triangles.iter().flatten().all(|i| *i < n),
+                "{rel}: {what} mesh {filename}: {} triangles over {n} vertices",
+                m.triangles.len()
+            );
+        };
         for link in &robot.urdf.links {
-            for g in link
-                .visual
-                .iter()
-                .map(|v| &v.geometry)
-                .filter(|g| is_mesh(g))
-            {
+            let visual = link.visual.iter().map(|v| (&v.geometry, "visual"));
+            let collision = link.collision.iter().map(|c| (&c.geometry, "collision"));
+            for (g, what) in visual.chain(collision) {
                 let urdf_rs::Geometry::Mesh { filename, .. } = g else {
-                    unreachable!()
+                    continue;
                 };
-                assert!(robot.meshes.contains_key(filename), "{rel}: {filename}");
-                visuals += 1;
+                read(filename, what);
+                match what {
+                    "visual" => visuals += 1,
+                    _ => collisions += 1,
+                }
             }
-            collisions += link
-                .collision
-                .iter()
-                .filter(|c| is_mesh(&c.geometry))
-                .count();
         }
         robots += 1;
     }

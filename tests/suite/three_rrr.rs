@@ -327,3 +327,41 @@ fn the_report_cites_the_paper_and_gives_the_condition_minimum_and_its_time() {
     );
     assert!(md.contains("Table 6's values are missing"), "{md}");
 }
+
+/// The 3-RRR's URDF started from all joints at zero leaves its loops open (by 0.12 m): refused at
+/// `[model] urdf` with the loop's name and its gap, never run (rapier snapped the loops shut with
+/// 2e19 rad at step 3, found by the URDF fuzzer). The start the help proposes, copied into
+/// `[initial]`, is assembled: it validates and runs on both plants, which then agree as from the
+/// bundled start (measured 6.2e-6 rad on base_1 over 2 s under the open-loop torques).
+#[test]
+fn an_open_loop_start_is_refused_with_an_assembled_start_to_copy() {
+    let base = "[run]\nduration_s = 2.0\n[controller]\nkind = \"constant\"\nperiod_s = 0.001\nu = [0.02, -0.01, 0.015]\n";
+    let urdf = common::repo().join("urdf/three_rrr.urdf");
+    let (code, err) = common::validate_model(&urdf, base);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("s.toml:3:8: the starting coordinates leave loop closure `platform_")
+            && err.contains("open by 1.200e-1 m"),
+        "{err}"
+    );
+    let proposed = err
+        .split("one near this start: [initial] ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no proposed start in: {err}"))
+        .trim();
+    let initial = proposed.replace(", ", "\n");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.toml");
+    let text = format!(
+        "name = \"s\"\n[model]\nurdf = \"{}\"\n{base}[initial]\n{initial}\n",
+        urdf.display()
+    );
+    let s = loopsim::scenario::Scenario::parse(&path, text).unwrap();
+    let run = common::run_quiet(&s);
+    for t in &run.traces {
+        assert!(t.divergence.is_none(), "{:?}", t.divergence);
+    }
+    // 3× the measured 6.2e-6 rad: the same agreement as the bundled start's 3.6e-6 over 8 s.
+    let d = common::max_diff(&run, "base_1");
+    assert!(d < 2e-5, "base_1 apart by {d} rad from the proposed start");
+}

@@ -110,6 +110,47 @@ fn constraint_at<T: Real>(
     (c, phi)
 }
 
+/// The closure whose two sides are farthest apart at coordinates `q`: (name, distance m).
+pub fn largest_gap(tree: &Tree, closures: &[Closure], q: &[f64]) -> Option<(String, f64)> {
+    let (_, phi) = constraint(tree, closures, q, &vec![0.0; q.len()]);
+    closures
+        .iter()
+        .zip(phi.chunks(6))
+        .map(|(k, p)| (k.name.clone(), Vector3::new(p[0], p[1], p[2]).norm()))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// Coordinates near `q` at which every closure is shut (Φ = 0), by Gauss–Newton with
+/// minimum-norm steps q ← q − J⁺ Φ(q), J = ∂Φ/∂q by central differences (Nocedal & Wright 2006,
+/// §10.3); `None` when it does not converge to |Φ|∞ < 1e-12 in 50 iterations (no assembly near q).
+pub fn assemble(tree: &Tree, closures: &[Closure], q: &[f64]) -> Option<Vec<f64>> {
+    let zeros = vec![0.0; q.len()];
+    let phi = |q: &[f64]| -> nalgebra::DVector<f64> {
+        nalgebra::DVector::from_column_slice(&constraint(tree, closures, q, &zeros).1)
+    };
+    let mut q = q.to_vec();
+    for _ in 0..50 {
+        let f = phi(&q);
+        if f.amax() < 1e-12 {
+            return Some(q);
+        }
+        let h = 1e-7;
+        let mut j = nalgebra::DMatrix::zeros(f.len(), q.len());
+        for c in 0..q.len() {
+            let (mut up, mut down) = (q.clone(), q.clone());
+            up[c] += h;
+            down[c] -= h;
+            j.set_column(c, &((phi(&up) - phi(&down)) / (2.0 * h)));
+        }
+        let step = j.svd(true, true).solve(&f, 1e-9).ok()?;
+        q.iter_mut().zip(step.iter()).for_each(|(v, d)| *v -= d);
+        if !q.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+    }
+    None
+}
+
 /// The rows of J (value parts) that are independent, by modified Gram–Schmidt with a tolerance
 /// relative to the largest row (1e-9: rows that vanish identically come out at rounding, 1e-16).
 fn independent_rows(j: &[Rows<f64>], rows: usize) -> SmallVec<[usize; 24]> {

@@ -199,6 +199,26 @@ impl RigidModel {
         self
     }
 
+    /// The loop closure farthest from shut at state `x`, and coordinates near `x` that shut
+    /// them all (`None` without closures).
+    pub fn closure_gap(&self, x: &DVector<f64>) -> Option<super::ClosureGap> {
+        if self.closures.is_empty() {
+            return None; // (and a mimic model's state holds fewer coordinates than bodies)
+        }
+        let q: Vec<f64> = x.iter().step_by(2).copied().collect();
+        let (name, gap_m) = closure::largest_gap(&self.tree, &self.closures, &q)?;
+        let assembled = closure::assemble(&self.tree, &self.closures, &q).map(|q| {
+            let mut x = x.clone();
+            q.iter().enumerate().for_each(|(i, v)| x[2 * i] = *v);
+            x
+        });
+        Some(super::ClosureGap {
+            name,
+            gap_m,
+            assembled,
+        })
+    }
+
     /// The same model with Baumgarte stabilisation of its closures at `rate_per_s`.
     pub fn with_baumgarte(mut self, rate_per_s: f64) -> Self {
         self.baumgarte_per_s = rate_per_s;
@@ -634,6 +654,10 @@ impl Model for RigidModel {
             }
         }
         x
+    }
+
+    fn closure_gap(&self, x: &DVector<f64>) -> Option<super::ClosureGap> {
+        RigidModel::closure_gap(self, x)
     }
 
     fn position_limits(&self) -> Vec<(usize, f64, f64)> {
