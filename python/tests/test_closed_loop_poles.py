@@ -6,7 +6,11 @@ linearisation is loopsim's, which test_lqr.py checks against the Lagrange equati
 
 The controller samples x(t_k) and holds u_k = −K x_k over T, so on the linearised plant the
 samples obey x_{k+1} = (Ad − Bd K) x_k exactly: a least-squares fit of that matrix from the run's
-samples gives the loop's poles as the simulation realises them."""
+samples gives the loop's poles as the simulation realises them.
+
+The same design's delay margin, read off its loop frequency response, is where the simulated loop
+loses stability: measured 108.11 samples (108.1 ms at 1 ms); the twin's small start decays by
+0.86 over 6 s with 108 samples of actuator delay and grows by 1.29 with 109."""
 
 from __future__ import annotations
 
@@ -74,3 +78,76 @@ def test_the_physics_converges_to_the_designed_poles_at_first_order(lqr_path: Pa
     assert errors[0] < 0.03, errors
     for coarse, fine in zip(errors, errors[1:]):
         assert 1.7 < coarse / fine < 2.3, errors
+
+
+def _delay_margin_samples(ad: np.ndarray, bd: np.ndarray, k: np.ndarray) -> float:
+    """The loop's delay margin in controller samples from its frequency response, broken at the
+    plant input: L(e^{jωT}) = K (e^{jωT} I − Ad)⁻¹ Bd on a fine grid up to Nyquist; at each gain
+    crossover |L| = 1 (refined by bisection), the extra delay d = (π + ∠L) / (ωT) (mod 2π/(ωT))
+    that turns L onto −1; the margin is the smallest over the crossovers (Franklin, Powell and
+    Workman, Digital Control of Dynamic Systems, 3rd ed., 1998, §7.4)."""
+    n = ad.shape[0]
+
+    def loop(w: float) -> complex:
+        z = np.exp(1j * w * T)
+        return complex((k @ np.linalg.solve(z * np.eye(n) - ad, bd))[0, 0])
+
+    grid = np.geomspace(1e-3, np.pi / T * 0.999, 20000)
+    gain = np.array([abs(loop(w)) for w in grid]) - 1.0
+    margins = []
+    for i in np.nonzero(np.sign(gain[:-1]) != np.sign(gain[1:]))[0]:
+        lo, hi = grid[i], grid[i + 1]
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            if np.sign(abs(loop(mid)) - 1.0) == np.sign(gain[i]):
+                lo = mid
+            else:
+                hi = mid
+        w = 0.5 * (lo + hi)
+        phase_margin = np.mod(np.pi + np.angle(loop(w)), 2 * np.pi)
+        margins.append(phase_margin / (w * T))
+    assert margins, "no gain crossover"
+    return min(margins)
+
+
+def test_the_twin_loses_stability_at_the_delay_the_phase_margin_predicts(lqr_path: Path) -> None:
+    """The LQR loop's delay margin read off L(e^{jωT}) (scipy's design, loopsim's linearisation)
+    against the run: with [loop] actuator_delay_samples just below the margin the twin's small
+    start decays, just above it grows. The prediction itself is checked first against the
+    eigenvalues of the loop with d delay states (Ad − Bd K with u_{k} = −K x_{k−d})."""
+    s0 = loopsim.Scenario.load(str(lqr_path), overrides={**SMALL, "run.plants": ["analytic"]})
+    a, b = loopsim.linearize(s0)
+    x = scipy.linalg.solve_continuous_are(a, b, Q, R)
+    k = np.linalg.solve(R, b.T @ x)
+    ad, bd, *_ = scipy.signal.cont2discrete((a, b, np.eye(4), np.zeros((4, 1))), T, method="zoh")
+    margin = _delay_margin_samples(ad, bd, k)
+    below, above = int(np.floor(margin)), int(np.ceil(margin))
+    assert below >= 1 and above > below, margin
+
+    def spectral_radius(d: int) -> float:
+        # State (x_k, u_{k−1}, …, u_{k−d}): the plant gets u_{k−d}, the controller makes −K x_k.
+        n, m = 4, 1
+        big = np.zeros((n + d * m, n + d * m))
+        big[:n, :n] = ad
+        big[:n, n + (d - 1) * m:] = bd
+        big[n:n + m, :n] = -k
+        for i in range(1, d):
+            big[n + i * m:n + (i + 1) * m, n + (i - 1) * m:n + i * m] = np.eye(m)
+        return float(np.max(np.abs(np.linalg.eigvals(big))))
+
+    assert spectral_radius(below) < 1.0 < spectral_radius(above), (margin, below, above)
+
+    def growth(d: int) -> float:
+        s = loopsim.Scenario.load(str(lqr_path), overrides={
+            **SMALL, "run.plants": ["analytic"], "run.duration_s": 6.0,
+            "loop.actuator_delay_samples": d})
+        theta = np.abs(loopsim.run(s)["analytic"]["X"][:, 2])
+        # The last second's peak against the first second's.
+        n = len(theta)
+        return float(theta[-n // 6:].max() / theta[: n // 6].max())
+
+    g_below, g_above = growth(below), growth(above)
+    print(f"delay margin {margin:.2f} samples ({margin * T * 1e3:.1f} ms): "
+          f"growth {g_below:.3g} at {below}, {g_above:.3g} at {above}")
+    # Measured 0.858 and 1.29: one sample either side of the margin already decides it.
+    assert g_below < 1.0 < g_above, (margin, g_below, g_above)
