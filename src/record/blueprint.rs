@@ -484,3 +484,67 @@ pub fn send(rec: &RecordingStream, root: &Node) -> LogResult {
     );
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+
+    /// Where the camera puts `p` on its image: (x, y) in [−1, 1]² when inside a square view of
+    /// vertical and horizontal field [`FOV_Y_RAD`] (the narrowest the viewer's panel gives), and
+    /// its depth along the view direction (m); z is up.
+    fn project(cam: &Camera, p: Vector3<f64>) -> (f64, f64, f64) {
+        let (eye, target) = (Vector3::from(cam.eye), Vector3::from(cam.target));
+        let f = (target - eye).normalize();
+        let r = f.cross(&Vector3::z()).normalize();
+        let u = r.cross(&f);
+        let d = p - eye;
+        let depth = d.dot(&f);
+        let scale = depth * (0.5 * FOV_Y_RAD).tan();
+        (d.dot(&r) / scale, d.dot(&u) / scale, depth)
+    }
+
+    /// Boxes of the shapes the bundled and published robots sweep (a flat planar mechanism, an
+    /// upright arm, a long low cart track, a tall thin mast, a tiny gripper, a wide floor run): the
+    /// camera sees every corner in front of it and inside the view, and the box is not lost in
+    /// it (it spans at least 40 % of the view across its larger image extent; measured 64–82 %).
+    #[test]
+    fn the_camera_sees_the_whole_box_and_fills_the_view_with_it() {
+        let boxes: [([f64; 3], [f64; 3]); 8] = [
+            ([-0.3, -0.3, -0.01], [0.3, 0.3, 0.01]),  // the 3-RRR, flat
+            ([-0.5, -0.5, 0.0], [0.5, 0.5, 1.2]),     // an arm
+            ([-2.0, -0.1, 0.0], [2.0, 0.1, 0.6]),     // a cart on its track
+            ([-0.05, -0.05, 0.0], [0.05, 0.05, 2.0]), // a mast
+            ([0.0, 0.0, 0.0], [0.06, 0.08, 0.04]),    // a gripper
+            ([0.0, 0.0, 0.0], [0.02, 0.03, 0.01]),    // a fingertip: framed as 5 cm of radius
+            ([-3.0, -0.4, 0.0], [3.0, 0.4, 0.5]),     // a floating base's run
+            ([-0.2, -1.5, 0.0], [0.2, 1.5, 0.8]),     // along y
+        ];
+        for (lo, hi) in boxes {
+            let cam = Camera::framing(lo, hi);
+            let (mut min, mut max) = ([f64::MAX; 2], [f64::MIN; 2]);
+            for k in 0..8 {
+                let p = Vector3::from_fn(|i, _| if k >> i & 1 == 0 { lo[i] } else { hi[i] });
+                let (x, y, depth) = project(&cam, p);
+                assert!(depth > 0.0, "{lo:?}–{hi:?}: corner {p} behind the eye");
+                assert!(
+                    x.abs() <= 1.0 && y.abs() <= 1.0,
+                    "{lo:?}–{hi:?}: corner {p} outside the view at ({x:.2}, {y:.2})"
+                );
+                for (i, v) in [x, y].into_iter().enumerate() {
+                    min[i] = min[i].min(v);
+                    max[i] = max[i].max(v);
+                }
+            }
+            let span = (max[0] - min[0]).max(max[1] - min[1]) / 2.0;
+            eprintln!("{lo:?}–{hi:?}: spans {:.0} % of the view", 100.0 * span);
+            // Below 5 cm of radius the framing keeps its distance (the eye 0.13 m away): the
+            // fingertip fills less.
+            let floor = if hi[0] - lo[0] < 0.05 { 0.2 } else { 0.4 };
+            assert!(
+                span >= floor,
+                "{lo:?}–{hi:?}: the box spans only {span:.2} of the view"
+            );
+        }
+    }
+}
