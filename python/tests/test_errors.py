@@ -68,7 +68,8 @@ def test_validate_impossible_parameter(lqr_scenario: loopsim.Scenario) -> None:
 def test_controller_wrong_number_of_inputs(lqr_scenario: loopsim.Scenario) -> None:
     with pytest.raises(loopsim.InputError) as info:
         loopsim.run(lqr_scenario, controller=lambda t, x: [0.0, 0.0, 0.0], plants=["analytic"])
-    assert "force" in str(info.value)
+    assert "the controller returned 3 value(s) at t = 0 s; the model has 1 input(s): force" in str(info.value)
+    assert "return one value per input, in this order" in str(info.value)
     assert info.value.path is None
 
 
@@ -92,9 +93,9 @@ def test_controller_exception_is_reraised(lqr_scenario: loopsim.Scenario) -> Non
 def test_plant_step_rejects_non_finite(lqr_scenario: loopsim.Scenario) -> None:
     for kind in ("analytic", "physics"):
         p = loopsim.Plant(lqr_scenario, kind=kind)
-        with pytest.raises(loopsim.InputError):
+        with pytest.raises(loopsim.InputError, match=r"u holds a non-finite number \(NaN\) at flat index 0"):
             p.step(float("nan"))
-        with pytest.raises(loopsim.InputError):
+        with pytest.raises(loopsim.InputError, match=r"u holds a non-finite number \(inf\) at flat index 0"):
             p.step(np.array([np.inf]))
         with pytest.raises(loopsim.InputError, match="u has 2 entries; the model has 1 inputs") as e:
             p.step(np.zeros(2))

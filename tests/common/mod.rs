@@ -106,3 +106,19 @@ pub fn assert_no_internal_labels(texts: &[&str]) {
         }
     }
 }
+
+/// A run's traces, asserted to be the physics and the analytic plant's, both complete (the same
+/// samples): for tests that claim something "on both plants", so that a run on one plant, or one
+/// cut short, cannot pass them by checking less.
+pub fn both_plants(report: &RunReport) -> &[loopsim::sim::Trace] {
+    use loopsim::plant::PlantKind;
+    let kinds: Vec<PlantKind> = report.traces.iter().map(|t| t.plant).collect();
+    assert_eq!(
+        kinds,
+        [PlantKind::Physics, PlantKind::Analytic],
+        "the run's plants"
+    );
+    let (a, b) = (&report.traces[0], &report.traces[1]);
+    assert_eq!(a.t_s.len(), b.t_s.len(), "both plants ran the whole run");
+    &report.traces
+}

@@ -260,7 +260,11 @@ fn reproduce_two_wheel_rejects_a_zero_scan_step() {
     let (stdout, stderr) = text(&o);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(stdout.is_empty(), "nothing ran: {stdout}");
-    assert!(stderr.contains("--step"), "{stderr}");
+    // loopsim's own check (not clap's "unexpected argument", which would name --step too).
+    assert!(
+        stderr.contains("--band, --step, --max and --tol must be positive"),
+        "{stderr}"
+    );
 }
 
 /// Away from the repository root the default scenarios are not there: exit 2, and the help says

@@ -47,7 +47,10 @@ fn exosystem_push_matches_its_closed_form() {
 fn observer_estimates_the_push_and_cancels_it() {
     let without = common::run_quiet(&common::scenario("cart_pendulum_push.toml", &[]));
     let with = common::run_quiet(&common::scenario("cart_pendulum_push_dob.toml", &[]));
-    for (a, b) in without.traces.iter().zip(&with.traces) {
+    for (a, b) in common::both_plants(&without)
+        .iter()
+        .zip(common::both_plants(&with))
+    {
         assert_eq!(a.plant, b.plant);
         let (xa, xb) = (
             rms_after(&state(a, "x"), &a.t_s, 5.0),
@@ -181,7 +184,7 @@ fn a_ts_exosystem_of_equal_rules_is_its_rule() {
 #[test]
 fn one_rule_observer_tracks_the_ts_push() {
     let run = common::run_quiet(&common::scenario("cart_pendulum_push_ts_dob.toml", &[]));
-    for t in &run.traces {
+    for t in common::both_plants(&run) {
         let (_, d_hat) = t.signals.iter().find(|(n, _)| n == "d_hat1").unwrap();
         let err: Vec<f64> = d_hat
             .iter()
@@ -208,7 +211,10 @@ fn unmatched_push_on_the_two_wheel_pendulum_is_rejected() {
     let without = common::run_quiet(&common::scenario("two_wheel_push.toml", &[]));
     let with = common::run_quiet(&common::scenario("two_wheel_push_dob.toml", &[]));
     let lean = -(0.0331 * 0.5 / (0.39277 * 9.8 * 0.0853f64)).asin();
-    for (a, b) in without.traces.iter().zip(&with.traces) {
+    for (a, b) in common::both_plants(&without)
+        .iter()
+        .zip(common::both_plants(&with))
+    {
         assert_eq!(a.plant, b.plant);
         let (xa, xb) = (
             rms_after(&state(a, "x"), &a.t_s, 5.0),

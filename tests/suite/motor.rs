@@ -22,7 +22,7 @@ fn current_limit_is_respected_on_both_plants() {
         &[("u = [0.0, 12.0]", "u = [100.0, 230.0]")],
     );
     let run = common::run_quiet(&s);
-    for t in &run.traces {
+    for t in common::both_plants(&run) {
         let peak = col(t, "i_d")
             .iter()
             .zip(col(t, "i_q"))
@@ -54,7 +54,7 @@ fn energy_balance_on_the_inertia_rig() {
     );
     let run = common::run_quiet(&s);
     let (rs, ld, lq, bm, j) = (1.9, 0.0151, 0.031, 0.0341, 0.0227);
-    for t in &run.traces {
+    for t in common::both_plants(&run) {
         let (id, iq, w) = (col(t, "i_d"), col(t, "i_q"), col(t, "omega"));
         let (vd, vq) = (input(t, "v_d"), input(t, "v_q"));
         let dt = t.t_s[1] - t.t_s[0];
@@ -192,7 +192,7 @@ fn the_lever_load_changes_sign_where_the_lumped_load_does_not() {
     let run = common::run_quiet(&load("motor_arm_step_fl.toml"));
     let kt = 1.5 * 2.0 * 0.31;
     let tau = 9.81 * (1.0 * 0.0971 + 0.1 * 0.04855);
-    for t in &run.traces {
+    for t in common::both_plants(&run) {
         let iq = *col(t, "i_q").last().unwrap();
         let expect = match t.plant {
             loopsim::plant::PlantKind::Physics => -tau / kt,

@@ -78,7 +78,7 @@ fn lqr_closed_loops_agree() {
 #[test]
 fn lqr_stabilises_both_plants() {
     let report = run_quiet(&scenario("cart_pendulum_lqr.toml", &[]));
-    for trace in &report.traces {
+    for trace in common::both_plants(&report) {
         let theta = &trace.states[2];
         assert!(trace.divergence.is_none());
         assert!(
@@ -113,7 +113,7 @@ fn effort_limit_saturates_both_plants() {
         ],
     );
     let report = run_quiet(&s);
-    for trace in &report.traces {
+    for trace in common::both_plants(&report) {
         assert!(
             trace.inputs[0].iter().all(|&u| u == 100.0),
             "{:?} applied more than the limit",
@@ -137,7 +137,7 @@ fn runs_are_bit_identical() {
     // missing plant, fails here rather than passing a shorter zip.
     assert_eq!(a.traces.len(), 2);
     assert_eq!(a.traces.len(), b.traces.len());
-    for (ta, tb) in a.traces.iter().zip(&b.traces) {
+    for (ta, tb) in common::both_plants(&a).iter().zip(common::both_plants(&b)) {
         assert_eq!(ta.plant, tb.plant);
         assert_eq!(
             ta.t_s.len(),
@@ -167,7 +167,7 @@ fn sampled_lqr_at_the_papers_period_stabilises_both_plants() {
                 &format!("design = \"{design}\""),
             )],
         ));
-        for trace in &report.traces {
+        for trace in common::both_plants(&report) {
             let theta = trace.final_state()[2];
             assert!(
                 theta.abs() < 1e-3,

@@ -183,7 +183,10 @@ relative = true
             ("duration_s = 5.0", "duration_s = 2.0"),
         ],
     ));
-    for (a, b) in by_sweep.traces.iter().zip(&by_file.traces) {
+    for (a, b) in common::both_plants(&by_sweep)
+        .iter()
+        .zip(common::both_plants(&by_file))
+    {
         assert_eq!(a.plant, b.plant);
         assert_eq!(
             a.states, b.states,
@@ -192,7 +195,10 @@ relative = true
         );
     }
     let nominal = loopsim::runner::run_kept(&sweep.scenario(0).unwrap(), None).unwrap();
-    for (h, n) in by_sweep.traces.iter().zip(&nominal.traces) {
+    for (h, n) in common::both_plants(&by_sweep)
+        .iter()
+        .zip(common::both_plants(&nominal))
+    {
         assert_ne!(
             h.final_state(),
             n.final_state(),

@@ -102,7 +102,7 @@ fn region_gains_are_current_and_balance_both_plants() {
         &Scenario::load(&common::repo().join("scenarios/cart_pendulum_state_feedback.toml"))
             .unwrap(),
     );
-    for t in &run.traces {
+    for t in common::both_plants(&run) {
         // The slowest pole is at Re s ≈ −2.1: after 5 s the state is at e⁻¹⁰ of its start (measured |θ| 2.5e-5).
         let fin = t.final_state();
         assert!(

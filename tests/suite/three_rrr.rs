@@ -101,7 +101,10 @@ fn physics_closes_the_loops_and_agrees_with_the_model() {
 fn fpd_tracks_the_ellipse_closer_than_the_pid() {
     let fpd = common::run_quiet(&common::scenario("three_rrr_fpd.toml", &[]));
     let pid = common::run_quiet(&common::scenario("three_rrr_pid.toml", &[]));
-    for (f, p) in fpd.traces.iter().zip(&pid.traces) {
+    for (f, p) in common::both_plants(&fpd)
+        .iter()
+        .zip(common::both_plants(&pid))
+    {
         let (ef, ep) = (errors(f), errors(p));
         let measured = [(5.15e-4, 3.62e-4), (4.46e-4, 3.13e-4), (5.74e-4, 3.32e-4)];
         for j in 0..3 {
@@ -181,7 +184,7 @@ fn sof_p_pi_tracks_with_bounded_self_organized_gains() {
         (1.350e-3, 7.35e-4),
         (3.50e-3, 1.005e-3),
     ];
-    for t in &run.traces {
+    for t in common::both_plants(&run) {
         let e = errors(t);
         for j in 0..3 {
             let ((_, late, l2, _), (ml, m2)) = (e[j], measured[j]);
@@ -358,7 +361,7 @@ fn an_open_loop_start_is_refused_with_an_assembled_start_to_copy() {
     );
     let s = loopsim::scenario::Scenario::parse(&path, text).unwrap();
     let run = common::run_quiet(&s);
-    for t in &run.traces {
+    for t in common::both_plants(&run) {
         assert!(t.divergence.is_none(), "{:?}", t.divergence);
     }
     // 3× the measured 6.2e-6 rad: the same agreement as the bundled start's 3.6e-6 over 8 s.

@@ -137,7 +137,7 @@ fn printed_a1_is_the_jacobian_at_90_degrees_not_88() {
 fn paper_pdc_balances_both_plants_and_its_region_is_measured() {
     let s = Scenario::load(&common::repo().join("scenarios/cart_pendulum_pdc_paper.toml")).unwrap();
     let run = common::run_quiet(&s);
-    for t in &run.traces {
+    for t in common::both_plants(&run) {
         assert!(t.final_state()[2].abs() < 1e-3, "{:?}", t.plant);
     }
     let region = convergence_region(&s, "theta", 0.05, 0.1, 1.6, 2e-3).unwrap();
@@ -364,7 +364,7 @@ fn measured_attenuation_stays_below_the_designed_gamma_squared() {
         &Scenario::load(&common::repo().join("scenarios/cart_pendulum_pdc_torque_disturbed.toml"))
             .unwrap(),
     );
-    for t in &run.traces {
+    for t in common::both_plants(&run) {
         let a = loopsim::metrics::attenuation(t).unwrap();
         assert!(
             a < gamma * gamma && a > 100.0,

@@ -147,7 +147,7 @@ fn multibody_contacts_roll_in_f64_but_slip_more_than_impulse_joints() {
 #[test]
 fn kalman_estimate_beats_the_accelerometer_tilt() {
     let run = common::run_quiet(&common::scenario("two_wheel_lqr_kalman.toml", &[]));
-    for t in &run.traces {
+    for t in common::both_plants(&run) {
         let get = |name: &str| &t.sensor_signals.iter().find(|(n, _)| n == name).unwrap().1;
         let (err, est, acc) = (
             get("estimate_error"),
@@ -297,7 +297,10 @@ fn loop_delays_hold_back_what_the_plant_gets_and_the_controller_sees() {
             "[loop]\nactuator_delay_s = 0.005\n\n[recording]",
         )],
     ));
-    for (b, d) in base.traces.iter().zip(&delayed.traces) {
+    for (b, d) in common::both_plants(&base)
+        .iter()
+        .zip(common::both_plants(&delayed))
+    {
         assert!(
             d.inputs[0][..5].iter().all(|u| *u == 0.0),
             "{:?}",
