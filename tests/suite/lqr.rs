@@ -111,3 +111,39 @@ fn discrete_design_converges_to_the_continuous_one() {
     let slow = design(LqrDesign::DiscreteZoh, 0.1);
     assert!((&slow.k - &c.k).amax() / c.k.amax() > 0.05);
 }
+
+/// The discrete design against its own equations, rebuilt here: the zero-order hold
+/// [Ad Bd] = exp([[A, B], [0, 0]] T) (Franklin, Powell and Workman 1998, §4.3) from the design's
+/// continuous A, B by nalgebra's matrix exponential, then the DARE
+/// X = AdᵀXAd − AdᵀXBd (R + BdᵀXBd)⁻¹ BdᵀXAd + Q at the returned X, and
+/// K = (R + BdᵀXBd)⁻¹ BdᵀXAd. At T = 0.1 s the residual is at rounding level (measured 1.2e-15
+/// relative) and K matches to 1e-12 (measured 1.2e-16). With Euler's [Ad Bd] = I + [A B] T in
+/// place of the hold the same check gives a residual of 0.15 and K 7 % off.
+#[test]
+fn discrete_gain_solves_the_dare_of_the_zero_order_hold() {
+    let t = 0.1;
+    let d = design(LqrDesign::DiscreteZoh, t);
+    let (a, b) = (&d.a, &d.b);
+    let n = a.nrows();
+    let mut aug = DMatrix::zeros(n + 1, n + 1);
+    aug.view_mut((0, 0), (n, n)).copy_from(&(a * t));
+    aug.view_mut((0, n), (n, 1)).copy_from(&(b * t));
+    let e = aug.exp();
+    let (ad, bd) = (
+        e.view((0, 0), (n, n)).into_owned(),
+        e.view((0, n), (n, 1)).into_owned(),
+    );
+    let q = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 1.0, 10.0, 1.0]));
+    let r = DMatrix::identity(1, 1);
+    let x = &d.riccati.x;
+    let s = (&r + bd.transpose() * x * &bd).try_inverse().unwrap();
+    let k = &s * bd.transpose() * x * &ad;
+    let res = ad.transpose() * x * &ad - ad.transpose() * x * &bd * &k + &q - x;
+    let rel = res.norm() / (x.norm() + q.norm());
+    eprintln!(
+        "DARE residual {rel:e}, K against (R + BdᵀXBd)⁻¹BdᵀXAd {:e}",
+        (&d.k - &k).amax() / k.amax()
+    );
+    assert!(rel < 1e-12, "DARE residual {rel:e}");
+    assert!((&d.k - &k).amax() < 1e-12 * k.amax(), "{} against {k}", d.k);
+}
