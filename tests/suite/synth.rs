@@ -98,6 +98,34 @@ fn region_gains_are_current_and_balance_both_plants() {
             );
         }
     }
+    // The same promise recomputed here for the committed K, not taken from the report: the
+    // poles of A − B K at the three operating points from the scenario model's own
+    // linearisation (the spec's points θ = 0, ±0.3 rad).
+    let model = Scenario::load(&common::repo().join("scenarios/cart_pendulum_lqr.toml"))
+        .unwrap()
+        .build()
+        .unwrap()
+        .model;
+    for theta in [0.0, 0.3, -0.3] {
+        let x = DVector::from_vec(vec![0.0, 0.0, theta, 0.0]);
+        let (a, b) = loopsim::models::linearize(model.as_ref(), &x, &DVector::zeros(1));
+        for p in (&a - &b * &committed[0]).complex_eigenvalues().iter() {
+            // The regions' strict margins hold by 1e-6 at least (the LMI certificate), and the
+            // committed K is within 1e-3 of today's: 1e-4 of slack on the boundaries.
+            let inside = regions.iter().all(|r| match r {
+                Region::HalfPlane { max_real } => p.re < max_real + 1e-4,
+                Region::Sector { half_angle_rad } => {
+                    p.im.abs() <= -p.re * half_angle_rad.tan() * (1.0 + 1e-4)
+                }
+                Region::Disk { center, radius } => (p.re - center).hypot(p.im) < radius + 1e-4,
+                _ => r.contains(p.re, p.im),
+            });
+            assert!(
+                inside,
+                "θ = {theta}: pole {p} of the committed K outside a region"
+            );
+        }
+    }
     let run = common::run_quiet(
         &Scenario::load(&common::repo().join("scenarios/cart_pendulum_state_feedback.toml"))
             .unwrap(),
