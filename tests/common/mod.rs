@@ -122,3 +122,22 @@ pub fn both_plants(report: &RunReport) -> &[loopsim::sim::Trace] {
     assert_eq!(a.t_s.len(), b.t_s.len(), "both plants ran the whole run");
     &report.traces
 }
+
+/// The zero-order hold of ẋ = A x + B u over `dt_s`: [Ad Bd] from the matrix exponential of
+/// [[A, B], [0, 0]] dt (Franklin, Powell and Workman, Digital Control of Dynamic Systems, 1998,
+/// §4.3), for tests that rebuild a discretisation independently of loopsim's.
+pub fn zoh(
+    a: &nalgebra::DMatrix<f64>,
+    b: &nalgebra::DMatrix<f64>,
+    dt_s: f64,
+) -> (nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>) {
+    let (n, m) = (a.nrows(), b.ncols());
+    let mut aug = nalgebra::DMatrix::zeros(n + m, n + m);
+    aug.view_mut((0, 0), (n, n)).copy_from(&(a * dt_s));
+    aug.view_mut((0, n), (n, m)).copy_from(&(b * dt_s));
+    let e = aug.exp();
+    (
+        e.view((0, 0), (n, n)).into_owned(),
+        e.view((0, n), (n, m)).into_owned(),
+    )
+}

@@ -99,13 +99,8 @@ fn the_kalman_filter_is_consistent_on_the_system_it_was_designed_for() {
     let (j, k, b, dt) = (1.0 / 3.0, 4.905, 1.0, 0.01);
     let ac = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -k / j, -b / j]);
     let bc = DMatrix::from_row_slice(2, 1, &[0.0, 1.0 / j]);
-    // Zero-order hold of the torque noise's input matrix: exp([[A, B], [0, 0]] dt).
-    let mut aug = DMatrix::zeros(3, 3);
-    aug.view_mut((0, 0), (2, 2)).copy_from(&(&ac * dt));
-    aug.view_mut((0, 2), (2, 1)).copy_from(&(&bc * dt));
-    let e = aug.exp();
-    let a = e.view((0, 0), (2, 2)).into_owned();
-    let bd = e.view((0, 2), (2, 1)).into_owned();
+    // Zero-order hold, the torque noise's input matrix with it.
+    let (a, bd) = crate::common::zoh(&ac, &bc, dt);
     let (sigma_tau, sigma_enc) = (0.05_f64, 2e-3_f64);
     let qw = &bd * bd.transpose() * sigma_tau.powi(2);
     let rv = s(sigma_enc.powi(2));

@@ -96,16 +96,8 @@ fn transfer(a: &DMatrix<f64>, b: &DMatrix<f64>, f_hz: f64) -> Complex<f64> {
 
 /// The linear system under the same sampled chirp, exactly: ZOH [Ad Bd] = exp([[A, B], [0, 0]] dt).
 fn linear_run(a: &DMatrix<f64>, b: &DMatrix<f64>, u: &[f64]) -> Vec<f64> {
-    let n = a.nrows();
-    let mut aug = DMatrix::zeros(n + 1, n + 1);
-    aug.view_mut((0, 0), (n, n)).copy_from(&(a * DT));
-    aug.view_mut((0, n), (n, 1)).copy_from(&(b * DT));
-    let e = aug.exp();
-    let (ad, bd) = (
-        e.view((0, 0), (n, n)).into_owned(),
-        e.view((0, n), (n, 1)).into_owned(),
-    );
-    let mut x = DVector::zeros(n);
+    let (ad, bd) = common::zoh(a, b, DT);
+    let mut x = DVector::zeros(a.nrows());
     let mut out = Vec::with_capacity(u.len());
     for &uk in u {
         out.push(x[0]);

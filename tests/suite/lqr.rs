@@ -123,16 +123,7 @@ fn discrete_design_converges_to_the_continuous_one() {
 fn discrete_gain_solves_the_dare_of_the_zero_order_hold() {
     let t = 0.1;
     let d = design(LqrDesign::DiscreteZoh, t);
-    let (a, b) = (&d.a, &d.b);
-    let n = a.nrows();
-    let mut aug = DMatrix::zeros(n + 1, n + 1);
-    aug.view_mut((0, 0), (n, n)).copy_from(&(a * t));
-    aug.view_mut((0, n), (n, 1)).copy_from(&(b * t));
-    let e = aug.exp();
-    let (ad, bd) = (
-        e.view((0, 0), (n, n)).into_owned(),
-        e.view((0, n), (n, 1)).into_owned(),
-    );
+    let (ad, bd) = common::zoh(&d.a, &d.b, t);
     let q = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 1.0, 10.0, 1.0]));
     let r = DMatrix::identity(1, 1);
     let x = &d.riccati.x;

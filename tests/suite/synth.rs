@@ -101,14 +101,7 @@ fn region_gains_are_current_and_balance_both_plants() {
     // The same promise recomputed here for the committed K, not taken from the report: the
     // poles of A − B K at the three operating points from the scenario model's own
     // linearisation (the spec's points θ = 0, ±0.3 rad).
-    let model = Scenario::load(&common::repo().join("scenarios/cart_pendulum_lqr.toml"))
-        .unwrap()
-        .build()
-        .unwrap()
-        .model;
-    for theta in [0.0, 0.3, -0.3] {
-        let x = DVector::from_vec(vec![0.0, 0.0, theta, 0.0]);
-        let (a, b) = loopsim::models::linearize(model.as_ref(), &x, &DVector::zeros(1));
+    for (theta, a, b) in operating_points() {
         for p in (&a - &b * &committed[0]).complex_eigenvalues().iter() {
             // The regions' strict margins hold by 1e-6 at least (the LMI certificate), and the
             // committed K is within 1e-3 of today's: 1e-4 of slack on the boundaries.
@@ -204,14 +197,7 @@ fn cli_writes_a_gains_file_a_scenario_can_use() {
     // spec's three operating points, the poles of A − B K (the model's own linearisation,
     // u = 0) in Re s < −2, inside the 45° sector and in |s| < 15. A zero, sign-flipped or
     // mis-ordered K leaves the upright pole unstable.
-    let model = Scenario::load(&common::repo().join("scenarios/cart_pendulum_lqr.toml"))
-        .unwrap()
-        .build()
-        .unwrap()
-        .model;
-    for theta in [0.0, 0.3, -0.3] {
-        let x = DVector::from_vec(vec![0.0, 0.0, theta, 0.0]);
-        let (a, b) = loopsim::models::linearize(model.as_ref(), &x, &DVector::zeros(1));
+    for (theta, a, b) in operating_points() {
         let poles = (&a - &b * &k[0]).complex_eigenvalues();
         for p in poles.iter() {
             // The LMI's strict margins hold by 1e-6 at least (its certificate); 1e-9 here.
@@ -223,6 +209,24 @@ fn cli_writes_a_gains_file_a_scenario_can_use() {
             assert!(p.norm() < 15.0, "θ = {theta}: pole {p} outside |s| < 15");
         }
     }
+}
+
+/// The cart-pendulum model's own linearisation (u = 0) at the region spec's three operating
+/// points θ = 0, ±0.3 rad: (θ, A, B).
+fn operating_points() -> Vec<(f64, DMatrix<f64>, DMatrix<f64>)> {
+    let model = Scenario::load(&common::repo().join("scenarios/cart_pendulum_lqr.toml"))
+        .unwrap()
+        .build()
+        .unwrap()
+        .model;
+    [0.0, 0.3, -0.3]
+        .into_iter()
+        .map(|theta| {
+            let x = DVector::from_vec(vec![0.0, 0.0, theta, 0.0]);
+            let (a, b) = loopsim::models::linearize(model.as_ref(), &x, &DVector::zeros(1));
+            (theta, a, b)
+        })
+        .collect()
 }
 
 fn rejected(text: &str) -> String {
