@@ -36,13 +36,7 @@ impl ControllerSpec for SofPPiSection {
 
     fn build(&self, cx: &ControllerContext) -> Result<Box<dyn Controller>> {
         let m = cx.model.input_dim();
-        if !self.valid(m) {
-            return Err(cx.error(
-                "",
-                format!("sof_p_pi needs {m} non-negative kvp, kvi and phi0 (inside phi_range), positive scales and a range [min, max] with min ≤ max"),
-                "see scenarios/three_rrr_sof_p_pi.toml",
-            ));
-        }
+        self.check(m, cx)?;
         let tracking = ellipse_tracking(cx, &self.states, &self.ellipse)?;
         let channels = JointChannels {
             positions: tracking.positions,
@@ -73,18 +67,44 @@ impl ControllerSpec for SofPPiSection {
 }
 
 impl SofPPiSection {
-    /// `m` non-negative kvp, kvi and phi0 inside phi_range, positive scales, min ≤ max.
-    fn valid(&self, m: usize) -> bool {
-        let sized = |g: &Vec<f64>| g.len() == m && g.iter().all(|v| v.is_finite() && *v >= 0.0);
-        let range = self.phi_range;
-        let scalars = [self.error_scale_rad, self.rate_scale_rad_s, range[0], range[1]];
-        sized(&self.kvp)
-            && sized(&self.kvi)
-            && sized(&self.phi0)
-            && scalars.iter().all(|v| v.is_finite() && *v > 0.0)
-            && self.k_r.is_finite()
-            && self.k_r >= 0.0
-            && range[0] <= range[1]
-            && self.phi0.iter().all(|p| *p >= range[0] && *p <= range[1])
+    /// `m` non-negative kvp, kvi and phi0 inside phi_range, positive scales, min ≤ max: an error
+    /// at the first key that breaks it.
+    fn check(&self, m: usize, cx: &ControllerContext) -> Result<()> {
+        for (key, gains) in [("kvp", &self.kvp), ("kvi", &self.kvi), ("phi0", &self.phi0)] {
+            if gains.len() != m || !gains.iter().all(|v| v.is_finite() && *v >= 0.0) {
+                return Err(cx.error(
+                    key,
+                    format!("{key} = {gains:?}: sof_p_pi needs {m} non-negative numbers, one per input"),
+                    "see scenarios/three_rrr_sof_p_pi.toml",
+                ));
+            }
+        }
+        for (key, v) in [
+            ("error_scale_rad", self.error_scale_rad),
+            ("rate_scale_rad_s", self.rate_scale_rad_s),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(cx.error(key, format!("{key} = {v} must be positive"), "the tuner's input scale, rad or rad/s"));
+            }
+        }
+        if !(self.k_r.is_finite() && self.k_r >= 0.0) {
+            return Err(cx.error("k_r", format!("k_r = {} must be non-negative", self.k_r), "the tuner's learning rate, 1/s"));
+        }
+        let [lo, hi] = self.phi_range;
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
+            return Err(cx.error(
+                "phi_range",
+                format!("phi_range = [{lo}, {hi}] must be a range [min, max] of positive gains with min ≤ max"),
+                "Φ's bounds, 1/s",
+            ));
+        }
+        if let Some(p) = self.phi0.iter().find(|p| !(lo..=hi).contains(*p)) {
+            return Err(cx.error(
+                "phi0",
+                format!("phi0 holds {p}, outside phi_range [{lo}, {hi}]"),
+                "start Φ inside its bounds",
+            ));
+        }
+        Ok(())
     }
 }

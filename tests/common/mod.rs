@@ -70,6 +70,22 @@ pub fn build_error(name: &str, from: &str, to: &str) -> String {
         .to_string()
 }
 
+/// [`build_error`], asserted to be located at the edit: the message must start `NAME:LINE:` with
+/// LINE the (1-based) line of the bundled scenario where `from` was replaced.
+pub fn located_build_error(name: &str, from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(repo().join("scenarios").join(name)).unwrap();
+    let at = text
+        .find(from)
+        .unwrap_or_else(|| panic!("`{from}` not in {name}"));
+    let line = 1 + text[..at].matches('\n').count();
+    let err = build_error(name, from, to);
+    assert!(
+        err.contains(&format!("{name}:{line}:")),
+        "{name}: the error of `{to}` is not located at line {line}: {err}"
+    );
+    err
+}
+
 /// A temp dir laid out as the repo for edited scenarios: copies of `urdf/` and
 /// `scenarios/gains/`, so that a scenario written to `scenarios/` finds what it names.
 pub fn repo_copy() -> tempfile::TempDir {

@@ -228,7 +228,7 @@ fn bad_tracking_input_is_a_located_error() {
         (
             "phi0 = [3.0, 3.0, 3.0]",
             "phi0 = [3.0, 9.0, 3.0]",
-            "inside phi_range",
+            "outside phi_range [",
         ),
         (
             "amplitude_m = [0.08, 0.06]",
@@ -241,7 +241,7 @@ fn bad_tracking_input_is_a_located_error() {
             "2 states for 3 inputs",
         ),
     ] {
-        let err = common::build_error("three_rrr_sof_p_pi.toml", from, to);
+        let err = common::located_build_error("three_rrr_sof_p_pi.toml", from, to);
         assert!(
             err.contains("three_rrr_sof_p_pi.toml:") && err.contains("help:") && err.contains(says),
             "{err}"
