@@ -404,16 +404,29 @@ fn bad_floating_base_input_is_located_with_help() {
             "a floating base's bias feed-forward",
         ),
     ];
-    for (body, what) in &cases {
+    // Each error at the line of the key that offends (the body starts at s.toml's line 5).
+    let keys = [
+        "joints",
+        "base_qw",
+        "base_qx",
+        "contact_stiffness_n_m",
+        "contact_damping_n_s_m",
+        "feedforward",
+    ];
+    for ((body, what), key) in cases.iter().zip(keys) {
         let (code, err) = validate(body);
         assert_eq!(code, Some(2), "{body}\n{err}");
         assert!(
             err.contains(what) && err.contains("help:"),
             "{body}: expected `{what}` in\n{err}"
         );
+        let line = 5 + body
+            .lines()
+            .position(|l| l.starts_with(&format!("{key} =")))
+            .unwrap();
         assert!(
-            err.contains("s.toml:") || err.contains("solo12.urdf:"),
-            "not located:\n{err}"
+            err.contains(&format!("s.toml:{line}:")),
+            "not located at `{key}` (line {line}):\n{err}"
         );
     }
     // A massless root on a moving joint (the bundled cart's `world`): refused at the link.

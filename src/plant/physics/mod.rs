@@ -263,11 +263,14 @@ fn floating_base_states(
     if settings.joints == JointBackend::Impulse {
         check_impulse_backend(robot)?;
         if base_states.is_some() {
-            return Err(Error::input(
-                robot.locate("<robot"),
-                "a floating base needs the multibody backend",
-                "remove [physics] joints = \"impulse\" (the multibody backend is the default)",
-            ));
+            // A fault of the scenario's [physics] joints (located there by the runner).
+            return Err(Error::Design {
+                message: "a floating base needs the multibody backend".into(),
+                help: Some(
+                    "remove [physics] joints = \"impulse\" (the multibody backend is the default)"
+                        .into(),
+                ),
+            });
         }
     }
     Ok(base_states)
