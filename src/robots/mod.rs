@@ -19,6 +19,7 @@ use crate::plant::Plant;
 use crate::robot::RobotDescription;
 
 pub mod actuator;
+pub mod urdf_cache;
 
 /// A robot spec: a `[model]` section that builds its robot.
 pub trait RobotSpec {
@@ -119,13 +120,20 @@ pub fn load_urdf_with_packages(
         ));
     };
     let path = cx.file.resolve(urdf);
-    let mut robot = RobotDescription::load_edited(&path, cx.urdf_edits)
-        .map_err(|e| named_at(e, cx.file.locate(&["model", "urdf"])))?;
     let paths = crate::robot::mesh::PackagePaths {
         scenario: package_paths.iter().map(|p| cx.file.resolve(p)).collect(),
     };
-    robot.load_meshes(&paths)?;
-    Ok(Arc::new(robot))
+    let parse = || -> Result<RobotDescription> {
+        let mut robot = RobotDescription::load_edited(&path, cx.urdf_edits)
+            .map_err(|e| named_at(e, cx.file.locate(&["model", "urdf"])))?;
+        robot.load_meshes(&paths)?;
+        Ok(robot)
+    };
+    if cx.urdf_edits.is_empty() {
+        urdf_cache::load(&path, &paths, parse)
+    } else {
+        parse().map(Arc::new)
+    }
 }
 
 /// The registry: one line per robot kind, `"kind" => Variant(module::Section)`. It declares the

@@ -28,6 +28,10 @@ use table::Table;
 
 /// A sweep ready to run: its file, its base scenario (with `[set]` applied), its points and the
 /// columns of its table.
+/// Runs per chunk of [`Sweep::run`]: enough for every thread to stay busy (a run takes about a
+/// millisecond), few enough that a chunk's rows are a few MB.
+const ROWS_PER_CHUNK: usize = 4096;
+
 pub struct Sweep {
     pub spec: SweepSpec,
     pub base: Scenario,
@@ -148,18 +152,23 @@ impl Sweep {
         let indices = self.indices(opts.shard);
         let pool = pool(opts.jobs)?;
         let progress = progress::Progress::new(indices.len(), opts.progress);
-        let rows: Vec<Vec<Cell>> = pool.install(|| {
-            indices
-                .par_iter()
-                .map(|&i| {
-                    let row = self.run_one(i, opts);
-                    progress.tick();
-                    row
-                })
-                .collect()
-        });
+        // The runs go in chunks whose rows are moved into the columns at once, so that only one
+        // chunk's rows (32 bytes a cell) are held beside the table (16 bytes a cell at most).
+        let mut columns = row::empty_columns(self.schema.columns());
+        for chunk in indices.chunks(ROWS_PER_CHUNK) {
+            let rows: Vec<Vec<Cell>> = pool.install(|| {
+                chunk
+                    .par_iter()
+                    .map(|&i| {
+                        let row = self.run_one(i, opts);
+                        progress.tick();
+                        row
+                    })
+                    .collect()
+            });
+            row::append_rows(&mut columns, rows);
+        }
         progress.finish();
-        let columns = row::to_columns(self.schema.columns(), &rows);
         Ok(Table {
             columns,
             meta: self.meta(opts.shard),

@@ -201,48 +201,37 @@ impl Schema {
     }
 }
 
-/// The rows as table columns (rows in the order given).
-pub fn to_columns(names: Vec<(String, Cell)>, rows: &[Vec<Cell>]) -> Vec<Column> {
+/// Empty columns of the schema's names and types.
+pub fn empty_columns(names: Vec<(String, Cell)>) -> Vec<Column> {
     names
         .into_iter()
-        .enumerate()
-        .map(|(j, (name, kind))| {
-            let cells = rows.iter().map(|r| &r[j]);
+        .map(|(name, kind)| {
             let values = match kind {
-                Cell::U64(_) => Values::U64(
-                    cells
-                        .map(|c| match c {
-                            Cell::U64(v) => Some(*v),
-                            _ => None,
-                        })
-                        .collect(),
-                ),
-                Cell::F64(_) => Values::F64(
-                    cells
-                        .map(|c| match c {
-                            Cell::F64(v) => *v,
-                            _ => None,
-                        })
-                        .collect(),
-                ),
-                Cell::Bool(_) => Values::Bool(
-                    cells
-                        .map(|c| match c {
-                            Cell::Bool(v) => *v,
-                            _ => None,
-                        })
-                        .collect(),
-                ),
-                Cell::Str(_) => Values::Str(
-                    cells
-                        .map(|c| match c {
-                            Cell::Str(v) => v.clone(),
-                            _ => None,
-                        })
-                        .collect(),
-                ),
+                Cell::U64(_) => Values::U64(Vec::new()),
+                Cell::F64(_) => Values::F64(Vec::new()),
+                Cell::Bool(_) => Values::Bool(Vec::new()),
+                Cell::Str(_) => Values::Str(Vec::new()),
             };
             Column { name, values }
         })
         .collect()
+}
+
+/// Moves `rows` (each in the columns' order) onto the ends of `columns`; a cell of another type
+/// than its column is an empty cell.
+pub fn append_rows(columns: &mut [Column], rows: Vec<Vec<Cell>>) {
+    for row in rows {
+        for (column, cell) in columns.iter_mut().zip(row) {
+            match (&mut column.values, cell) {
+                (Values::U64(v), Cell::U64(x)) => v.push(Some(x)),
+                (Values::U64(v), _) => v.push(None),
+                (Values::F64(v), Cell::F64(x)) => v.push(x),
+                (Values::F64(v), _) => v.push(None),
+                (Values::Bool(v), Cell::Bool(x)) => v.push(x),
+                (Values::Bool(v), _) => v.push(None),
+                (Values::Str(v), Cell::Str(x)) => v.push(x),
+                (Values::Str(v), _) => v.push(None),
+            }
+        }
+    }
 }

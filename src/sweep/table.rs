@@ -189,7 +189,7 @@ impl Table {
         check::check(self, path)
     }
 
-    /// Writes the table to `path` as Parquet: one row group, uncompressed, `meta` as the file's
+    /// Writes the table to `path` as Parquet: row groups of 8,192 rows, uncompressed, `meta` as the file's
     /// key-value metadata; the same table always gives the same bytes.
     pub fn write_parquet(&self, path: &Path) -> crate::error::Result<()> {
         parquet_file::write(self, path)

@@ -313,3 +313,46 @@ fn the_command_line_shards_merges_and_refuses_bad_sweeps() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("controler"), "{err}");
 }
+
+/// A sweep's runs share one parse of their unedited URDF (`robots::urdf_cache`; the parse was
+/// 42 % of a short run), on any number of threads, and a URDF edited between two sweeps of the
+/// same process is read anew: the second sweep sees the heavier pole (its runs end elsewhere).
+#[test]
+fn a_sweeps_runs_share_one_parse_of_their_urdf_and_an_edited_file_is_read_again() {
+    use loopsim::robots::urdf_cache::times_parsed;
+    let dir = common::repo_copy();
+    let scenario = dir.path().join("scenarios/lqr.toml");
+    std::fs::copy(
+        common::repo().join("scenarios/cart_pendulum_lqr.toml"),
+        &scenario,
+    )
+    .unwrap();
+    let urdf = dir.path().join("urdf/cart_pendulum.urdf");
+    let path = dir.path().join("parse_once.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "[sweep]\nscenario = {:?}\nexpect = false\n[set]\n\"run.duration_s\" = 0.2\n\
+             [[axis]]\nkey = \"initial.theta\"\nlinspace = {{ from = 0.0, to = 0.3, n = 40 }}\n",
+            scenario.display().to_string()
+        ),
+    )
+    .unwrap();
+    let sweep = Sweep::load(&path).unwrap();
+    let first = run(&sweep, 2, None);
+    assert_eq!(first.rows(), 40);
+    assert_eq!(times_parsed(&urdf), 1, "40 runs on 2 threads, one parse");
+    let light = floats(&first, "physics.final.theta");
+
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    let heavy = text.replacen(r#"<mass value="0.051"/>"#, r#"<mass value="0.2"/>"#, 1);
+    assert_ne!(text, heavy);
+    std::fs::write(&urdf, heavy).unwrap();
+    let second = run(&Sweep::load(&path).unwrap(), 2, None);
+    assert_eq!(times_parsed(&urdf), 2, "the edited file parsed once more");
+    let moved = floats(&second, "physics.final.theta");
+    assert!(
+        light.iter().zip(&moved).skip(1).all(|(a, b)| a != b),
+        "the heavier pole changes every run that starts tilted"
+    );
+}

@@ -346,9 +346,11 @@ fn bad_files_give_input_errors_naming_the_file() {
     assert!(refused > 0, "no flipped file was refused");
 }
 
+/// Row groups of 8,192 rows, the last one shorter: cut by the row count alone (so that merged
+/// shards write the unsharded table's bytes), not by the parquet crate's defaults (1024 × 1024
+/// rows, or a byte size), whatever the table's length.
 #[test]
-fn all_rows_go_into_one_row_group() {
-    // 1.1 million rows: past the parquet crate's default of 1024 × 1024 rows per row group.
+fn rows_go_into_row_groups_of_8192() {
     let rows = 1_100_000u64;
     let table = Table {
         columns: vec![Column::new(RUN, Values::U64((0..rows).map(Some).collect()))],
@@ -361,7 +363,15 @@ fn all_rows_go_into_one_row_group() {
     let reader = parquet::file::reader::SerializedFileReader::new(file).unwrap();
     use parquet::file::reader::FileReader;
     let meta = reader.metadata();
-    assert_eq!(meta.num_row_groups(), 1);
+    assert_eq!(meta.num_row_groups(), 135, "⌈1,100,000 / 8,192⌉");
+    for (i, g) in meta.row_groups().iter().enumerate() {
+        let want = if i < 134 {
+            8192
+        } else {
+            1_100_000 - 134 * 8192
+        };
+        assert_eq!(g.num_rows(), want, "row group {i}");
+    }
     assert_eq!(meta.file_metadata().num_rows(), rows as i64);
     assert_eq!(
         meta.file_metadata().key_value_metadata(),

@@ -18,21 +18,25 @@ const HELP: &str = "give a .csv file written by `loopsim sweep` (a header with `
 /// Writes `table` to `path` as CSV (see the module doc).
 pub(super) fn write(table: &Table, path: &Path) -> Result<()> {
     table.check(path)?;
-    let bytes = encode(table).map_err(|e| {
-        Error::input(
+    let file = std::fs::File::create(path).map_err(|e| Error::io("write", path, e))?;
+    let out = encode(table, std::io::BufWriter::new(file)).map_err(|e| match e.into_kind() {
+        csv::ErrorKind::Io(io) => Error::io("write", path, io),
+        kind => Error::input(
             Location::file(path),
-            format!("could not encode the table as CSV: {e}"),
+            format!("could not encode the table as CSV: {kind:?}"),
             "this is a bug in loopsim; please report it with the sweep file",
-        )
+        ),
     })?;
-    std::fs::write(path, bytes).map_err(|e| Error::io("write", path, e))
+    out.into_inner()
+        .map_err(|e| Error::io("write", path, e.into_error()))?;
+    Ok(())
 }
 
-/// The CSV bytes of `table`.
-fn encode(table: &Table) -> std::result::Result<Vec<u8>, csv::Error> {
+/// `table` as CSV, written to `out` (flushed).
+fn encode<W: std::io::Write>(table: &Table, out: W) -> std::result::Result<W, csv::Error> {
     let mut writer = csv::WriterBuilder::new()
         .terminator(csv::Terminator::Any(b'\n'))
-        .from_writer(Vec::new());
+        .from_writer(out);
     writer.write_record(table.columns.iter().map(|c| c.name.as_str()))?;
     for row in 0..table.rows() {
         writer.write_record(table.columns.iter().map(|c| field(&c.values, row)))?;

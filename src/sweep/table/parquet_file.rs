@@ -1,5 +1,5 @@
 //! The Parquet form of a sweep table: U64 → UInt64, F64 → Float64, Bool → Boolean, Str → Utf8,
-//! all nullable; one row group; uncompressed; the table's meta as the file's key-value metadata.
+//! all nullable; row groups of 8,192 rows; uncompressed; the table's meta as the file's key-value metadata.
 //!
 //! No embedded Arrow schema is written (`ARROW:schema`): the Parquet logical types already give
 //! these four Arrow types back, and the file's key-value metadata then holds the meta alone.
@@ -30,36 +30,64 @@ const HELP: &str = "give a .parquet file written by `loopsim sweep` (or rerun th
 /// Writes `table` to `path` (see the module doc); the same table always gives the same bytes.
 pub(super) fn write(table: &Table, path: &Path) -> Result<()> {
     table.check(path)?;
-    let bytes = encode(table).map_err(|e| {
-        Error::input(
+    let file = std::fs::File::create(path).map_err(|e| Error::io("write", path, e))?;
+    let out = std::io::BufWriter::new(file);
+    let written = encode(table, out).map_err(|e| match e {
+        parquet::errors::ParquetError::External(io) => Error::Io {
+            action: "write",
+            path: path.to_path_buf(),
+            source: std::io::Error::other(io),
+            help: None,
+        },
+        e => Error::input(
             Location::file(path),
             format!("could not encode the table as Parquet: {e}"),
             "this is a bug in loopsim; please report it with the sweep file",
-        )
+        ),
     })?;
-    std::fs::write(path, bytes).map_err(|e| Error::io("write", path, e))
+    written
+        .into_inner()
+        .map_err(|e| Error::io("write", path, e.into_error()))?;
+    Ok(())
 }
 
-/// The Parquet bytes of `table`.
-fn encode(table: &Table) -> std::result::Result<Vec<u8>, parquet::errors::ParquetError> {
+/// `table` as Parquet, written to `out` (the same table always gives the same bytes).
+fn encode<W: std::io::Write + Send>(
+    table: &Table,
+    out: W,
+) -> std::result::Result<W, parquet::errors::ParquetError> {
     let fields: Vec<Field> = table
         .columns
         .iter()
         .map(|c| Field::new(c.name.clone(), data_type(&c.values), true))
         .collect();
-    let arrays: Vec<ArrayRef> = table.columns.iter().map(|c| array(&c.values)).collect();
     let schema = Arc::new(Schema::new(fields));
-    let batch = RecordBatch::try_new(schema.clone(), arrays)?;
     let options = ArrowWriterOptions::new()
         .with_properties(properties(table))
         .with_skip_arrow_metadata(true);
-    let mut writer = ArrowWriter::try_new_with_options(Vec::new(), schema, options)?;
-    writer.write(&batch)?;
+    let mut writer = ArrowWriter::try_new_with_options(out, schema.clone(), options)?;
+    // One row group at a time, built from its slice of the columns: the writer holds one group's
+    // arrays and pages, not a copy of the whole table.
+    let rows = table.rows();
+    for start in (0..rows.max(1)).step_by(ROW_GROUP_ROWS) {
+        let range = start..(start + ROW_GROUP_ROWS).min(rows);
+        let arrays: Vec<ArrayRef> = table
+            .columns
+            .iter()
+            .map(|c| array(&c.values, range.clone()))
+            .collect();
+        writer.write(&RecordBatch::try_new(schema.clone(), arrays)?)?;
+        writer.flush()?;
+    }
     writer.into_inner()
 }
 
-/// Fixed writer settings: every row in one row group (so a table merged from shards writes the
-/// bytes of the unsharded one), no compression, the meta sorted by key (a BTreeMap's order).
+/// Rows per Parquet row group. The groups depend on the row count alone, so a table merged from
+/// shards still writes the bytes of the unsharded one.
+const ROW_GROUP_ROWS: usize = 8192;
+
+/// Fixed writer settings: row groups of [`ROW_GROUP_ROWS`] rows (cut by `encode`), no
+/// compression, the meta sorted by key (a BTreeMap's order).
 fn properties(table: &Table) -> WriterProperties {
     let meta: Vec<KeyValue> = table
         .meta
@@ -85,13 +113,13 @@ fn data_type(values: &Values) -> DataType {
     }
 }
 
-/// The Arrow array of a column (f64 bits kept: NaN payloads, -0.0).
-fn array(values: &Values) -> ArrayRef {
+/// The Arrow array of rows `range` of a column (f64 bits kept: NaN payloads, -0.0).
+fn array(values: &Values, range: std::ops::Range<usize>) -> ArrayRef {
     match values {
-        Values::U64(v) => Arc::new(UInt64Array::from(v.clone())),
-        Values::F64(v) => Arc::new(Float64Array::from(v.clone())),
-        Values::Bool(v) => Arc::new(BooleanArray::from(v.clone())),
-        Values::Str(v) => Arc::new(StringArray::from(v.clone())),
+        Values::U64(v) => Arc::new(UInt64Array::from(v[range].to_vec())),
+        Values::F64(v) => Arc::new(Float64Array::from(v[range].to_vec())),
+        Values::Bool(v) => Arc::new(BooleanArray::from(v[range].to_vec())),
+        Values::Str(v) => Arc::new(StringArray::from(v[range].to_vec())),
     }
 }
 
