@@ -7,7 +7,8 @@
 //!   t* = 2 ω₀ r / (7 μ g),  v* = (2/7) ω₀ r = ω* r,  then rolling at v*, ω* for ever,
 //!
 //! on both plants (rapier's contact and the twin's compliant floor with Coulomb impulses), at
-//! two frictions, so that the slip phase's acceleration is the friction limit μ g itself.
+//! two frictions, so that the slip phase's acceleration is the friction limit μ g itself; and a
+//! ball on an incline either side of the friction that rolling needs (the physics plant).
 
 use crate::common;
 
@@ -101,6 +102,79 @@ fn a_spinning_ball_slides_then_rolls_as_rouths_closed_form() {
                 (spin_end / spin_roll - 1.0).abs() < 1e-3,
                 "{}: final spin {spin_end}",
                 t.plant.name()
+            );
+        }
+    }
+}
+
+/// The same ball released at rest on a 20° incline (a fixed `[[world.boxes]]` box, which only
+/// the physics plant holds: the twin's floor is the plane z = 0), on either side of the friction
+/// that rolling needs, μ ≥ (2/7) tan θ = 0.104 (a solid ball: the contact force that rolls it is
+/// (2/7) m g sin θ):
+///
+///   rolling (μ = 0.12):  a = (5/7) g sin θ = 2.397 m/s², spin ω = v / r;
+///   sliding (μ = 0.09):  a = g (sin θ − μ cos θ) = 2.525 m/s², ω = (5 μ g cos θ / 2r) t < v / r.
+///
+/// Measured at 1 ms (the acceleration along the slope from the position's second difference over
+/// 0.1–0.5 s; the spin against v / r at 0.5 s): rolling 2.39607 m/s² (2e-4 below the closed form),
+/// ω r / v = 1.00012; sliding 2.52556 m/s² (the closed form to six digits), ω r / v = 0.8208
+/// against the closed form's 5 μ g cos θ / (2 a) = 0.8213. Bounds: 0.5 %, 1e-3 and 1 %.
+#[test]
+fn a_ball_on_an_incline_rolls_above_the_friction_limit_and_slides_below_it() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("ball.urdf"), URDF).unwrap();
+    let theta = 20f64.to_radians();
+    let (s, c) = theta.sin_cos();
+    // The box (0.2 m thick) about (0, 0, 0.5), its top face's normal (sin θ, 0, cos θ); the
+    // ball touching that face.
+    let (cx, cz) = (0.0, 0.5);
+    let (bx, bz) = (cx + (0.1 + RADIUS) * s, cz + (0.1 + RADIUS) * c);
+    for (mu, rolls) in [(0.12, true), (0.09, false)] {
+        let path = dir.path().join("incline.toml");
+        let text = format!(
+            "name = \"incline\"\n[model]\nurdf = \"ball.urdf\"\nbase = \"floating\"\n[world]\n\
+             floor_friction = {mu}\n[[world.boxes]]\nsize_m = [4.0, 1.0, 0.2]\n\
+             center_m = [{cx}, 0.0, {cz}]\nrpy_rad = [0.0, {theta}, 0.0]\n[run]\n\
+             duration_s = 0.6\nplants = [\"physics\"]\n[initial]\nbase_x = {bx}\nbase_z = {bz}\n\
+             [controller]\nkind = \"constant\"\nperiod_s = 0.001\n"
+        );
+        let run = common::run_quiet(&Scenario::parse(&path, text).unwrap());
+        let t = &run.traces[0];
+        assert_eq!(t.plant, PlantKind::Physics);
+        assert!(t.divergence.is_none(), "{:?}", t.divergence);
+        let series = |name: &str| &t.states[t.state_names.iter().position(|n| n == name).unwrap()];
+        let (x, z, wy) = (series("base_x"), series("base_z"), series("base_wy"));
+        // Distance travelled down the slope, (cos θ, 0, −sin θ).
+        let along = |k: usize| (x[k] - bx) * c - (z[k] - bz) * s;
+        let at = |time: f64| t.t_s.iter().position(|v| *v >= time - 1e-9).unwrap();
+        let (k1, k2, k3) = (at(0.1), at(0.3), at(0.5));
+        let h = t.t_s[k2] - t.t_s[k1];
+        let accel = (along(k3) - 2.0 * along(k2) + along(k1)) / (h * h);
+        let v_end = (along(k3 + 1) - along(k3 - 1)) / (t.t_s[k3 + 1] - t.t_s[k3 - 1]);
+        // The base frame spins with the ball about the world's y (the slope's axis is y too).
+        let spin_ratio = wy[k3] * RADIUS / v_end;
+        let want = if rolls {
+            5.0 / 7.0 * G * s
+        } else {
+            G * (s - mu * c)
+        };
+        eprintln!(
+            "μ = {mu}: a = {accel:.5} m/s² (closed form {want:.5}), ω r / v = {spin_ratio:.5}"
+        );
+        assert!(
+            (accel / want - 1.0).abs() < 5e-3,
+            "μ = {mu}: a = {accel}, want {want}"
+        );
+        if rolls {
+            assert!(
+                (spin_ratio - 1.0).abs() < 1e-3,
+                "μ = {mu}: ω r / v = {spin_ratio}"
+            );
+        } else {
+            let sliding = 5.0 * mu * G * c / (2.0 * want);
+            assert!(
+                (spin_ratio / sliding - 1.0).abs() < 0.01,
+                "μ = {mu}: ω r / v = {spin_ratio}, sliding gives {sliding}"
             );
         }
     }
