@@ -7,6 +7,7 @@
 
 pub mod edit;
 pub mod mesh;
+pub mod parse_counts;
 mod reading;
 
 pub use reading::position_limits;

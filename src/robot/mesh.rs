@@ -262,39 +262,31 @@ fn cache() -> &'static Cache {
 }
 
 /// How many times each file was parsed (once at most, however many runs and threads use it).
-fn parses() -> &'static Mutex<HashMap<PathBuf, usize>> {
-    static PARSES: OnceLock<Mutex<HashMap<PathBuf, usize>>> = OnceLock::new();
-    PARSES.get_or_init(|| Mutex::new(HashMap::new()))
-}
+static PARSES: super::parse_counts::ParseCounts = super::parse_counts::ParseCounts::new();
 
 /// How many mesh files this process has parsed (each once, however many runs use it).
 pub fn files_parsed() -> usize {
-    parses().lock().map_or(0, |c| c.len())
+    PARSES.files()
 }
 
 /// How many times this process has parsed the file at `path` (0 or 1: later loads, from any
 /// run or thread, share the first parse).
 pub fn times_parsed(path: &Path) -> usize {
-    let key = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
-    parses()
-        .lock()
-        .map_or(0, |c| c.get(&key).copied().unwrap_or(0))
+    PARSES.of(path)
 }
 
 /// The mesh in `path`, parsed once per process (a file that changes during a sweep is not
 /// re-read): the first caller parses while the others wait for its result, so that runs
 /// started together on several threads share one parse.
 pub fn load(path: &Path) -> Result<Arc<TriangleMesh>, MeshError> {
-    let key = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+    let key = super::parse_counts::ParseCounts::key(path);
     let cell: Parsed = match cache().lock() {
         Ok(mut c) => c.entry(key.clone()).or_default().clone(),
         // A poisoned cache (a panic elsewhere): parse without it.
         Err(_) => Arc::default(),
     };
     cell.get_or_init(|| {
-        if let Ok(mut p) = parses().lock() {
-            *p.entry(key.clone()).or_insert(0) += 1;
-        }
+        PARSES.bump(&key);
         parse(&key).map(Arc::new)
     })
     .clone()

@@ -17,6 +17,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use crate::error::Result;
 use crate::robot::mesh::PackagePaths;
+use crate::robot::parse_counts::ParseCounts;
 use crate::robot::RobotDescription;
 
 #[derive(Clone, PartialEq, Eq, Hash)]
@@ -34,19 +35,13 @@ fn cache() -> &'static Cache {
     CACHE.get_or_init(|| Mutex::new(HashMap::new()))
 }
 
-/// How many times each URDF was parsed by [`load`], by canonical path.
-fn parses() -> &'static Mutex<HashMap<PathBuf, usize>> {
-    static PARSES: OnceLock<Mutex<HashMap<PathBuf, usize>>> = OnceLock::new();
-    PARSES.get_or_init(|| Mutex::new(HashMap::new()))
-}
+/// How many times each URDF was parsed by [`load`].
+static PARSES: ParseCounts = ParseCounts::new();
 
 /// How many times this process has parsed the unedited URDF at `path` through [`load`] (once per
 /// distinct content, however many runs and threads load it).
 pub fn times_parsed(path: &Path) -> usize {
-    let key = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
-    parses()
-        .lock()
-        .map_or(0, |c| c.get(&key).copied().unwrap_or(0))
+    PARSES.of(path)
 }
 
 /// The unedited URDF at `path` with its meshes, from the cache when the same content was loaded
@@ -60,7 +55,7 @@ pub fn load(
     let Ok(bytes) = std::fs::read(path) else {
         return parse().map(Arc::new); // the parse says why the file cannot be read
     };
-    let canonical = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+    let canonical = ParseCounts::key(path);
     let key = Key {
         path: canonical.clone(),
         bytes,
@@ -71,9 +66,7 @@ pub fn load(
         return Ok(hit);
     }
     let robot = Arc::new(parse()?);
-    if let Ok(mut p) = parses().lock() {
-        *p.entry(canonical).or_insert(0) += 1;
-    }
+    PARSES.bump(&canonical);
     if let Ok(mut c) = cache().lock() {
         c.insert(key, robot.clone());
     }
