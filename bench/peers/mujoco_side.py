@@ -123,10 +123,11 @@ def _close(what, got, want, problems):
         problems.append(f"{what}: MuJoCo has {got.tolist()}, the URDF says {want.tolist()}")
 
 
-def check_model(m, urdf_path, gravity_m_s2):
-    """Compares the compiled model with the URDF: every massive link's mass, centre of mass and
-    inertia tensor, every joint's parent, origin, axis, type and damping, and gravity. Raises
-    ModelMismatch listing every difference."""
+def model_problems(m, urdf_path, gravity_m_s2, fused_root=None):
+    """What differs between the compiled model and the URDF: every massive link's mass, centre
+    of mass and inertia tensor, every moving joint's parent, child, origin, axis, type, damping,
+    friction and armature, and gravity. `fused_root`: a URDF root link MuJoCo merged into its
+    world body (a fixed base without geoms), whose joints' parent is then `world`."""
     problems = []
     name = lambda obj, i: mujoco.mj_id2name(m, obj, i)  # noqa: E731
     body = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n)  # noqa: E731
@@ -153,7 +154,8 @@ def check_model(m, urdf_path, gravity_m_s2):
             continue
         b, dof = m.jnt_bodyid[j], m.jnt_dofadr[j]
         parent = name(mujoco.mjtObj.mjOBJ_BODY, m.body_parentid[b])
-        if name(mujoco.mjtObj.mjOBJ_BODY, b) != want["child"] or parent != want["parent"]:
+        want_parent = "world" if want["parent"] == fused_root else want["parent"]
+        if name(mujoco.mjtObj.mjOBJ_BODY, b) != want["child"] or parent != want_parent:
             problems.append(f"joint {joint}: MuJoCo moves {name(mujoco.mjtObj.mjOBJ_BODY, b)} "
                             f"on {parent}, the URDF {want['child']} on {want['parent']}")
         if m.jnt_type[j] != kinds.get(want["type"]):
@@ -168,6 +170,13 @@ def check_model(m, urdf_path, gravity_m_s2):
         _close(f"{joint} friction", m.dof_frictionloss[dof], want["friction"], problems)
         _close(f"{joint} armature", m.dof_armature[dof], 0.0, problems)
     _close("gravity (m/s^2)", m.opt.gravity, [0.0, 0.0, -gravity_m_s2], problems)
+    return problems
+
+
+def check_model(m, urdf_path, gravity_m_s2):
+    """[`model_problems`] and the actuator's unit gain; raises ModelMismatch listing every
+    difference."""
+    problems = model_problems(m, urdf_path, gravity_m_s2)
     _close("actuator gain", m.actuator_gainprm[0, 0], 1.0, problems)
     if problems:
         raise ModelMismatch("\n  ".join(["MuJoCo's model is not the URDF's:"] + problems))

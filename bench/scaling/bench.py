@@ -146,53 +146,21 @@ def mj_model(urdf: Path, integrator: str) -> mujoco.MjModel:
 
 
 def mj_check(m: mujoco.MjModel, urdf: Path) -> None:
-    """bench/peers' model check (mujoco_side.check_model) without its actuator: every link's
-    mass, centre of mass and full inertia tensor, every joint's parent, child, origin, axis,
-    type, damping, friction, armature and range, gravity, and no geoms (nothing to collide)."""
-    problems: list[str] = []
-    close = lambda what, got, want: ms._close(what, got, want, problems)  # noqa: E731
-    for link, want in ms.urdf_links(str(urdf)).items():
-        b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, link)
-        if b < 0:
-            problems.append(f"link {link}: no MuJoCo body of that name")
-            continue
-        rot = np.zeros(9)
-        mujoco.mju_quat2Mat(rot, m.body_iquat[b])
-        rot = rot.reshape(3, 3)
-        close(f"{link} mass (kg)", m.body_mass[b], want["mass"])
-        close(f"{link} centre of mass (m)", m.body_ipos[b], want["com"])
-        close(f"{link} inertia tensor (kg m^2)", rot @ np.diag(m.body_inertia[b]) @ rot.T,
-              want["inertia"])
-    name = lambda obj, i: mujoco.mj_id2name(m, obj, i)  # noqa: E731
+    """bench/peers' model check (mujoco_side.model_problems: every link's mass, centre of mass
+    and full inertia tensor, every joint's parent, child, origin, axis, type, damping, friction
+    and armature, gravity; the URDF's `base` fused into MuJoCo's world), without its actuator,
+    and here also every joint's range, the joint count, and no geoms (nothing to collide)."""
+    problems = ms.model_problems(m, str(urdf), GRAVITY_M_S2, fused_root="base")
     joints = ms.urdf_joints(str(urdf))
-    for joint, want in joints.items():
+    for joint in joints:
         j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, joint)
-        if j < 0:
-            problems.append(f"joint {joint}: no MuJoCo joint of that name")
-            continue
-        b, dof = m.jnt_bodyid[j], m.jnt_dofadr[j]
-        parent = name(mujoco.mjtObj.mjOBJ_BODY, m.body_parentid[b])
-        want_parent = "world" if want["parent"] == "base" else want["parent"]  # base fused
-        if name(mujoco.mjtObj.mjOBJ_BODY, b) != want["child"] or parent != want_parent:
-            problems.append(f"joint {joint}: MuJoCo moves {name(mujoco.mjtObj.mjOBJ_BODY, b)} on "
-                            f"{parent}, the URDF {want['child']} on {want['parent']}")
-        if m.jnt_type[j] != mujoco.mjtJoint.mjJNT_HINGE:
-            problems.append(f"joint {joint}: MuJoCo type {m.jnt_type[j]}, not a hinge")
-        rot = np.zeros(9)
-        mujoco.mju_quat2Mat(rot, m.body_quat[b])
-        close(f"{joint} origin xyz (m)", m.body_pos[b], want["xyz"])
-        close(f"{joint} origin rotation", rot.reshape(3, 3), want["rot"])
-        close(f"{joint} axis", m.jnt_axis[j], want["axis"])
-        close(f"{joint} position in the child frame (m)", m.jnt_pos[j], np.zeros(3))
-        close(f"{joint} damping", m.dof_damping[dof], want["damping"])
-        close(f"{joint} friction", m.dof_frictionloss[dof], want["friction"])
-        close(f"{joint} armature", m.dof_armature[dof], 0.0)
-        close(f"{joint} range (rad)", m.jnt_range[j], [-gen.LIMIT_RAD, gen.LIMIT_RAD])
+        if j >= 0:
+            ms._close(f"{joint} range (rad)", m.jnt_range[j], [-gen.LIMIT_RAD, gen.LIMIT_RAD],
+                      problems)
     if m.njnt != len(joints) or m.nv != len(joints):
         problems.append(f"MuJoCo has {m.njnt} joints, nv {m.nv}; the URDF {len(joints)} joints")
     if m.ngeom != 0:
         problems.append(f"MuJoCo has {m.ngeom} geoms (contacts would cost): expected none")
-    close("gravity (m/s^2)", m.opt.gravity, [0.0, 0.0, -GRAVITY_M_S2])
     if problems:
         raise SystemExit("\n  ".join([f"error: MuJoCo's model of {urdf} is not the URDF's:"]
                                      + problems))
